@@ -1,0 +1,31 @@
+# nsbench: `make run` and `make test` work on a fresh clone (they create .venv if missing).
+PY      ?= python3
+VENV    ?= .venv
+BIN     := $(VENV)/bin
+PYTHON  := $(BIN)/python
+TORCH   ?= torch==2.13.0
+BUDGET  ?= quick
+LAUNCHER ?= local
+ARGS    ?=
+
+.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 report browse clean-venv
+
+$(BIN)/.installed: pyproject.toml
+	test -x $(PYTHON) || $(PY) -m venv $(VENV)
+	$(PYTHON) -m pip install -q --upgrade pip
+	# The CPU build of torch first, so the unpinned range in pyproject does not pull CUDA.
+	$(PYTHON) -m pip install -q "$(TORCH)"
+	$(PYTHON) -m pip install -q -e ".[test,local]"
+	touch $@
+
+run: $(BIN)/.installed          ## the default job: a small real run that learns
+	$(PYTHON) -m nsbench $(ARGS)
+
+test: $(BIN)/.installed         ## the fast test suite
+	$(PYTHON) -m pytest $(ARGS)
+
+test-slow: $(BIN)/.installed    ## full-length parity episodes and the memory soak
+	$(PYTHON) -m pytest -m slow $(ARGS)
+
+clean-venv:
+	rm -rf $(VENV)

@@ -1,0 +1,7 @@
+# @package _global_
+# The paper's protocol: per-task generations of the authors' runs, 5 seeds, n = 50.
+budget:
+  name: paper
+  sweep_seeds: "0,1,2,3,4"
+  sweep_envs: inverted_pendulum,inverted_double_pendulum,half_cheetah,hopper
+generations: ${env.paper_generations}

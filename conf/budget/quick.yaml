@@ -1,0 +1,7 @@
+# @package _global_
+# A few minutes per run on 2 cores: long enough for ES to learn InvertedPendulum.
+budget:
+  name: quick
+  sweep_seeds: "0,1,2"
+  sweep_envs: inverted_pendulum,inverted_double_pendulum,half_cheetah,hopper
+generations: 150

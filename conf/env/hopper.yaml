@@ -1,0 +1,7 @@
+name: hopper
+gym_id: Hopper-v5
+max_episode_steps: 1000
+bc: forward_offset_xz
+trace: root_xz
+kwargs: {}
+paper_generations: 3000

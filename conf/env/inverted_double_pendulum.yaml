@@ -1,0 +1,7 @@
+name: inverted_double_pendulum
+gym_id: InvertedDoublePendulum-v5
+max_episode_steps: 1000
+bc: joint_positions        # cart position, pole and pole2 angles
+trace: pole_tip_xz
+kwargs: {}
+paper_generations: 2000

@@ -1,0 +1,7 @@
+name: inverted_pendulum
+gym_id: InvertedPendulum-v5
+max_episode_steps: 1000
+bc: joint_positions        # cart position, pole angle
+trace: pole_tip_xz
+kwargs: {}
+paper_generations: 1000    # the authors' NS runs (ES/NSR used 500)

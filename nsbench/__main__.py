@@ -1,0 +1,27 @@
+"""`python -m nsbench [overrides]`: one run, or a sweep with +sweep=NAME."""
+
+import os
+
+# One BLAS/OpenMP thread per process: parallelism comes from workers and launcher jobs, never
+# from oversubscribed math libraries. Set before numpy/torch are imported.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import sys  # noqa: E402
+
+
+def _entry() -> None:
+    from nsbench import cli
+
+    try:
+        cli.main()
+    except SystemExit as exc:
+        # Hydra reports composition errors (unknown group option, unknown key) with exit 1
+        # before our task starts; they are config errors like ours, so they exit 2 too.
+        if exc.code == 1 and not cli.TASK_STARTED:
+            sys.exit(2)
+        raise
+
+
+if __name__ == "__main__":
+    _entry()

@@ -1,0 +1,36 @@
+"""Task specifications: a gymnasium id plus how to read its behaviour. Data, not code."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+
+from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    name: str
+    gym_id: str
+    max_episode_steps: int
+    bc: str
+    trace: str | None = None
+    kwargs: dict = field(default_factory=dict)
+
+    def make(self):
+        """The bare env: no TimeLimit (the evaluator owns the horizon), no env checker."""
+        try:
+            env = gym.make(self.gym_id, disable_env_checker=True, **self.kwargs)
+        except gym.error.Error as exc:  # unknown id, missing extra, bad kwargs
+            raise ValueError(f"env.gym_id={self.gym_id!r}: gymnasium cannot make it ({exc})") from exc
+        return env.unwrapped
+
+    def validate(self) -> None:
+        if self.bc not in BC_FUNCTIONS:
+            raise ValueError(f"env.bc={self.bc!r}: allowed are {', '.join(sorted(BC_FUNCTIONS))}")
+        if self.trace is not None and self.trace not in TRACE_FUNCTIONS:
+            raise ValueError(f"env.trace={self.trace!r}: allowed are {', '.join(sorted(TRACE_FUNCTIONS))}")
+        if self.gym_id not in gym.registry:
+            raise ValueError(f"env.gym_id={self.gym_id!r}: not a registered gymnasium id "
+                             "(e.g. Hopper-v5, HalfCheetah-v5, InvertedPendulum-v5)")

@@ -1,0 +1,30 @@
+"""Running mean/std of observations (optional observation normalisation, Salimans et al. 2017)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class ObsNormalizer:
+    """Statistics are frozen during a generation and updated from everything it observed."""
+
+    def __init__(self, dim: int, eps: float = 1e-2):
+        self.sum, self.sumsq, self.count, self.eps = np.zeros(dim), np.zeros(dim), 0, eps
+
+    def update(self, obs_sum: np.ndarray, obs_sumsq: np.ndarray, count: int) -> None:
+        self.sum += obs_sum
+        self.sumsq += obs_sumsq
+        self.count += int(count)
+
+    def stats(self) -> tuple[np.ndarray, np.ndarray] | None:
+        if self.count == 0:
+            return None
+        mean = self.sum / self.count
+        var = np.maximum(self.sumsq / self.count - mean**2, 0.0)
+        return mean, np.sqrt(var) + self.eps
+
+    def state_dict(self) -> dict:
+        return {"sum": self.sum.copy(), "sumsq": self.sumsq.copy(), "count": self.count}
+
+    def load_state_dict(self, s: dict) -> None:
+        self.sum, self.sumsq, self.count = np.array(s["sum"]), np.array(s["sumsq"]), int(s["count"])

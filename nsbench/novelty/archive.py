@@ -1,0 +1,47 @@
+"""A FIFO ring buffer of behaviours: the kNN archive and the autoencoder's behaviour buffer."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class FIFOArchive:
+    """Keeps the `capacity` most recent rows; `.data` is a view in no particular order
+    (order does not matter to kNN or to minibatch sampling)."""
+
+    def __init__(self, capacity: int, dim: int):
+        if capacity < 1:
+            raise ValueError(f"archive capacity={capacity}: must be >= 1")
+        self.capacity, self.dim = int(capacity), int(dim)
+        self._buf = np.zeros((self.capacity, self.dim), dtype=np.float64)
+        self._head = 0  # next slot to write
+        self._count = 0
+
+    def __len__(self) -> int:
+        return self._count
+
+    @property
+    def data(self) -> np.ndarray:
+        return self._buf[: self._count]
+
+    def add(self, rows: np.ndarray) -> None:
+        rows = np.asarray(rows, dtype=np.float64).reshape(-1, self.dim)
+        if len(rows) >= self.capacity:  # only the newest `capacity` rows survive
+            rows = rows[-self.capacity :]
+        idx = (self._head + np.arange(len(rows))) % self.capacity
+        self._buf[idx] = rows
+        self._head = int((self._head + len(rows)) % self.capacity)
+        self._count = min(self.capacity, self._count + len(rows))
+
+    def ordered(self) -> np.ndarray:
+        """Rows oldest first (for tests and checkpoints)."""
+        if self._count < self.capacity:
+            return self._buf[: self._count].copy()
+        return np.roll(self._buf, -self._head, axis=0)
+
+    def state_dict(self) -> dict:
+        return {"rows": self.ordered()}
+
+    def load_state_dict(self, state: dict) -> None:
+        self._head, self._count = 0, 0
+        self.add(state["rows"])

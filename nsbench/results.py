@@ -1,0 +1,215 @@
+"""Run folders on disk and the one loader that turns any set of them into a tidy DataFrame.
+
+A run folder (Hydra's output dir) holds `.hydra/config.yaml` (the resolved config, written by
+Hydra), `metrics.csv` (one row per generation, appended as the run goes) and `run.json`
+(status, summary, versions). `run.json` says "complete" only after the last generation was
+written, and every write of it is atomic, so a killed run never looks finished.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import platform
+import subprocess
+import tempfile
+import time
+import warnings
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+RUN_FILE = "run.json"
+METRICS_FILE = "metrics.csv"
+CONFIG_FILE = ".hydra/config.yaml"
+FINAL_FRACTION = 0.1
+FINAL_DEFINITION = "mean centre-policy return over the last 10% of generations"
+PACKAGES = ("nsbench", "numpy", "torch", "mujoco", "gymnasium", "hydra-core", "pandas", "rerun-sdk")
+
+
+def final_performance(centre_returns) -> float:
+    """The one definition of 'final performance' used everywhere (see FINAL_DEFINITION)."""
+    x = np.asarray(centre_returns, dtype=np.float64)
+    if x.size == 0:
+        return float("nan")
+    k = max(1, math.ceil(FINAL_FRACTION * x.size))
+    return float(x[-k:].mean())
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write to a temp file in the same folder, fsync, rename: readers see old or new, never half."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _versions() -> dict:
+    out = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def _git_commit() -> str | None:
+    try:
+        here = Path(__file__).resolve().parent
+        res = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+        return res.stdout.strip() if res.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def read_run_json(run_dir: Path) -> dict | None:
+    p = Path(run_dir) / RUN_FILE
+    if not p.exists():
+        return None
+    try:
+        return json.loads(p.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{p}: corrupted run file ({exc})") from exc
+
+
+class RunWriter:
+    """The trainer's callback that writes a run folder."""
+
+    COLUMNS = ("generation", "env_steps", "wall_time", "centre_return", "centre_steps", "pop_return_mean",
+               "pop_return_max", "novelty_mean", "novelty_max", "w", "model_loss", "nonfinite_members",
+               "best_return", "eval_seconds", "generation_seconds")
+
+    def __init__(self, run_dir: Path, generations: int, config_hash: str):
+        self.dir = Path(run_dir)
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.generations, self.config_hash = generations, config_hash
+        self.started = time.time()
+        self.info = {"status": "running", "config_hash": config_hash, "generations": generations,
+                     "started": self.started, "versions": _versions(), "git_commit": _git_commit(),
+                     "host": platform.node()}
+        self._write_info()
+        self._file = open(self.dir / METRICS_FILE, "w", newline="")
+        self._csv = csv.DictWriter(self._file, fieldnames=self.COLUMNS, extrasaction="ignore")
+        self._csv.writeheader()
+        self._file.flush()
+
+    def _write_info(self) -> None:
+        atomic_write_text(self.dir / RUN_FILE, json.dumps(self.info, indent=2, allow_nan=True))
+
+    def rewrite(self, history: list[dict]) -> None:
+        """Put back the rows of a resumed run (metrics.csv then matches the checkpoint)."""
+        for row in history:
+            self._csv.writerow(row)
+        self._file.flush()
+
+    def on_generation(self, record) -> None:
+        row = dict(record.metrics)
+        row["wall_time"] = time.time() - self.started
+        self._csv.writerow(row)
+        self._file.flush()
+
+    def finish(self, history: list[dict]) -> dict:
+        self._file.close()
+        centre = [h["centre_return"] for h in history]
+        self.info.update(status="complete", finished=time.time(), generations_done=len(history),
+                         final_performance=final_performance(centre), final_definition=FINAL_DEFINITION,
+                         best_return=float(max(centre)), env_steps=int(history[-1]["env_steps"]),
+                         wall_seconds=time.time() - self.started)
+        self._write_info()
+        return self.info
+
+    def fail(self, error: str) -> None:
+        if not self._file.closed:
+            self._file.close()
+        self.info.update(status="failed", error=error, finished=time.time())
+        self._write_info()
+
+
+# --- loading -------------------------------------------------------------------------------
+
+def _flatten(d, prefix=""):
+    out = {}
+    for k, v in (d or {}).items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        elif isinstance(v, (list, tuple)):
+            out[key] = ",".join(str(x) for x in v)
+        else:
+            out[key] = v
+    return out
+
+
+def run_dirs(*paths) -> list[Path]:
+    """Every run folder (one holding run.json) under the given folders, sorted."""
+    found = set()
+    for p in paths:
+        p = Path(p)
+        if (p / RUN_FILE).exists():
+            found.add(p)
+        found.update(f.parent for f in p.rglob(RUN_FILE))
+    return sorted(found)
+
+
+def read_config(run_dir: Path) -> dict:
+    """The resolved config as plain data (yaml.safe_load: nothing is instantiated)."""
+    p = Path(run_dir) / CONFIG_FILE
+    try:
+        return yaml.safe_load(p.read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"{p}: unreadable config ({exc})") from exc
+
+
+def _check_metrics(run_dir: Path, info: dict) -> pd.DataFrame:
+    p = Path(run_dir) / METRICS_FILE
+    try:
+        df = pd.read_csv(p)
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise ValueError(f"{p}: unreadable metrics ({exc})") from exc
+    want = int(info.get("generations_done", info.get("generations", len(df))))
+    if len(df) != want or "centre_return" not in df or df["generation"].tolist() != list(range(want)):
+        raise ValueError(f"{p}: truncated or corrupted metrics ({len(df)} rows, run.json says {want})")
+    return df
+
+
+def load(*paths, include_incomplete: bool = False, per: str = "generation") -> pd.DataFrame:
+    """A tidy DataFrame over every run under `paths`, config values as dotted columns.
+
+    per="generation": one row per (run, generation) with the metrics; per="run": one row per
+    run with its summary (final_performance, best_return, ...). Runs that are not complete are
+    skipped with a warning naming them, unless include_incomplete=True (then `status` tells).
+    A complete run whose files are damaged raises ValueError naming the file.
+    """
+    if per not in ("generation", "run"):
+        raise ValueError(f"per={per!r}: allowed are 'generation', 'run'")
+    frames = []
+    for d in run_dirs(*paths):
+        info = read_run_json(d)
+        status = info.get("status")
+        if status != "complete" and not include_incomplete:
+            warnings.warn(f"skipping {status} run {d}", stacklevel=2)
+            continue
+        cfg = _flatten(read_config(d))
+        meta = {"run_dir": str(d), "status": status, **cfg}
+        if per == "run":
+            keep = ("final_performance", "best_return", "env_steps", "wall_seconds", "generations_done", "error")
+            frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in keep}}]))
+        else:
+            df = _check_metrics(d, info) if status == "complete" else pd.read_csv(d / METRICS_FILE)
+            frames.append(df.assign(**meta))
+    if not frames:
+        return pd.DataFrame()
+    return pd.concat(frames, ignore_index=True)

@@ -1,0 +1,30 @@
+"""Every random stream derives from (seed, generation, member, stream).
+
+Deriving each member's stream on its own (instead of drawing a generation's numbers from one
+generator in sequence) means adding a member, or splitting the population over workers, never
+shifts the numbers any other member sees.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Stream identifiers: never renumber them, or old seeds stop reproducing old runs.
+PERTURBATION = 0
+ENV_RESET = 1
+ACTION_NOISE = 2
+LAYER_CHOICE = 3
+POLICY_INIT = 4
+NOVELTY_MODEL = 5
+CENTRE = 2**31 - 1  # the member index used for the centre policy's own streams
+
+
+def rng(seed: int, generation: int, member: int, stream: int) -> np.random.Generator:
+    """A numpy Generator for one (seed, generation, member, stream) cell."""
+    return np.random.default_rng(np.random.SeedSequence([seed, generation, member, stream]))
+
+
+def int_seed(seed: int, generation: int, member: int, stream: int) -> int:
+    """A 32-bit integer seed for libraries that take an int (gymnasium resets, torch)."""
+    ss = np.random.SeedSequence([seed, generation, member, stream])
+    return int(ss.generate_state(1, dtype=np.uint32)[0])

@@ -1,0 +1,54 @@
+import numpy as np
+import pytest
+
+from nsbench.envs.behaviors import sample_steps
+from nsbench.envs.gym_backend import GymEvaluator
+from nsbench.envs.tasks import TaskSpec
+
+HOPPER = TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz")
+IP = TaskSpec("inverted_pendulum", "InvertedPendulum-v5", 1000, "joint_positions", "pole_tip_xz")
+
+
+def test_sample_steps_cover_the_horizon():
+    s = sample_steps(1000, 50)
+    assert len(s) == 50 and s[-1] == 1000 and s[0] == 20 and np.all(np.diff(s) == 20)
+    with pytest.raises(ValueError, match="behavior.length=1"):
+        sample_steps(100, 1)
+    with pytest.raises(ValueError, match="behavior.length=200"):
+        sample_steps(100, 200)
+
+
+def test_bc_has_length_l_and_holds_last_position_after_a_fall():
+    ev = GymEvaluator(HOPPER, behavior_length=20, horizon=200)
+    rng = np.random.default_rng(0)
+    params = rng.normal(scale=2.0, size=(4, ev.policy.n_params))  # wild policies fall quickly
+    out = ev.run(params, reset_seeds=[1, 2, 3, 4])
+    assert out.behaviors.shape == (4, 40)
+    bc = out.behaviors.reshape(4, 20, 2)
+    fell = np.flatnonzero(out.steps < 200)
+    assert len(fell) > 0
+    for i in fell:
+        first_after = np.searchsorted(ev.samples, out.steps[i])
+        held = bc[i, first_after:]
+        assert np.all(held == held[-1])  # the position at the fall, held to the end
+    assert np.all(bc[:, :, 0] >= 0.0)    # backward offsets clipped
+
+
+def test_backward_motion_is_clipped_to_zero():
+    env = HOPPER.make()
+    env.reset(seed=0)
+    from nsbench.envs.behaviors import BC_FUNCTIONS
+
+    bc = BC_FUNCTIONS["forward_offset_xz"]
+    start = bc.start(env)
+    env.data.qpos[0] -= 1.0
+    assert bc.fn(env, start)[0] == 0.0
+    env.data.qpos[0] += 3.0
+    assert bc.fn(env, start)[0] == pytest.approx(2.0)
+
+
+def test_pendulum_bc_is_cart_and_pole():
+    ev = GymEvaluator(IP, behavior_length=5, horizon=50)
+    out = ev.run(np.zeros((1, ev.policy.n_params)), reset_seeds=[0])
+    assert out.behaviors.shape == (1, 10)
+    assert np.isfinite(out.traces).all()

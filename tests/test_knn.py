@@ -1,0 +1,46 @@
+import numpy as np
+import pytest
+
+from nsbench.novelty import KNNNovelty
+
+
+def brute_force(queries, archive, k, squared):
+    out = []
+    for q in queries:
+        d = np.array([np.sum((q - a) ** 2) for a in archive])
+        d = d if squared else np.sqrt(d)
+        out.append(np.sort(d)[: min(k, len(archive))].mean())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("metric", ["euclidean", "sqeuclidean"])
+@pytest.mark.parametrize("chunk_rows", [7, 65536])
+def test_matches_brute_force(metric, chunk_rows):
+    rng = np.random.default_rng(0)
+    knn = KNNNovelty(dim=5, k=10, archive_size=100, metric=metric, chunk_rows=chunk_rows)
+    archive = rng.normal(size=(60, 5))
+    knn.add(archive)
+    q = rng.normal(size=(13, 5))
+    np.testing.assert_allclose(knn.score(q), brute_force(q, archive, 10, metric == "sqeuclidean"), rtol=1e-9, atol=1e-9)
+
+
+def test_fifo_eviction_keeps_most_recent():
+    knn = KNNNovelty(dim=1, k=1, archive_size=3)
+    knn.add(np.array([[0.0], [1.0]]))
+    knn.add(np.array([[2.0], [3.0], [4.0]]))
+    assert sorted(knn.archive.data[:, 0]) == [2.0, 3.0, 4.0]
+    assert knn.archive.ordered()[:, 0].tolist() == [2.0, 3.0, 4.0]
+    # 0 was evicted: a query at 0 is now 2 away from its nearest neighbour
+    assert knn.score(np.array([[0.0]]))[0] == pytest.approx(2.0)
+
+
+def test_empty_archive_scores_zero_and_few_entries_average_all():
+    knn = KNNNovelty(dim=2, k=10, archive_size=50)
+    assert knn.score(np.ones((4, 2))).tolist() == [0.0] * 4
+    knn.add(np.array([[0.0, 0.0], [3.0, 4.0]]))
+    assert knn.score(np.array([[0.0, 0.0]]))[0] == pytest.approx(2.5)  # mean of 0 and 5
+
+
+def test_archive_smaller_than_k_is_rejected():
+    with pytest.raises(ValueError, match="archive_size=5"):
+        KNNNovelty(dim=2, k=10, archive_size=5)
