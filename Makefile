@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 report browse clean-venv
+.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 report browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
@@ -29,3 +29,10 @@ test-slow: $(BIN)/.installed    ## full-length parity episodes and the memory so
 
 clean-venv:
 	rm -rf $(VENV)
+
+RUN ?= results
+browse: $(BIN)/.installed       ## open saved recordings: make browse RUN=results/sweeps/sparsity/quick
+	$(BIN)/rerun $$(find $(RUN) -name '*.rrd' | sort)
+
+browse-web: $(BIN)/.installed   ## the same in a web viewer on localhost (headless machines)
+	$(BIN)/rerun --serve-web --bind 127.0.0.1 $$(find $(RUN) -name '*.rrd' | sort)

@@ -148,4 +148,3 @@ def validate(cfg: Mapping) -> None:
     _int(cfg, "rerun.every", 1)
     _int(cfg, "rerun.max_paths", 0)
     _int(cfg, "rerun.archive_points", 0)
-    _int(cfg, "rerun.centre_episode_every", 0)

@@ -3,7 +3,6 @@ mode: "spawn"
 every: 1                 # log every k-th generation
 max_paths: 50            # at most this many population paths per logged generation
 archive_points: 500      # at most this many archived behaviours drawn
-centre_episode_every: 0  # >0: every N generations, the centre episode's body positions in 3-D
 address: null            # connect: host:port of a running viewer (default: the local viewer)
 web_port: 9090           # serve: the web viewer's port (bound to localhost)
 grpc_port: 9876

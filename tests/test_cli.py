@@ -1,0 +1,78 @@
+"""End to end through `python -m nsbench`, as a user types it."""
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from nsbench import results
+from tests.conftest import ROOT, run_cli
+
+METHODS = ["es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae"]
+
+
+@pytest.mark.parametrize("env", ["inverted_pendulum", "hopper"])
+def test_every_method_runs_smoke_and_writes_complete_results(tmp_path, env):
+    for method in METHODS:
+        d = tmp_path / method
+        run_cli(f"env={env}", f"method={method}", "budget=smoke", "rerun=off", f"hydra.run.dir={d}")
+        info = json.loads((d / "run.json").read_text())
+        assert info["status"] == "complete" and info["generations_done"] == 3
+        df = results.load(d)
+        assert len(df) == 3 and df["method.name"].eq(method).all() and df["env.name"].eq(env).all()
+        for col in ("generation", "env_steps", "wall_time", "centre_return", "pop_return_mean", "pop_return_max",
+                    "novelty_mean", "novelty_max", "w", "model_loss"):
+            assert col in df
+        if method == "es":
+            assert df["novelty_mean"].isna().all() and (df["w"] == 1.0).all()
+        else:
+            assert df["novelty_mean"].notna().all()
+        if method.startswith("ns_"):
+            assert (df["w"] == 0.0).all()
+        assert df["model_loss"].notna().all() == method.endswith("_ae")
+
+
+def test_same_config_and_seed_gives_identical_metrics(tmp_path):
+    frames = []
+    for i in range(2):
+        d = tmp_path / f"r{i}"
+        run_cli("method=nsr_ae", "budget=smoke", "rerun=off", "generations=5", "pressure.patience=1",
+                f"hydra.run.dir={d}")
+        frames.append(pd.read_csv(d / "metrics.csv"))
+    timing = ["wall_time", "eval_seconds", "generation_seconds"]
+    pd.testing.assert_frame_equal(frames[0].drop(columns=timing), frames[1].drop(columns=timing))
+    other = tmp_path / "seed1"
+    run_cli("method=nsr_ae", "budget=smoke", "rerun=off", "generations=5", "seed=1", f"hydra.run.dir={other}")
+    assert not pd.read_csv(other / "metrics.csv")["centre_return"].equals(frames[0]["centre_return"])
+
+
+def test_sparsity_sweep_smoke_one_complete_run_per_grid_point(tmp_path):
+    sweep_dir = tmp_path / "sweep"
+    run_cli("+sweep=sparsity", "budget=smoke", "rerun=off", "quiet=true", f"hydra.sweep.dir={sweep_dir}")
+    runs = results.load(sweep_dir, per="run")
+    # 2 tasks (smoke) x 2 methods x 3 sparsities x 3 hidden configs x 1 seed
+    assert len(runs) == 36 and runs["status"].eq("complete").all()
+    grid = runs[["env.name", "method.name", "novelty.sparsity", "novelty.hidden", "seed"]].drop_duplicates()
+    assert len(grid) == 36
+    assert set(runs["novelty.sparsity"]) == {0.25, 0.5, 1.0}
+    assert set(runs["novelty.hidden"]) == {"50", "100", "100,50"}
+
+
+@pytest.mark.parametrize("sweep", sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml")))
+@pytest.mark.parametrize("budget", ["smoke", "quick", "paper"])
+def test_every_sweep_composes(sweep, budget):
+    from hydra import compose, initialize_config_dir
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"+sweep={sweep}", f"budget={budget}"], return_hydra_config=True)
+    params = cfg.hydra.sweeper.params
+    assert "seed" in params and params["seed"]
+    assert str(cfg.hydra.sweep.dir).endswith(f"{sweep}/{budget}")
+
+
+def test_paper_budget_uses_per_task_generations():
+    from tests.conftest import smoke_config
+
+    assert smoke_config(budget="paper", env="hopper")["generations"] == 3000
+    assert smoke_config(budget="paper", env="half_cheetah")["generations"] == 2000

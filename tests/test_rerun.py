@@ -1,0 +1,91 @@
+"""The Rerun adapter, read back through the `rerun` CLI that ships with the wheel."""
+
+import os
+import re
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nsbench.envs.rollout import Rollouts
+from nsbench.trainer import GenerationRecord
+from tests.conftest import ROOT, run_cli
+
+RERUN = str(Path(sys.executable).with_name("rerun"))
+
+
+def entity_rows(rrd: Path) -> Counter:
+    """Rows logged per (entity path) in a recording, from `rerun rrd print -v`."""
+    env = dict(os.environ, RERUN_ANALYTICS="0")
+    out = subprocess.run([RERUN, "rrd", "print", "-v", str(rrd)], capture_output=True, text=True, env=env,
+                         check=True).stdout
+    rows = Counter()
+    for m in re.finditer(r"with (\d+) rows .*? - (/\S+) - data columns: \[(.*?)\]", out):
+        if "Blueprint" not in m.group(3) and "SeriesLines" not in m.group(3):
+            rows[m.group(2)] += int(m.group(1))
+    return rows
+
+
+def fake_record(g, m=6, length=5):
+    rng = np.random.default_rng(g)
+    pop = Rollouts(rng.normal(size=m), rng.normal(size=(m, length * 2)), rng.normal(size=(m, length, 2)),
+                   np.full(m, 10), np.zeros(2), np.zeros(2), 0)
+    metrics = {"generation": g, "centre_return": 1.0 + g, "pop_return_mean": 0.5, "pop_return_max": 2.0,
+               "novelty_mean": 0.3, "novelty_max": 0.9, "w": 0.5, "model_loss": 0.1}
+    return GenerationRecord(g, metrics, pop, pop.take(slice(0, 1)), rng.random(m), rng.normal(size=(20, length * 2)))
+
+
+def test_adapter_logs_expected_entities_per_generation(tmp_path):
+    from nsbench.viz.rerun_recorder import RerunRecorder
+
+    rec = RerunRecorder("save", tmp_path, application_id="nsbench_test", recording_id="r1", bc_dim=2,
+                        behavior_length=5, every=2, max_paths=4)
+    for g in range(6):
+        rec.on_generation(fake_record(g))
+    rec.close()
+    rows = entity_rows(tmp_path / "recording.rrd")
+    for k in ("centre_return", "pop_return_mean", "pop_return_max"):
+        assert rows[f"/metrics/returns/{k}"] == 6
+    assert rows["/metrics/pressure/w"] == 6
+    for path in ("/paths/population", "/paths/centre", "/behavior/population", "/behavior/archive"):
+        assert rows[path] == 3, path  # every=2: generations 0, 2, 4
+
+
+def test_sanitized_ids():
+    from nsbench.viz.rerun_recorder import sanitize
+
+    assert sanitize("env=hopper,method=ns_ae,novelty.hidden=[100,50],seed=0") == \
+        "env_hopper_method_ns_ae_novelty.hidden_100_50_seed_0"
+
+
+def test_smoke_run_with_save_writes_recording(tmp_path):
+    d = tmp_path / "run"
+    run_cli("budget=smoke", "method=ns_knn", "env=hopper", "rerun=save", f"hydra.run.dir={d}")
+    rrd = d / "recording.rrd"
+    assert rrd.stat().st_size > 0
+    rows = entity_rows(rrd)
+    assert rows["/metrics/returns/centre_return"] == 3 and rows["/paths/population"] == 3
+
+
+def test_rerun_off_writes_nothing_and_never_imports_rerun(tmp_path):
+    code = (
+        "import sys; from tests.conftest import smoke_config; from nsbench.cli import run; "
+        f"run(smoke_config(rerun='off'), {str(tmp_path)!r}); "
+        "assert not any(m == 'rerun' or m.startswith('rerun.') for m in sys.modules), 'rerun imported'"
+    )
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True)
+    assert (tmp_path / "run.json").exists() and not list(tmp_path.glob("*.rrd"))
+
+
+def test_spawn_without_display_says_so_and_run_goes_on(tmp_path):
+    env_no_display = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    d = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "budget=smoke", "rerun=spawn", f"hydra.run.dir={d}"],
+                          cwd=ROOT, env=env_no_display, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    warn = [ln for ln in proc.stdout.splitlines() if "rerun=spawn" in ln]
+    assert len(warn) == 1 and "rerun=save" in warn[0] and "rerun=serve" in warn[0]
+    assert (d / "recording.rrd").stat().st_size > 0
