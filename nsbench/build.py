@@ -9,7 +9,7 @@ import json
 import numpy as np
 
 from nsbench import seeding
-from nsbench.envs.gym_backend import GymEvaluator
+from nsbench.envs.evaluator import PopulationEvaluator
 from nsbench.envs.tasks import TaskSpec
 from nsbench.es import ES
 from nsbench.normalizer import ObsNormalizer
@@ -30,18 +30,20 @@ def config_hash(cfg: dict) -> str:
 def task_spec(cfg: dict) -> TaskSpec:
     e = cfg["env"]
     return TaskSpec(name=e["name"], gym_id=e["gym_id"], max_episode_steps=int(e["max_episode_steps"]),
-                    bc=e["bc"], trace=e.get("trace"), kwargs=dict(e.get("kwargs") or {}))
+                    bc=e["bc"], trace=e.get("trace"), trace_args=dict(e.get("trace_args") or {}),
+                    kwargs=dict(e.get("kwargs") or {}))
 
 
 def make_evaluator(cfg: dict):
     task = task_spec(cfg)
     kwargs = dict(behavior_length=cfg["behavior"]["length"], horizon=task.max_episode_steps,
-                  hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"])
+                  hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"],
+                  backend=cfg["backend"])
     workers = int(cfg.get("workers", 1))
     if workers > 1:
         from nsbench.envs.parallel import ParallelEvaluator
         return ParallelEvaluator(task, workers=workers, **kwargs)
-    return GymEvaluator(task, **kwargs)
+    return PopulationEvaluator(task, **kwargs)
 
 
 def make_novelty(cfg: dict, dim: int):

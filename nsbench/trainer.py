@@ -14,7 +14,7 @@ from typing import Callable, Protocol
 import numpy as np
 
 from nsbench import seeding
-from nsbench.envs.gym_backend import member_seeds
+from nsbench.envs.evaluator import member_seeds
 from nsbench.envs.rollout import Rollouts
 from nsbench.es import ES, centred_ranks
 from nsbench.normalizer import ObsNormalizer

@@ -2,11 +2,12 @@ import numpy as np
 import pytest
 
 from nsbench.envs.behaviors import sample_steps
-from nsbench.envs.gym_backend import GymEvaluator
+from nsbench.envs.evaluator import PopulationEvaluator
 from nsbench.envs.tasks import TaskSpec
 
 HOPPER = TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz")
-IP = TaskSpec("inverted_pendulum", "InvertedPendulum-v5", 1000, "joint_positions", "pole_tip_xz")
+IP = TaskSpec("inverted_pendulum", "InvertedPendulum-v5", 1000, "joint_positions", "pole_tip_xz",
+              {"pole_lengths": [0.6]})
 
 
 def test_sample_steps_cover_the_horizon():
@@ -19,7 +20,7 @@ def test_sample_steps_cover_the_horizon():
 
 
 def test_bc_has_length_l_and_holds_last_position_after_a_fall():
-    ev = GymEvaluator(HOPPER, behavior_length=20, horizon=200)
+    ev = PopulationEvaluator(HOPPER, behavior_length=20, horizon=200)
     rng = np.random.default_rng(0)
     params = rng.normal(scale=2.0, size=(4, ev.policy.n_params))  # wild policies fall quickly
     out = ev.run(params, reset_seeds=[1, 2, 3, 4])
@@ -35,20 +36,28 @@ def test_bc_has_length_l_and_holds_last_position_after_a_fall():
 
 
 def test_backward_motion_is_clipped_to_zero():
-    env = HOPPER.make()
-    env.reset(seed=0)
     from nsbench.envs.behaviors import BC_FUNCTIONS
 
     bc = BC_FUNCTIONS["forward_offset_xz"]
-    start = bc.start(env)
-    env.data.qpos[0] -= 1.0
-    assert bc.fn(env, start)[0] == 0.0
-    env.data.qpos[0] += 3.0
-    assert bc.fn(env, start)[0] == pytest.approx(2.0)
+    qpos = np.array([[0.5, 1.25, 0.0], [0.5, 1.25, 0.0]])
+    start = bc.start(qpos)
+    qpos[0, 0] -= 1.0
+    qpos[1, 0] += 2.0
+    qpos[1, 1] -= 0.5
+    np.testing.assert_allclose(bc.fn(qpos, start), [[0.0, 0.0], [2.0, -0.5]])
+
+
+def test_pole_tip_matches_the_model_site():
+    env = TaskSpec("idp", "InvertedDoublePendulum-v5", 1000, "joint_positions").make()
+    env.reset(seed=3)
+    from nsbench.envs.behaviors import pole_tip_xz
+
+    tip = pole_tip_xz(env.data.qpos[None], pole_lengths=(0.6, 0.6))[0]
+    np.testing.assert_allclose(tip, env.data.site_xpos[0][[0, 2]], atol=1e-9)
 
 
 def test_pendulum_bc_is_cart_and_pole():
-    ev = GymEvaluator(IP, behavior_length=5, horizon=50)
+    ev = PopulationEvaluator(IP, behavior_length=5, horizon=50)
     out = ev.run(np.zeros((1, ev.policy.n_params)), reset_seeds=[0])
     assert out.behaviors.shape == (1, 10)
     assert np.isfinite(out.traces).all()

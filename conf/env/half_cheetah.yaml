@@ -3,5 +3,6 @@ gym_id: HalfCheetah-v5
 max_episode_steps: 1000
 bc: forward_offset_xz      # torso (x, z) from the start, x clipped at 0
 trace: root_xz
+trace_args: {}
 kwargs: {}
 paper_generations: 2000

@@ -3,5 +3,6 @@ gym_id: InvertedDoublePendulum-v5
 max_episode_steps: 1000
 bc: joint_positions        # cart position, pole and pole2 angles
 trace: pole_tip_xz
+trace_args: {pole_lengths: [0.6, 0.6]}
 kwargs: {}
 paper_generations: 2000

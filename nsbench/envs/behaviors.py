@@ -1,9 +1,10 @@
-"""Behaviour characteristics (BCs) and display traces, read from a MuJoCo env's state.
+"""Behaviour characteristics (BCs) and display traces, computed from a batch of joint positions.
 
-A BC function maps (env, start) -> a small position vector; the evaluator samples it at L
-equally spaced times over the episode and flattens the result. `start` is what the same
-function's `start` hook returned right after reset (e.g. the torso's initial position), so BCs
-can be relative to the start. A new task needs at most one new function registered here.
+A BC function maps (qpos (m, nq), start) -> (m, d); the evaluator samples it at L equally
+spaced times over the episode and flattens the result. `start` is what the function's `start`
+hook returned from qpos right after reset, so BCs can be relative to the start. Working on
+plain qpos arrays lets every backend share these functions. A new task needs at most one new
+function registered here.
 """
 
 from __future__ import annotations
@@ -17,11 +18,13 @@ TRACE_FUNCTIONS: dict[str, Callable] = {}
 
 
 class BehaviorFn:
-    def __init__(self, fn: Callable, dim: Callable[[object], int], start: Callable | None = None):
-        self.fn, self.dim, self.start = fn, dim, start or (lambda env: None)
+    def __init__(self, fn: Callable, dim: Callable[[int], int], start: Callable | None = None):
+        self.fn, self.dim = fn, dim
+        self.start = start or (lambda qpos: None)
 
 
-def register_bc(name: str, dim: Callable[[object], int], start: Callable | None = None):
+def register_bc(name: str, dim: Callable[[int], int], start: Callable | None = None):
+    """dim: nq -> BC dimension per sample."""
     def deco(fn):
         BC_FUNCTIONS[name] = BehaviorFn(fn, dim, start)
         return fn
@@ -37,43 +40,39 @@ def register_trace(name: str):
 
 # --- behaviour characteristics -------------------------------------------------------------
 
-@register_bc("joint_positions", dim=lambda env: env.unwrapped.model.nq)
-def joint_positions(env, start):
-    """Pendulums: cart position and pole hinge angles (qpos), as the paper's 'cart and pole
-    positions'."""
-    return env.unwrapped.data.qpos.copy()
+@register_bc("joint_positions", dim=lambda nq: nq)
+def joint_positions(qpos, start):
+    """Pendulums: cart position and pole hinge angles, the paper's 'cart and pole positions'."""
+    return qpos.copy()
 
 
-@register_bc("forward_offset_xz", dim=lambda env: 2,
-             start=lambda env: env.unwrapped.data.qpos[:2].copy())
-def forward_offset_xz(env, start):
+@register_bc("forward_offset_xz", dim=lambda nq: 2, start=lambda qpos: qpos[:, :2].copy())
+def forward_offset_xz(qpos, start):
     """Planar locomotion: torso (x, z) relative to its position after reset, x clipped at 0 so
-    running backwards is not novel. qpos[0:2] are the rootx/rootz slide joints in the gymnasium
+    running backwards is not novel. qpos[0:2] are the rootx/rootz slide joints of the gymnasium
     Hopper and HalfCheetah models."""
-    off = env.unwrapped.data.qpos[:2] - start
-    off[0] = max(off[0], 0.0)
+    off = qpos[:, :2] - start
+    off[:, 0] = np.maximum(off[:, 0], 0.0)
     return off
 
 
 # --- display traces (2-D points for the Rerun view; never used for novelty) ------------------
 
 @register_trace("root_xz")
-def root_xz(env):
+def root_xz(qpos):
     """Torso x-z in world coordinates: shows hops, falls and backward runs."""
-    return env.unwrapped.data.qpos[:2].copy()
+    return qpos[:, :2].copy()
 
 
 @register_trace("pole_tip_xz")
-def pole_tip_xz(env):
-    """Tip of the last pole in world x-z: the site 'tip' if the model has one, else the far end
-    of the last geom (2 * geom centre - body origin, for a capsule starting at its body)."""
-    u = env.unwrapped
-    if u.model.nsite:
-        p = u.data.site_xpos[-1]
-    else:
-        g = u.model.ngeom - 1
-        p = 2.0 * u.data.geom_xpos[g] - u.data.xpos[u.model.geom_bodyid[g]]
-    return np.array([p[0], p[2]])
+def pole_tip_xz(qpos, pole_lengths=(0.6,)):
+    """Tip of the last pole in world x-z, from the cart position qpos[0] and the hinge angles
+    qpos[1:] of a chain of poles of the given lengths (0.6 m each in the gymnasium models)."""
+    angles = np.cumsum(qpos[:, 1 : 1 + len(pole_lengths)], axis=1)
+    lengths = np.asarray(pole_lengths)
+    x = qpos[:, 0] + (lengths * np.sin(angles)).sum(axis=1)
+    z = (lengths * np.cos(angles)).sum(axis=1)
+    return np.stack([x, z], axis=1)
 
 
 def sample_steps(horizon: int, length: int) -> np.ndarray:

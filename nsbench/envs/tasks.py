@@ -16,6 +16,7 @@ class TaskSpec:
     max_episode_steps: int
     bc: str
     trace: str | None = None
+    trace_args: dict = field(default_factory=dict)
     kwargs: dict = field(default_factory=dict)
 
     def make(self):

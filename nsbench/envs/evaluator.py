@@ -1,0 +1,115 @@
+"""Population evaluation: all members' episodes stepped together, one batched policy forward
+per control step, over a vector env (gymnasium's reference envs or the fast MuJoCo backend).
+
+run(params (m, P), reset_seeds (m,)) -> Rollouts. The evaluator knows nothing of ES.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nsbench import seeding
+from nsbench.envs import vec_mujoco
+from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS, sample_steps
+from nsbench.envs.rollout import Rollouts
+from nsbench.envs.tasks import TaskSpec
+from nsbench.envs.vec_gym import GymVecEnv
+from nsbench.policy import MLPPolicy
+
+BACKENDS = ("auto", "mujoco", "gym")
+
+
+def make_vec_env(task: TaskSpec, backend: str, members: int = 1):
+    if backend not in BACKENDS:
+        raise ValueError(f"backend={backend!r}: allowed are {', '.join(BACKENDS)}")
+    if backend == "mujoco" or (backend == "auto" and vec_mujoco.supports(task)):
+        return vec_mujoco.MuJoCoVecEnv(task, members)
+    return GymVecEnv(task, members)
+
+
+class PopulationEvaluator:
+    def __init__(self, task: TaskSpec, behavior_length: int, horizon: int | None = None,
+                 hidden=(64, 64), stochastic: bool = False, backend: str = "auto"):
+        task.validate()
+        self.task = task
+        self.horizon = int(horizon or task.max_episode_steps)
+        self.vec = make_vec_env(task, backend)
+        self.backend = type(self.vec).__name__
+        self.bc = BC_FUNCTIONS[task.bc]
+        self.trace_fn = TRACE_FUNCTIONS.get(task.trace) if task.trace else None
+        self.trace_args = dict(task.trace_args or {})
+        self.bc_dim = self.bc.dim(self.vec.model.nq)
+        self.length = int(behavior_length)
+        self.samples = sample_steps(self.horizon, self.length)
+        self.slot_of_step = np.full(self.horizon + 1, -1)
+        self.slot_of_step[self.samples] = np.arange(self.length)
+        self.policy = MLPPolicy(obs_dim=self.vec.obs_dim, act_dim=len(self.vec.act_low), act_low=self.vec.act_low,
+                                act_high=self.vec.act_high, hidden=tuple(hidden), stochastic=stochastic)
+
+    @property
+    def behavior_dim(self) -> int:
+        return self.length * self.bc_dim
+
+    def _record(self, bcs, traces, idx, starts, first, last):
+        """Write the current positions of members idx into sample slots [first, last[j])."""
+        q = self.vec.qpos(idx)
+        point = self.bc.fn(q, starts[idx] if starts is not None else None)
+        trace = self.trace_fn(q, **self.trace_args) if self.trace_fn else None
+        for j, i in enumerate(idx):
+            bcs[i, first:last[j]] = point[j]
+            if trace is not None:
+                traces[i, first:last[j]] = trace[j]
+
+    def run(self, params: np.ndarray, reset_seeds, noise_seeds=None, obs_norm=None) -> Rollouts:
+        """One episode per row of `params`. noise_seeds: per-member seeds for the stochastic
+        policy's action noise (a negative seed, or None: the mean action); obs_norm: (mean, std)."""
+        params = np.atleast_2d(params)
+        m = len(params)
+        if self.vec.members < m:
+            self.vec.resize(m)
+        layers = self.policy.unflatten(params)
+        obs = self.vec.reset(reset_seeds)
+        starts = self.bc.start(self.vec.qpos(np.arange(m)))
+        noise_rngs = None
+        if self.policy.stochastic and noise_seeds is not None:
+            noise_rngs = [np.random.default_rng(int(s)) if s >= 0 else None for s in noise_seeds]
+        returns = np.zeros(m)
+        steps = np.zeros(m, dtype=np.int64)
+        bcs = np.zeros((m, self.length, self.bc_dim))
+        traces = np.full((m, self.length, 2), np.nan)
+        alive = np.arange(m)
+        obs_sum, obs_sumsq, obs_count = obs.sum(0), (obs**2).sum(0), m
+        noise = np.zeros((m, self.policy.act_dim)) if noise_rngs is not None else None
+        for t in range(1, self.horizon + 1):
+            # The forward pass runs for all m members (finished ones on their last observation):
+            # cheaper than gathering the live members' weights every step.
+            x = obs if obs_norm is None else np.clip((obs - obs_norm[0]) / obs_norm[1], -5.0, 5.0)
+            if noise is not None:
+                for i in alive:
+                    if noise_rngs[i] is not None:
+                        noise[i] = noise_rngs[i].standard_normal(self.policy.act_dim)
+            actions = self.policy.act(layers, x, noise)[alive]
+            o, r, term = self.vec.step(alive, actions)
+            returns[alive] += r
+            steps[alive] = t
+            obs[alive] = o
+            slot = int(self.slot_of_step[t])
+            rec = term | (slot >= 0)
+            if rec.any():
+                first = slot if slot >= 0 else int(np.searchsorted(self.samples, t))
+                last = np.where(term[rec], self.length, slot + 1)
+                self._record(bcs, traces, alive[rec], starts, first, last)
+            live = o[~term]
+            obs_sum += live.sum(0)
+            obs_sumsq += (live**2).sum(0)
+            obs_count += len(live)
+            alive = alive[~term]
+            if len(alive) == 0:
+                break
+        return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count)
+
+
+def member_seeds(seed: int, generation: int, members: int, stream: int) -> np.ndarray:
+    """Seeds for `members` perturbed members and then the centre (last row)."""
+    ids = list(range(members)) + [seeding.CENTRE]
+    return np.array([seeding.int_seed(seed, generation, i, stream) for i in ids], dtype=np.int64)

@@ -1,0 +1,163 @@
+"""The fast backend: the population's MjData stepped directly, observations, rewards and
+terminations computed for all members at once with numpy.
+
+Each kernel below restates one gymnasium v5 task (obs, reward, termination, reset noise) over
+a batch; the model comes from gymnasium itself, and mj_step is called exactly as gymnasium
+calls it, so trajectories match gymnasium's to floating-point tolerance (tests/test_parity.py).
+What is skipped: gymnasium's per-step Python wrappers, info dicts, and mj_rnePostConstraint
+(it only fills cacc/cfrc_*, which none of these tasks reads).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from gymnasium.utils import seeding as gym_seeding
+
+
+class Kernel:
+    """Defaults shared by the kernels; each subclass states one gymnasium v5 task."""
+    noise_scale: float
+    qvel_gaussian = False  # reset: qvel noise N(0, scale) instead of U(-scale, scale)
+    extras = False         # needs site_xpos / qfrc_constraint from the MjData
+
+    def reset_noise(self, rng, init_qpos, init_qvel):
+        s = self.noise_scale
+        qpos = init_qpos + rng.uniform(low=-s, high=s, size=init_qpos.size)
+        if self.qvel_gaussian:
+            qvel = init_qvel + s * rng.standard_normal(init_qvel.size)
+        else:
+            qvel = init_qvel + rng.uniform(low=-s, high=s, size=init_qvel.size)
+        return qpos, qvel
+
+
+class InvertedPendulumV5(Kernel):
+    noise_scale = 0.01
+
+    def observe(self, q, v, ex):
+        return np.concatenate([q, v], axis=1)
+
+    def outcome(self, q, v, ex, x_before, actions, dt, obs):
+        term = ~np.isfinite(obs).all(axis=1) | (np.abs(obs[:, 1]) > 0.2)
+        return (~term).astype(np.float64), term
+
+
+class InvertedDoublePendulumV5(Kernel):
+    noise_scale = 0.1
+    qvel_gaussian = True
+    extras = True  # ex[:, 0:3] = site_xpos[0], ex[:, 3] = qfrc_constraint[0]
+
+    def observe(self, q, v, ex):
+        return np.concatenate([q[:, :1], np.sin(q[:, 1:]), np.cos(q[:, 1:]), np.clip(v, -10, 10),
+                               np.clip(ex[:, 3:4], -10, 10)], axis=1)
+
+    def outcome(self, q, v, ex, x_before, actions, dt, obs):
+        x, y = ex[:, 0], ex[:, 2]
+        term = y <= 1
+        v1, v2 = v[:, 1], v[:, 2]
+        dist_penalty = 0.01 * x**2 + (y - 2) ** 2
+        vel_penalty = 1e-3 * v1**2 + 5e-3 * v2**2
+        return 10.0 * (~term) - dist_penalty - vel_penalty, term
+
+
+class HalfCheetahV5(Kernel):
+    noise_scale = 0.1
+    qvel_gaussian = True
+
+    def observe(self, q, v, ex):
+        return np.concatenate([q[:, 1:], v], axis=1)
+
+    def outcome(self, q, v, ex, x_before, actions, dt, obs):
+        reward = (q[:, 0] - x_before) / dt - 0.1 * np.sum(np.square(actions), axis=1)
+        return reward, np.zeros(len(q), dtype=bool)
+
+
+class HopperV5(Kernel):
+    noise_scale = 5e-3
+
+    def observe(self, q, v, ex):
+        return np.concatenate([q[:, 1:], np.clip(v, -10, 10)], axis=1)
+
+    def outcome(self, q, v, ex, x_before, actions, dt, obs):
+        z, angle = q[:, 1], q[:, 2]
+        state = np.concatenate([q, v], axis=1)[:, 2:]
+        healthy = (np.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < np.inf)
+                   & (-0.2 < angle) & (angle < 0.2))
+        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * np.sum(np.square(actions), axis=1)
+        return reward, ~healthy
+
+
+KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5": InvertedDoublePendulumV5,
+           "HalfCheetah-v5": HalfCheetahV5, "Hopper-v5": HopperV5}
+
+
+def supports(task) -> bool:
+    """The fast backend restates gymnasium's defaults; any env kwargs fall back to gymnasium."""
+    return task.gym_id in KERNELS and not task.kwargs
+
+
+class MuJoCoVecEnv:
+    def __init__(self, task, members: int = 1):
+        if not supports(task):
+            raise ValueError(f"env.gym_id={task.gym_id!r} (kwargs {task.kwargs}): the mujoco backend supports "
+                             f"{', '.join(KERNELS)} with default kwargs; use backend=gym")
+        ref = task.make()  # gymnasium builds the model: same XML, same compile flags
+        self.model = ref.model
+        self.frame_skip = int(ref.frame_skip)
+        self.dt = float(ref.dt)
+        self.init_qpos = ref.init_qpos.copy()
+        self.init_qvel = ref.init_qvel.copy()
+        self.obs_dim = ref.observation_space.shape[0]
+        self.act_low = ref.action_space.low.astype(np.float64)
+        self.act_high = ref.action_space.high.astype(np.float64)
+        self.kernel = KERNELS[task.gym_id]()
+        self.datas: list = []
+        self.resize(members)
+
+    def resize(self, members: int) -> None:
+        while len(self.datas) < members:
+            self.datas.append(mujoco.MjData(self.model))
+        self.members = members
+        nq, nv = self.model.nq, self.model.nv
+        self.q = np.zeros((members, nq))
+        self.v = np.zeros((members, nv))
+        self.ex = np.zeros((members, 4))
+
+    def _gather(self, i: int) -> None:
+        d = self.datas[i]
+        self.q[i] = d.qpos
+        self.v[i] = d.qvel
+        if self.kernel.extras:
+            self.ex[i, :3] = d.site_xpos[0]
+            self.ex[i, 3] = d.qfrc_constraint[0]
+
+    def reset(self, seeds) -> np.ndarray:
+        """As MujocoEnv.reset(seed): mj_resetData, reset noise from gymnasium's seeded RNG, mj_forward."""
+        m = self.model
+        for i, s in enumerate(seeds):
+            d = self.datas[i]
+            rng, _ = gym_seeding.np_random(int(s))
+            mujoco.mj_resetData(m, d)
+            qpos, qvel = self.kernel.reset_noise(rng, self.init_qpos, self.init_qvel)
+            d.qpos[:] = qpos
+            d.qvel[:] = qvel
+            mujoco.mj_forward(m, d)
+            self._gather(i)
+        n = len(seeds)
+        return self.kernel.observe(self.q[:n], self.v[:n], self.ex[:n])
+
+    def step(self, idx: np.ndarray, actions: np.ndarray):
+        m, fs, datas = self.model, self.frame_skip, self.datas
+        x_before = self.q[idx, 0].copy()
+        for j, i in enumerate(idx):
+            d = datas[i]
+            d.ctrl[:] = actions[j]
+            mujoco.mj_step(m, d, fs)
+            self._gather(i)
+        q, v, ex = self.q[idx], self.v[idx], self.ex[idx]
+        obs = self.kernel.observe(q, v, ex)
+        reward, term = self.kernel.outcome(q, v, ex, x_before, actions, self.dt, obs)
+        return obs, reward, term
+
+    def qpos(self, idx) -> np.ndarray:
+        return self.q[idx]

@@ -1,0 +1,62 @@
+"""The fast MuJoCo backend against gymnasium: same seeds, same actions -> same episode."""
+
+import numpy as np
+import pytest
+
+from nsbench.envs.evaluator import PopulationEvaluator
+from nsbench.envs.tasks import TaskSpec
+from nsbench.envs.vec_gym import GymVecEnv
+from nsbench.envs.vec_mujoco import MuJoCoVecEnv
+
+TASKS = {
+    "InvertedPendulum-v5": ("joint_positions", "pole_tip_xz", {"pole_lengths": [0.6]}),
+    "InvertedDoublePendulum-v5": ("joint_positions", "pole_tip_xz", {"pole_lengths": [0.6, 0.6]}),
+    "HalfCheetah-v5": ("forward_offset_xz", "root_xz", {}),
+    "Hopper-v5": ("forward_offset_xz", "root_xz", {}),
+}
+
+
+def spec(gym_id):
+    bc, trace, args = TASKS[gym_id]
+    return TaskSpec(gym_id, gym_id, 1000, bc, trace, args)
+
+
+def step_both(gym_id, steps, members=3, scale=0.3):
+    task = spec(gym_id)
+    ref, fast = GymVecEnv(task, members), MuJoCoVecEnv(task, members)
+    seeds = [11, 12, 13][:members]
+    np.testing.assert_allclose(fast.reset(seeds), ref.reset(seeds), rtol=0, atol=1e-12)
+    rng = np.random.default_rng(0)
+    idx = np.arange(members)
+    for t in range(steps):
+        a = np.clip(rng.normal(scale=scale, size=(members, len(ref.act_low))), ref.act_low, ref.act_high)
+        o_ref, r_ref, d_ref = ref.step(idx, a)
+        o_fast, r_fast, d_fast = fast.step(idx, a)
+        np.testing.assert_allclose(o_fast, o_ref, rtol=1e-10, atol=1e-10, err_msg=f"obs, step {t}")
+        np.testing.assert_allclose(r_fast, r_ref, rtol=1e-10, atol=1e-10, err_msg=f"reward, step {t}")
+        np.testing.assert_array_equal(d_fast, d_ref, err_msg=f"terminated, step {t}")
+        np.testing.assert_allclose(fast.qpos(idx), ref.qpos(idx), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("gym_id", sorted(TASKS))
+def test_step_parity_short(gym_id):
+    step_both(gym_id, 60)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gym_id", sorted(TASKS))
+def test_step_parity_full_episode(gym_id):
+    step_both(gym_id, 1000)
+
+
+@pytest.mark.parametrize("gym_id", sorted(TASKS))
+def test_evaluator_parity_returns_and_behaviours(gym_id):
+    task = spec(gym_id)
+    ref = PopulationEvaluator(task, behavior_length=10, horizon=80, backend="gym")
+    fast = PopulationEvaluator(task, behavior_length=10, horizon=80, backend="mujoco")
+    params = np.random.default_rng(1).normal(scale=0.3, size=(5, ref.policy.n_params))
+    a, b = ref.run(params, [1, 2, 3, 4, 5]), fast.run(params, [1, 2, 3, 4, 5])
+    np.testing.assert_allclose(b.returns, a.returns, rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(b.behaviors, a.behaviors, rtol=1e-8, atol=1e-8)
+    np.testing.assert_array_equal(b.steps, a.steps)
+    np.testing.assert_allclose(b.traces, a.traces, rtol=1e-8, atol=1e-8)
