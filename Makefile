@@ -36,3 +36,22 @@ browse: $(BIN)/.installed       ## open saved recordings: make browse RUN=result
 
 browse-web: $(BIN)/.installed   ## the same in a web viewer on localhost (headless machines)
 	$(BIN)/rerun --serve-web --bind 127.0.0.1 $$(find $(RUN) -name '*.rrd' | sort)
+
+# --- figures: each target runs only the sweep points without a complete result, then draws ---
+RERUN ?= off
+SWEEP = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true
+sweep-%: $(BIN)/.installed
+	$(SWEEP) +sweep=$*
+
+fig1 fig2: sweep-methods
+	$(PYTHON) -m analysis $@ --budget $(BUDGET)
+fig3 fig4: sweep-sparsity
+	$(PYTHON) -m analysis $@ --budget $(BUDGET)
+fig5: sweep-seq_length sweep-archive_size
+	$(PYTHON) -m analysis $@ --budget $(BUDGET)
+report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size
+	$(PYTHON) -m analysis report --budget $(BUDGET)
+figures: fig1 fig2 fig3 fig4 fig5 report
+
+bench: $(BIN)/.installed        ## speed and memory: ratios measured side by side (README, "Performance")
+	$(PYTHON) -m nsbench.bench $(ARGS)

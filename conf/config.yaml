@@ -1,4 +1,5 @@
-# nsbench: the root config. Groups: env, method, budget, rerun, launcher; +sweep=NAME picks a
+# nsbench: the root config. Groups: env, method, budget, rerun, launcher (basic | local | slurm |
+# submitit_local | ray); +sweep=NAME picks a
 # sweep from the top-level sweeps/ folder (conf/sweep links to it).
 defaults:
   - _self_
@@ -6,6 +7,7 @@ defaults:
   - method: nsr_ae
   - budget: quick
   - rerun: save
+  - launcher: basic
   - override hydra/job_logging: nsbench
 
 seed: 0

@@ -1,13 +1,6 @@
 """`python -m nsbench [overrides]`: one run, or a sweep with +sweep=NAME."""
 
-import os
-
-# One BLAS/OpenMP thread per process: parallelism comes from workers and launcher jobs, never
-# from oversubscribed math libraries. Set before numpy/torch are imported.
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
-import sys  # noqa: E402
+import sys
 
 
 def _entry() -> None:

@@ -11,10 +11,11 @@ class ObsNormalizer:
     def __init__(self, dim: int, eps: float = 1e-2):
         self.sum, self.sumsq, self.count, self.eps = np.zeros(dim), np.zeros(dim), 0, eps
 
-    def update(self, obs_sum: np.ndarray, obs_sumsq: np.ndarray, count: int) -> None:
-        self.sum += obs_sum
-        self.sumsq += obs_sumsq
-        self.count += int(count)
+    def update(self, obs_sum: np.ndarray, obs_sumsq: np.ndarray, count) -> None:
+        """Per-member sums (m, dim), added in member order (reproducible for any worker split)."""
+        self.sum += np.asarray(obs_sum).reshape(-1, self.sum.size).sum(0)
+        self.sumsq += np.asarray(obs_sumsq).reshape(-1, self.sum.size).sum(0)
+        self.count += int(np.sum(count))
 
     def stats(self) -> tuple[np.ndarray, np.ndarray] | None:
         if self.count == 0:

@@ -52,8 +52,11 @@ class MLPPolicy:
         return np.concatenate(parts)
 
     def unflatten(self, params: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """(m, P) flat vectors -> per layer (W (m, out, in), b (m, out)), as views."""
-        params = np.atleast_2d(params)
+        """(m, P) flat vectors -> per layer (W (m, out, in), b (m, out)), as float32 views.
+
+        The forward pass runs in float32, as a default torch network would: the stacked
+        weights are read every control step, and half the bytes is ~40% less forward time."""
+        params = np.atleast_2d(params).astype(np.float32)
         layers = []
         for (out, inp), sl in zip(self.layer_shapes, self.layer_slices):
             block = params[:, sl]
@@ -62,7 +65,7 @@ class MLPPolicy:
 
     def forward(self, layers, obs: np.ndarray) -> np.ndarray:
         """Raw network output for m observations (m, obs_dim), one per member."""
-        h = obs
+        h = obs.astype(np.float32)
         for i, (w, b) in enumerate(layers):
             h = np.matmul(w, h[:, :, None])[:, :, 0] + b
             if i < len(layers) - 1:
@@ -71,7 +74,7 @@ class MLPPolicy:
 
     def act(self, layers, obs: np.ndarray, noise: np.ndarray | None = None) -> np.ndarray:
         """Actions clipped to the action box; `noise` (m, act_dim) samples the Gaussian head."""
-        out = self.forward(layers, obs)
+        out = self.forward(layers, obs).astype(np.float64)
         mean = out[:, : self.act_dim]
         if self.stochastic and noise is not None:
             std = np.logaddexp(0.0, out[:, self.act_dim :])  # softplus

@@ -76,3 +76,14 @@ def test_paper_budget_uses_per_task_generations():
 
     assert smoke_config(budget="paper", env="hopper")["generations"] == 3000
     assert smoke_config(budget="paper", env="half_cheetah")["generations"] == 2000
+
+
+def test_one_and_two_workers_give_identical_metrics(tmp_path):
+    frames = []
+    for w in (1, 2):
+        d = tmp_path / f"w{w}"
+        run_cli("env=half_cheetah", "method=nsr_knn", "budget=smoke", "rerun=off", "es.obs_norm=true",
+                "policy.stochastic=true", f"workers={w}", f"hydra.run.dir={d}")
+        frames.append(pd.read_csv(d / "metrics.csv"))
+    timing = ["wall_time", "eval_seconds", "generation_seconds"]
+    pd.testing.assert_frame_equal(frames[0].drop(columns=timing), frames[1].drop(columns=timing))

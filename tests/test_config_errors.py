@@ -9,7 +9,7 @@ CASES = [
     (["novelty.sparsity=0"], "novelty.sparsity=0"),
     (["method=ns_knn", "novelty.archive_size=5"], "novelty.archive_size=5"),
     (["behavior.length=1"], "behavior.length=1"),
-    (["behavior.length=41"], "behavior.length=41"),   # smoke episodes are 40 steps
+    (["behavior.length=201"], "behavior.length=201"),  # smoke episodes are 200 steps
     (["es.population=1"], "es.population=1"),
     (["es.population=7"], "es.population=7"),
     (["es.sigma=0"], "es.sigma=0"),

@@ -32,7 +32,7 @@ def entity_rows(rrd: Path) -> Counter:
 def fake_record(g, m=6, length=5):
     rng = np.random.default_rng(g)
     pop = Rollouts(rng.normal(size=m), rng.normal(size=(m, length * 2)), rng.normal(size=(m, length, 2)),
-                   np.full(m, 10), np.zeros(2), np.zeros(2), 0)
+                   np.full(m, 10), np.zeros((m, 2)), np.zeros((m, 2)), np.ones(m))
     metrics = {"generation": g, "centre_return": 1.0 + g, "pop_return_mean": 0.5, "pop_return_max": 2.0,
                "novelty_mean": 0.3, "novelty_max": 0.9, "w": 0.5, "model_loss": 0.1}
     return GenerationRecord(g, metrics, pop, pop.take(slice(0, 1)), rng.random(m), rng.normal(size=(20, length * 2)))

@@ -4,4 +4,4 @@ budget:
   name: quick
   sweep_seeds: "0,1,2"
   sweep_envs: inverted_pendulum,inverted_double_pendulum,half_cheetah,hopper
-generations: 150
+generations: 100

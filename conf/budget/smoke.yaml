@@ -8,7 +8,7 @@ generations: 3
 progress_every: 1
 checkpoint_every: 2
 env:
-  max_episode_steps: 40
+  max_episode_steps: 200   # the longest L the sweeps use
 behavior:
   length: 10
 es:

@@ -78,7 +78,9 @@ class PopulationEvaluator:
         bcs = np.zeros((m, self.length, self.bc_dim))
         traces = np.full((m, self.length, 2), np.nan)
         alive = np.arange(m)
-        obs_sum, obs_sumsq, obs_count = obs.sum(0), (obs**2).sum(0), m
+        # Per-member sums, added up in member order by the caller: identical for any split of
+        # the population over workers.
+        obs_sum, obs_sumsq, obs_count = obs.copy(), obs**2, np.ones(m, dtype=np.int64)
         noise = np.zeros((m, self.policy.act_dim)) if noise_rngs is not None else None
         for t in range(1, self.horizon + 1):
             # The forward pass runs for all m members (finished ones on their last observation):
@@ -99,11 +101,11 @@ class PopulationEvaluator:
                 first = slot if slot >= 0 else int(np.searchsorted(self.samples, t))
                 last = np.where(term[rec], self.length, slot + 1)
                 self._record(bcs, traces, alive[rec], starts, first, last)
-            live = o[~term]
-            obs_sum += live.sum(0)
-            obs_sumsq += (live**2).sum(0)
-            obs_count += len(live)
             alive = alive[~term]
+            live = o[~term]
+            obs_sum[alive] += live
+            obs_sumsq[alive] += live**2
+            obs_count[alive] += 1
             if len(alive) == 0:
                 break
         return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -13,10 +13,13 @@ class Rollouts:
     behaviors: np.ndarray    # (m, L * d) flattened BC
     traces: np.ndarray       # (m, L, 2) display path, NaN if the task has none
     steps: np.ndarray        # (m,) control steps taken
-    obs_sum: np.ndarray      # (obs_dim,) sum of all observations seen (for obs normalisation)
-    obs_sumsq: np.ndarray    # (obs_dim,)
-    obs_count: int
+    obs_sum: np.ndarray      # (m, obs_dim) per-member sum of observations seen (obs normalisation)
+    obs_sumsq: np.ndarray    # (m, obs_dim)
+    obs_count: np.ndarray    # (m,)
 
     def take(self, idx) -> "Rollouts":
-        return Rollouts(self.returns[idx], self.behaviors[idx], self.traces[idx], self.steps[idx],
-                        self.obs_sum, self.obs_sumsq, self.obs_count)
+        return Rollouts(*(getattr(self, f.name)[idx] for f in fields(self)))
+
+    @staticmethod
+    def concat(parts: list["Rollouts"]) -> "Rollouts":
+        return Rollouts(*(np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Rollouts)))

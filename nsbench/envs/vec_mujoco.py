@@ -18,6 +18,7 @@ from gymnasium.utils import seeding as gym_seeding
 class Kernel:
     """Defaults shared by the kernels; each subclass states one gymnasium v5 task."""
     noise_scale: float
+    accepted_kwargs: tuple = ()  # gymnasium env kwargs this kernel restates
     qvel_gaussian = False  # reset: qvel noise N(0, scale) instead of U(-scale, scale)
     extras = False         # needs site_xpos / qfrc_constraint from the MjData
 
@@ -74,6 +75,10 @@ class HalfCheetahV5(Kernel):
 
 class HopperV5(Kernel):
     noise_scale = 5e-3
+    accepted_kwargs = ("terminate_when_unhealthy",)
+
+    def __init__(self, terminate_when_unhealthy: bool = True):
+        self.terminate = terminate_when_unhealthy
 
     def observe(self, q, v, ex):
         return np.concatenate([q[:, 1:], np.clip(v, -10, 10)], axis=1)
@@ -84,7 +89,7 @@ class HopperV5(Kernel):
         healthy = (np.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < np.inf)
                    & (-0.2 < angle) & (angle < 0.2))
         reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * np.sum(np.square(actions), axis=1)
-        return reward, ~healthy
+        return reward, (~healthy if self.terminate else np.zeros(len(q), dtype=bool))
 
 
 KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5": InvertedDoublePendulumV5,
@@ -92,15 +97,16 @@ KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5
 
 
 def supports(task) -> bool:
-    """The fast backend restates gymnasium's defaults; any env kwargs fall back to gymnasium."""
-    return task.gym_id in KERNELS and not task.kwargs
+    """The fast backend restates gymnasium's defaults (and the kwargs a kernel names); other
+    env kwargs fall back to gymnasium."""
+    return task.gym_id in KERNELS and set(task.kwargs) <= set(KERNELS[task.gym_id].accepted_kwargs)
 
 
 class MuJoCoVecEnv:
     def __init__(self, task, members: int = 1):
         if not supports(task):
             raise ValueError(f"env.gym_id={task.gym_id!r} (kwargs {task.kwargs}): the mujoco backend supports "
-                             f"{', '.join(KERNELS)} with default kwargs; use backend=gym")
+                             f"{', '.join(KERNELS)} with default kwargs (Hopper: terminate_when_unhealthy); use backend=gym")
         ref = task.make()  # gymnasium builds the model: same XML, same compile flags
         self.model = ref.model
         self.frame_skip = int(ref.frame_skip)
@@ -110,7 +116,7 @@ class MuJoCoVecEnv:
         self.obs_dim = ref.observation_space.shape[0]
         self.act_low = ref.action_space.low.astype(np.float64)
         self.act_high = ref.action_space.high.astype(np.float64)
-        self.kernel = KERNELS[task.gym_id]()
+        self.kernel = KERNELS[task.gym_id](**task.kwargs)
         self.datas: list = []
         self.resize(members)
 
@@ -118,22 +124,24 @@ class MuJoCoVecEnv:
         while len(self.datas) < members:
             self.datas.append(mujoco.MjData(self.model))
         self.members = members
-        nq, nv = self.model.nq, self.model.nv
-        self.q = np.zeros((members, nq))
-        self.v = np.zeros((members, nv))
+        # Cached views into each MjData (attribute access builds a new array every time).
+        self._ctrl = [d.ctrl for d in self.datas]
+        self._qpos = [d.qpos for d in self.datas]
+        self._qvel = [d.qvel for d in self.datas]
+        self.q = np.zeros((members, self.model.nq))
+        self.v = np.zeros((members, self.model.nv))
         self.ex = np.zeros((members, 4))
 
-    def _gather(self, i: int) -> None:
-        d = self.datas[i]
-        self.q[i] = d.qpos
-        self.v[i] = d.qvel
-        if self.kernel.extras:
+    def _gather_extras(self, idx) -> None:
+        for i in idx:
+            d = self.datas[i]
             self.ex[i, :3] = d.site_xpos[0]
             self.ex[i, 3] = d.qfrc_constraint[0]
 
     def reset(self, seeds) -> np.ndarray:
         """As MujocoEnv.reset(seed): mj_resetData, reset noise from gymnasium's seeded RNG, mj_forward."""
         m = self.model
+        n = len(seeds)
         for i, s in enumerate(seeds):
             d = self.datas[i]
             rng, _ = gym_seeding.np_random(int(s))
@@ -142,19 +150,25 @@ class MuJoCoVecEnv:
             d.qpos[:] = qpos
             d.qvel[:] = qvel
             mujoco.mj_forward(m, d)
-            self._gather(i)
-        n = len(seeds)
+            self.q[i], self.v[i] = d.qpos, d.qvel
+        if self.kernel.extras:
+            self._gather_extras(range(n))
         return self.kernel.observe(self.q[:n], self.v[:n], self.ex[:n])
 
     def step(self, idx: np.ndarray, actions: np.ndarray):
-        m, fs, datas = self.model, self.frame_skip, self.datas
-        x_before = self.q[idx, 0].copy()
-        for j, i in enumerate(idx):
-            d = datas[i]
-            d.ctrl[:] = actions[j]
-            mujoco.mj_step(m, d, fs)
-            self._gather(i)
-        q, v, ex = self.q[idx], self.v[idx], self.ex[idx]
+        """The hot loop: per member only ctrl in, mj_step, qpos/qvel out; the rest is batched."""
+        model, fs, mj_step = self.model, self.frame_skip, mujoco.mj_step
+        datas, ctrl, qpos, qvel, q, v = self.datas, self._ctrl, self._qpos, self._qvel, self.q, self.v
+        x_before = q[idx, 0]
+        members = idx.tolist()
+        for j, i in enumerate(members):
+            ctrl[i][:] = actions[j]
+            mj_step(model, datas[i], fs)
+            q[i] = qpos[i]
+            v[i] = qvel[i]
+        if self.kernel.extras:
+            self._gather_extras(members)
+        q, v, ex = q[idx], v[idx], self.ex[idx]
         obs = self.kernel.observe(q, v, ex)
         reward, term = self.kernel.outcome(q, v, ex, x_before, actions, self.dt, obs)
         return obs, reward, term

@@ -1,0 +1,56 @@
+"""Loading: our runs (via nsbench.results) and the authors' published runs (reference/)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from nsbench import results
+
+REFERENCE = Path(__file__).resolve().parent / "reference"
+TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]
+TASK_LABEL = {"inverted_pendulum": "InvertedPendulum", "inverted_double_pendulum": "InvertedDoublePendulum",
+              "half_cheetah": "HalfCheetah", "hopper": "Hopper"}
+METHOD_LABEL = {"es": "ES", "ns_knn": "NS-KNN", "ns_ae": "NS-AE", "nsr_knn": "NSR-KNN", "nsr_ae": "NSR-AE"}
+METHOD_COLOR = {"es": "tab:gray", "ns_knn": "tab:blue", "ns_ae": "tab:orange", "nsr_knn": "tab:green",
+                "nsr_ae": "tab:red"}
+
+
+def load_runs(*paths, per="run") -> pd.DataFrame:
+    """Complete runs only; incomplete ones are skipped with a warning naming them."""
+    return results.load(*paths, per=per)
+
+
+def reference_curves() -> pd.DataFrame:
+    """The authors' learning curves (best configuration per task and method), gym v2."""
+    return pd.read_csv(REFERENCE / "curves.csv.gz")
+
+
+def reference_finals() -> pd.DataFrame:
+    return pd.read_csv(REFERENCE / "finals.csv")
+
+
+def final_per_run(metrics: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
+    """One row per run: the keys and its final performance (results.final_performance)."""
+    rows = []
+    for run_dir, g in metrics.groupby("run_dir", sort=True):
+        g = g.sort_values("generation")
+        row = {k: g[k].iloc[0] for k in keys}
+        row.update(run_dir=run_dir, final=results.final_performance(g["centre_return"].to_numpy()))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def tasks_in(df: pd.DataFrame) -> list[str]:
+    present = set(df["env.name"]) if len(df) else set()
+    return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
+
+
+def hidden_label(h) -> str:
+    return "[" + str(h) + "]"
+
+
+def as_float(x) -> float:
+    return float(x) if x is not None and not (isinstance(x, float) and np.isnan(x)) else float("nan")

@@ -1,0 +1,12 @@
+"""Fig 2: learning curves with novelty + reward: ES vs NSR-KNN vs NSR-AE, one panel per task."""
+
+from analysis import plots
+from analysis.data import tasks_in
+
+SWEEPS = ["methods"]
+METHODS = ["es", "nsr_knn", "nsr_ae"]
+
+
+def make(metrics, reference=None):
+    return plots.learning_curves(metrics, METHODS, tasks_in(metrics),
+                                 "Fig 2: novelty + reward with adaptive pressure", reference)

@@ -1,0 +1,121 @@
+"""The two kinds of panel the paper uses: learning curves with bands, and box plots of
+final performance with every seed drawn as a point."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from analysis import stats  # noqa: E402
+from analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_LABEL  # noqa: E402
+from nsbench.results import FINAL_DEFINITION  # noqa: E402
+
+SMOOTH = 10  # generations of trailing mean applied to our curves (the authors logged 50)
+
+
+def _grid(n: int, width: float = 4.2, height: float = 3.4):
+    cols = min(n, 4)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows + 0.8), squeeze=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, list(axes.flat[:n])
+
+
+def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str], title: str,
+                    reference: pd.DataFrame | None = None) -> tuple[plt.Figure, pd.DataFrame]:
+    """One panel per task; per method the mean centre return over seeds with a 95% bootstrap
+    band; the authors' runs dashed, over the same generation range."""
+    fig, axes = _grid(len(tasks))
+    rows = []
+    for ax, task in zip(axes, tasks):
+        sub = metrics[metrics["env.name"] == task]
+        max_gen = 0
+        for method in methods:
+            m = sub[sub["method.name"] == method]
+            if m.empty:
+                continue
+            wide = m.pivot_table(index="seed", columns="generation", values="centre_return")
+            smooth = wide.T.rolling(SMOOTH, min_periods=1).mean().T.to_numpy()
+            mean, lo, hi = stats.band(smooth)
+            gens = wide.columns.to_numpy()
+            max_gen = max(max_gen, int(gens.max()))
+            color = METHOD_COLOR.get(method)
+            ax.plot(gens, mean, color=color, label=f"{METHOD_LABEL.get(method, method)} (n={len(wide)})")
+            ax.fill_between(gens, lo, hi, color=color, alpha=0.2, linewidth=0)
+            rows.append(pd.DataFrame({"source": "nsbench", "env": task, "method": method, "generation": gens,
+                                      "mean": mean, "ci_low": lo, "ci_high": hi, "n_seeds": len(wide)}))
+        if reference is not None:
+            for method in methods:
+                r = reference[(reference["env"] == task) & (reference["method"] == method)
+                              & (reference["iteration"] <= max(max_gen, 1))]
+                if r.empty:
+                    continue
+                g = r.groupby("iteration")["ret"]
+                ax.plot(g.mean().index, g.mean().to_numpy(), color=METHOD_COLOR.get(method), linestyle="--",
+                        linewidth=1, label=f"{METHOD_LABEL.get(method, method)}, authors' runs, gym v2")
+                rows.append(pd.DataFrame({"source": "authors (gym v2)", "env": task, "method": method,
+                                          "generation": g.mean().index, "mean": g.mean().to_numpy(),
+                                          "ci_low": np.nan, "ci_high": np.nan, "n_seeds": g.count().to_numpy()}))
+        ax.set_title(TASK_LABEL.get(task, task))
+        ax.set_xlabel("generation")
+        ax.set_ylabel("centre-policy return")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{title}\nmean over seeds, 95% bootstrap band; ours: {SMOOTH}-generation trailing mean; "
+                 "authors: 50-iteration trailing mean as logged", fontsize=9)
+    fig.tight_layout()
+    return fig, pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
+
+
+def box_panels(panels: list[tuple[str, pd.DataFrame, str, str]], hue: str | None,
+               title: str) -> tuple[plt.Figure, pd.DataFrame]:
+    """One panel per (label, subset, x column, x label): boxes of the subset's `final` column per
+    x value (and per hue), each seed drawn as a point. Returns the figure and the plotted table."""
+    fig, axes = _grid(len(panels))
+    table = []
+    for ax, (label, sub, x, xlabel) in zip(axes, panels):
+        xs = sorted(sub[x].unique(), key=lambda v: (float(v) if _numeric(v) else str(v)))
+        hues = sorted(sub[hue].unique(), key=str) if hue else [None]
+        width = 0.8 / len(hues)
+        ticks = []
+        for i, xv in enumerate(xs):
+            ticks.append(i)
+            for j, hv in enumerate(hues):
+                vals = sub[(sub[x] == xv) & ((sub[hue] == hv) if hue else True)]["final"].to_numpy()
+                if vals.size == 0:
+                    continue
+                pos = i - 0.4 + width * (j + 0.5)
+                color = f"C{j}"
+                ax.boxplot(vals, positions=[pos], widths=width * 0.8, patch_artist=True,
+                           boxprops={"facecolor": color, "alpha": 0.35}, medianprops={"color": "k"},
+                           showfliers=False)
+                jitter = np.linspace(-width * 0.25, width * 0.25, vals.size) if vals.size > 1 else [0.0]
+                ax.scatter(pos + np.asarray(jitter), vals, s=12, color=color, zorder=3,
+                           label=METHOD_LABEL.get(hv, str(hv)) if (hue and i == 0) else None)
+                table.append({"panel": label, "x": x, "x_value": xv, **({hue: hv} if hue else {}),
+                              "n_seeds": vals.size,
+                              "median": float(np.median(vals)), "mean": float(np.mean(vals)),
+                              "values": ";".join(f"{v:.6g}" for v in vals)})
+        ax.set_xticks(ticks)
+        ax.set_xticklabels([str(v) for v in xs])
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("final performance")
+        ax.set_title(label)
+        if hue:
+            ax.legend(title={"method.name": "method", "novelty.hidden": "hidden"}.get(hue, hue), fontsize=7,
+                      title_fontsize=7)
+    fig.suptitle(f"{title}\nfinal performance = {FINAL_DEFINITION}; each point is one seed", fontsize=9)
+    fig.tight_layout()
+    return fig, pd.DataFrame(table)
+
+
+def _numeric(v) -> bool:
+    try:
+        float(v)
+        return True
+    except (TypeError, ValueError):
+        return False

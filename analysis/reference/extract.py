@@ -1,0 +1,49 @@
+"""Regenerate this folder's small extracts from the full reference data in ../shared/reference.
+
+  python -m analysis.reference.extract /path/to/shared/reference
+
+curves.csv.gz: learning curves of the best configuration per (task, method) of the authors'
+main runs (the configuration the paper's plots would show), every 10th iteration.
+finals.csv: every run's final logged value (iteration = max_iter), with its configuration.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+HERE = Path(__file__).resolve().parent
+TASKS = {"InvertedPendulum": "inverted_pendulum", "InvertedDoublePendulum": "inverted_double_pendulum",
+         "HalfCheetah": "half_cheetah", "Hopper": "hopper"}
+METHODS = {"ES": "es", "NS-KNN": "ns_knn", "NS-AE": "ns_ae", "NSR-KNN": "nsr_knn", "NSR-AE": "nsr_ae"}
+KEEP = ["source", "env", "method", "run_dir", "max_iter", "traj_length", "sparsity", "ae_hidden", "archive_size",
+        "n_epochs", "w_delta", "n_samples"]
+
+
+def main(src: Path) -> None:
+    summary = pd.read_csv(src / "paper_summary.csv")
+    runs = pd.read_csv(src / "paper_runs.csv.gz", low_memory=False)
+    main_ = summary[(summary.source == "main") & summary.env.isin(TASKS)]
+    best = (main_.sort_values(["final_mean", "mean_at_50pct", "mean_at_25pct"], ascending=False)
+            .groupby(["env", "method"]).head(1))
+    best_dirs = set()
+    for _, row in best.iterrows():
+        folder = row["method_folder"]
+        for r in str(row["run_dirs"]).split(";"):
+            best_dirs.add((row["env"], row["method"], folder, r))
+    key = list(zip(runs.env, runs.method, runs.method_folder, runs.run.astype(str)))
+    mask = pd.Series([k in best_dirs for k in key], index=runs.index)
+    curves = runs[mask & (runs.source == "main")][["env", "method", "run_dir", "iteration", "ret"]]
+    # one best configuration per (env, method): also keep only rows of that configuration's runs
+    curves = curves.assign(env=curves.env.map(TASKS), method=curves.method.map(METHODS))
+    curves.to_csv(HERE / "curves.csv.gz", index=False, compression="gzip", float_format="%.4g")
+    finals = runs[(runs.iteration == runs.max_iter) & runs.env.isin(TASKS)][KEEP + ["ret"]].copy()
+    finals = finals.assign(env=finals.env.map(TASKS), method=finals.method.map(METHODS))
+    finals.to_csv(HERE / "finals.csv", index=False, float_format="%.6g")
+    print(f"curves: {len(curves)} rows, finals: {len(finals)} runs")
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1] if len(sys.argv) > 1 else HERE.parents[2] / "shared" / "reference"))

@@ -1,0 +1,154 @@
+"""results/REPORT.md: each claim of the paper (BRIEF §4) against our runs, with 95% CIs."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pandas as pd
+
+from analysis import stats
+from analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
+from nsbench.results import FINAL_DEFINITION
+
+
+def verdict(low: float, high: float, expect: str) -> str:
+    """expect '>' (effect should be positive), '<' (negative) or '=' (no effect)."""
+    if not np.isfinite(low) or not np.isfinite(high):
+        return "inconclusive (too few seeds)"
+    if expect == "=":
+        return "consistent (no effect detected)" if low <= 0 <= high else "fails"
+    if low <= 0 <= high:
+        return "inconclusive"
+    positive = low > 0
+    return "holds" if positive == (expect == ">") else "fails"
+
+
+def compare(finals: pd.DataFrame, a: dict, b: dict, expect: str, label: str, extra: dict | None = None) -> dict:
+    """Row comparing final performance of subset a minus subset b (dicts of column == value)."""
+    def pick(cond):
+        m = np.ones(len(finals), dtype=bool)
+        for k, v in cond.items():
+            m &= finals[k].isin(v if isinstance(v, (list, tuple, set)) else [v]).to_numpy()
+        return finals[m]["final"].to_numpy()
+
+    xa, xb = pick({**(extra or {}), **a}), pick({**(extra or {}), **b})
+    if xa.size == 0 or xb.size == 0:
+        return {"comparison": label, "n_a": xa.size, "n_b": xb.size, "difference": np.nan,
+                "ci_low": np.nan, "ci_high": np.nan, "verdict": "no data"}
+    d, lo, hi = stats.diff_ci(xa, xb)
+    return {"comparison": label, "n_a": xa.size, "n_b": xb.size, "difference": d, "ci_low": lo, "ci_high": hi,
+            "verdict": verdict(lo, hi, expect)}
+
+
+def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arch: pd.DataFrame) -> list:
+    """[(claim text, DataFrame of comparisons)] from the four sweeps' per-generation metrics."""
+    out = []
+    fm = final_per_run(methods, ["env.name", "method.name", "seed"]) if len(methods) else pd.DataFrame()
+    if len(fm):
+        rows = [compare(fm, {"method.name": "ns_ae"}, {"method.name": "ns_knn"}, ">",
+                        f"{TASK_LABEL.get(t, t)}: NS-AE - NS-KNN", {"env.name": t})
+                for t in tasks_in(methods) if t != "inverted_double_pendulum"]
+        out.append(("1. Pure novelty with AE beats kNN on HalfCheetah, Hopper and InvertedPendulum.",
+                    pd.DataFrame(rows)))
+        rows = []
+        for t in tasks_in(methods):
+            for nsr in ("nsr_knn", "nsr_ae"):
+                rows.append(compare(fm, {"method.name": nsr}, {"method.name": "es"}, ">",
+                                    f"{TASK_LABEL.get(t, t)}: {METHOD_LABEL[nsr]} - ES", {"env.name": t}))
+            rows.append(compare(fm, {"method.name": "nsr_ae"}, {"method.name": "nsr_knn"}, ">",
+                                f"{TASK_LABEL.get(t, t)}: NSR-AE - NSR-KNN", {"env.name": t}))
+        out.append(("2. NSR methods beat reward-only ES; NSR-AE beats NSR-KNN on three of four tasks.",
+                    pd.DataFrame(rows)))
+    if len(sparsity):
+        fs = final_per_run(sparsity, ["env.name", "method.name", "novelty.sparsity", "seed"])
+        rows = [compare(fs, {"novelty.sparsity": [0.25, 0.5]}, {"novelty.sparsity": 1.0}, ">",
+                        f"{TASK_LABEL.get(t, t)}, {METHOD_LABEL[m]}: sparse (0.25, 0.5) - dense (1.0)",
+                        {"env.name": t, "method.name": m})
+                for t in tasks_in(sparsity) for m in ("ns_ae", "nsr_ae")]
+        out.append(("3. Sparse encodings (0.25, 0.5) beat dense (1.0) in most settings.", pd.DataFrame(rows)))
+    if len(seq):
+        fq = final_per_run(seq, ["novelty.kind", "behavior.length", "seed"])
+        lens = sorted(fq["behavior.length"].unique())
+        rows = [compare(fq, {"behavior.length": lens[-1]}, {"behavior.length": lens[0]}, "<",
+                        f"kNN: L={lens[-1]} - L={lens[0]}", {"novelty.kind": "knn"}),
+                compare(fq, {"behavior.length": lens[-1]}, {"behavior.length": lens[0]}, ">",
+                        f"AE: L={lens[-1]} - L={lens[0]}", {"novelty.kind": "ae"})]
+        out.append(("4. kNN degrades with longer sequences; AE improves with longer sequences (Hopper).",
+                    pd.DataFrame(rows)))
+    if len(arch):
+        fa = final_per_run(arch, ["novelty.kind", "novelty.archive_size", "seed"])
+        sizes = sorted(fa["novelty.archive_size"].unique())
+        rows = [compare(fa, {"novelty.archive_size": sizes[-1]}, {"novelty.archive_size": sizes[0]}, ">",
+                        f"kNN: archive {sizes[-1]} - {sizes[0]}", {"novelty.kind": "knn"}),
+                compare(fa, {"novelty.archive_size": sizes[-1]}, {"novelty.archive_size": sizes[0]}, "=",
+                        f"AE: buffer {sizes[-1]} - {sizes[0]}", {"novelty.kind": "ae"})]
+        out.append(("5. kNN improves with archive size; AE is insensitive to buffer size (Hopper).",
+                    pd.DataFrame(rows)))
+    return out
+
+
+def novelty_cost(sizes=(1_000, 10_000, 100_000), dim=100, queries=50) -> pd.DataFrame:
+    """Claim 6, measured here: seconds per score call, median of 3."""
+    from nsbench.novelty import AENovelty, KNNNovelty
+
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(queries, dim))
+    rows = []
+    for n in sizes:
+        data = rng.normal(size=(n, dim))
+        knn, ae = KNNNovelty(dim, archive_size=n), AENovelty(dim, buffer_size=n, seed=0)
+        knn.add(data)
+        ae.add(data)
+        row = {"size": n}
+        for name, fn in (("knn_ms", lambda: knn.score(q)), ("ae_ms", lambda: ae.score(q))):
+            ts = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                fn()
+                ts.append(time.perf_counter() - t0)
+            row[name] = 1e3 * float(np.median(ts))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def aggregate(methods: pd.DataFrame) -> pd.DataFrame:
+    fm = final_per_run(methods, ["env.name", "method.name", "seed"])
+    rows = []
+    for (t, m), g in fm.groupby(["env.name", "method.name"]):
+        lo, hi = stats.bootstrap_ci(g["final"])
+        rows.append({"task": TASK_LABEL.get(t, t), "method": METHOD_LABEL.get(m, m), "seeds": len(g),
+                     "mean": g["final"].mean(), "iqm": stats.iqm(g["final"]), "ci_low": lo, "ci_high": hi})
+    return pd.DataFrame(rows)
+
+
+def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None) -> str:
+    lines = ["# nsbench: the paper's claims, tested", "",
+             f"Budget: `{budget}`. Final performance = {FINAL_DEFINITION}. Differences are of means over seeds, "
+             "with 95% percentile-bootstrap CIs (scipy.stats.bootstrap, fixed seed). A claim *holds* where the "
+             "CI excludes 0 in the claimed direction, *fails* where it excludes 0 the other way, and is "
+             "*inconclusive* where it contains 0. Small budgets and few seeds make most verdicts inconclusive: "
+             "that is the honest reading, not a defect.", ""]
+    for text, table in claim_tables:
+        lines += [f"## {text}", "", _md(table), ""]
+    if cost is not None:
+        grow = cost["knn_ms"].iloc[-1] / cost["knn_ms"].iloc[0]
+        flat = cost["ae_ms"].max() / cost["ae_ms"].min()
+        v = "holds" if grow > 10 and flat < 1.5 else "fails"
+        lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
+                  _md(cost), "",
+                  f"kNN scoring grows {grow:.0f}x from {cost['size'].iloc[0]:,} to {cost['size'].iloc[-1]:,} "
+                  f"archived behaviours; AE scoring varies {flat:.2f}x: **{v}**.", ""]
+    if agg is not None and len(agg):
+        lines += ["## Final performance per task and method", "", _md(agg), ""]
+    return "\n".join(lines)
+
+
+def _md(df: pd.DataFrame) -> str:
+    if df is None or df.empty:
+        return "_no runs_"
+    cols = list(df.columns)
+    fmt = lambda v: f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)  # noqa: E731
+    out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    out += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join(out)

@@ -1,0 +1,237 @@
+"""`make bench`: evaluation speed against the naive loop and the physics floor, novelty cost,
+the share of a generation spent outside evaluation, and peak memory. Ratios are measured side
+by side in this one run; medians over repeats.
+
+  (a) naive:  one gymnasium env per member (with its usual wrappers), a torch forward per
+              member per step, members one after another in one process;
+  (b) floor:  the very controls (c) applied, replayed open-loop through mujoco.rollout on all
+              cores from the same initial states (no policy, no Python per step);
+  (c) nsbench: the evaluator a run uses (fast MuJoCo backend, `workers` processes).
+Episodes are 1000 steps for every member (Hopper with terminate_when_unhealthy=False), so
+all three do the same number of member-steps on the same trajectories.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import time
+
+import numpy as np
+
+
+def _median_time(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def naive_generation(task, params, seeds, hidden=(64, 64)):
+    """The usual research loop: gymnasium.make per member, torch.nn.Sequential per step."""
+    import gymnasium as gym
+    import torch
+
+    env0 = gym.make(task.gym_id, disable_env_checker=True, **task.kwargs)
+    obs_dim, act_dim = env0.observation_space.shape[0], env0.action_space.shape[0]
+    sizes = [obs_dim, *hidden, act_dim]
+    layers = []
+    for i in range(len(sizes) - 1):
+        layers.append(torch.nn.Linear(sizes[i], sizes[i + 1]))
+        if i < len(sizes) - 2:
+            layers.append(torch.nn.Tanh())
+    net = torch.nn.Sequential(*layers)
+    low, high = env0.action_space.low, env0.action_space.high
+    total = 0
+    for p, s in zip(params, seeds):
+        # nsbench's flat layout, per layer [W row-major (out, in), b], is torch's parameters() order
+        torch.nn.utils.vector_to_parameters(torch.as_tensor(np.asarray(p, dtype=np.float32)), net.parameters())
+        env = gym.make(task.gym_id, disable_env_checker=True, max_episode_steps=task.max_episode_steps, **task.kwargs)
+        obs, _ = env.reset(seed=int(s))
+        done = False
+        while not done:
+            with torch.no_grad():
+                a = net(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+            obs, r, term, trunc, _ = env.step(np.clip(a, low, high))
+            total += 1
+            done = term or trunc
+    return total
+
+
+def record_controls(evaluator, params, seeds):
+    """Run (c) once, capturing the clipped actions each member applied and its initial state."""
+    import mujoco
+
+    vec = evaluator.vec
+    m, horizon = len(params), evaluator.horizon
+    controls = np.zeros((m, horizon, len(vec.act_low)))
+    orig = vec.step
+
+    def spy(idx, actions):
+        controls[idx, spy.t] = actions
+        spy.t += 1
+        return orig(idx, actions)
+
+    spy.t = 0
+    vec.resize(m)
+    vec.step = spy
+    try:
+        vec.reset(seeds)
+        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state0 = np.zeros((m, mujoco.mj_stateSize(vec.model, spec)))
+        for i in range(m):
+            mujoco.mj_getState(vec.model, vec.datas[i], state0[i], spec)
+        evaluator.run(params, seeds)
+    finally:
+        vec.step = orig
+    return state0, controls
+
+
+def floor_generation(model, frame_skip, state0, controls, threads):
+    import mujoco
+    from mujoco import rollout
+
+    ctrl = np.repeat(controls, frame_skip, axis=1)
+    datas = [mujoco.MjData(model) for _ in range(threads)]
+    with rollout.Rollout(nthread=threads) as r:
+        r.rollout(model, datas, state0, ctrl)
+
+
+def bench_evaluation(task_name, gym_id, kwargs, workers, repeats, population=50, horizon=1000):
+    from nsbench.envs.evaluator import PopulationEvaluator
+    from nsbench.envs.parallel import ParallelEvaluator
+    from nsbench.envs.tasks import TaskSpec
+    from nsbench.es import ES
+
+    bc = "forward_offset_xz"
+    task = TaskSpec(task_name, gym_id, horizon, bc, "root_xz", {}, kwargs)
+    local = PopulationEvaluator(task, behavior_length=50, backend="mujoco")
+    es = ES(local.policy.init_params(np.random.default_rng(0)), seed=0, population=population)
+    params = es.candidates(es.ask(0))
+    seeds = np.arange(population) + 1000
+    state0, controls = record_controls(local, params, seeds)
+    ev = ParallelEvaluator(task, workers, behavior_length=50, backend="mujoco") if workers > 1 else local
+    try:
+        out = ev.run(params, seeds)
+        steps = int(out.steps.sum())
+        assert steps == population * horizon, f"{task_name}: episodes ended early ({steps} member-steps)"
+        # (b) and (c) alternate, so both see the same machine load; the ratio is the median of
+        # the per-pair ratios (these machines are shared and noisy).
+        threads = os.cpu_count() or 1
+        floor_t, ours_t = [], []
+        for _ in range(repeats):
+            floor_t.append(_median_time(lambda: floor_generation(local.vec.model, local.vec.frame_skip, state0,
+                                                                 controls, threads), 1))
+            ours_t.append(_median_time(lambda: ev.run(params, seeds), 1))
+    finally:
+        if ev is not local:
+            ev.close()
+    t_floor, t_nsbench = statistics.median(floor_t), statistics.median(ours_t)
+    pair_ratio = statistics.median(o / f for o, f in zip(ours_t, floor_t))
+    t_naive = _median_time(lambda: naive_generation(task, params, seeds), max(1, repeats // 2))
+    row = {"task": task_name, "population": population, "episode_steps": horizon, "workers": workers,
+           "floor_threads": threads, "naive_s_per_gen": t_naive, "floor_s_per_gen": t_floor,
+           "nsbench_s_per_gen": t_nsbench, "nsbench_over_floor": pair_ratio,
+           "naive_over_nsbench": t_naive / t_nsbench}
+    row.update(_evotorch(gym_id, population, t_nsbench))
+    return row
+
+
+def _evotorch(gym_id, population, t_nsbench):
+    try:
+        import evotorch  # noqa: F401
+    except ImportError:
+        return {"evotorch": "not installed (pip install evotorch)"}
+    from evotorch.algorithms import PGPE
+    from evotorch.neuroevolution import GymNE
+
+    prob = GymNE(env=gym_id, network="Linear(obs_length, 64) >> Tanh() >> Linear(64, 64) >> Tanh() >> "
+                 "Linear(64, act_length)", episode_length=1000, num_actors=0)
+    algo = PGPE(prob, popsize=population, center_learning_rate=0.01, stdev_learning_rate=0.0, stdev_init=0.1)
+    t = _median_time(algo.step, 2)
+    return {"evotorch_s_per_gen": t, "speedup_over_evotorch": t / t_nsbench}
+
+
+def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repeats=3):
+    from nsbench.novelty import AENovelty, KNNNovelty
+
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(queries, dim))
+    rows = []
+    for n in sizes:
+        data = rng.normal(size=(n, dim))
+        knn = KNNNovelty(dim, k=10, archive_size=n)
+        knn.add(data)
+        ae = AENovelty(dim, hidden=(100,), sparsity=0.25, buffer_size=n, seed=0)
+        ae.add(data)
+        rows.append({"archive_size": n,
+                     "knn_score_ms": 1e3 * _median_time(lambda: knn.score(q), repeats),
+                     "ae_score_ms": 1e3 * _median_time(lambda: ae.score(q), repeats),
+                     "ae_update_ms": 1e3 * _median_time(ae.update, repeats)})
+        del data, knn, ae
+    return rows
+
+
+def bench_generation(generations=4, workers=2):
+    """A whole paper-setting HalfCheetah NSR-AE generation: the share spent outside evaluation."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from nsbench.build import make_trainer
+    from nsbench.cli import CONF_DIR
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = OmegaConf.to_container(compose(config_name="config", overrides=[
+            "env=half_cheetah", "method=nsr_ae", "rerun=off", f"workers={workers}", "generations=100"]), resolve=True)
+    trainer = make_trainer(cfg)
+    rows = [trainer.step(g) for g in range(generations)]
+    gen = statistics.median(r["generation_seconds"] for r in rows[1:])
+    ev = statistics.median(r["eval_seconds"] for r in rows[1:])
+    close = getattr(trainer.evaluate.__self__, "close", None)
+    if close:
+        close()
+    return {"generation_s": gen, "evaluation_s": ev, "non_evaluation_share": (gen - ev) / gen}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m nsbench.bench", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--tasks", default="half_cheetah,hopper")
+    ap.add_argument("--skip-novelty", action="store_true")
+    ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
+    args = ap.parse_args(argv)
+    tasks = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
+    print(f"# evaluation: n=50, 1000-step episodes, {os.cpu_count()} cores, workers={args.workers}, "
+          f"median of {args.repeats}")
+    print(f"{'task':<14}{'naive (a)':>11}{'floor (b)':>11}{'nsbench (c)':>13}{'(c)/(b)':>9}{'(a)/(c)':>9}")
+    for name in args.tasks.split(","):
+        row = bench_evaluation(name, *tasks[name], workers=args.workers, repeats=args.repeats)
+        print(f"{name:<14}{row['naive_s_per_gen']:>10.2f}s{row['floor_s_per_gen']:>10.2f}s"
+              f"{row['nsbench_s_per_gen']:>12.2f}s{row['nsbench_over_floor']:>9.2f}{row['naive_over_nsbench']:>9.2f}")
+        if "speedup_over_evotorch" in row:
+            print(f"{'':<14}evotorch GymNE {row['evotorch_s_per_gen']:.2f}s: nsbench {row['speedup_over_evotorch']:.2f}x faster")
+        print(json.dumps(row))
+    if not args.skip_novelty:
+        sizes = tuple(int(s) for s in args.novelty_sizes.split(","))
+        print("\n# novelty cost: BC dim 100, 50 queries (ms, median)")
+        print(f"{'archive/buffer':>15}{'kNN score':>12}{'AE score':>11}{'AE update':>11}")
+        for r in bench_novelty(sizes):
+            print(f"{r['archive_size']:>15,}{r['knn_score_ms']:>12.2f}{r['ae_score_ms']:>11.2f}{r['ae_update_ms']:>11.2f}")
+            print(json.dumps(r))
+    g = bench_generation(workers=args.workers)
+    print(f"\n# whole generation, HalfCheetah NSR-AE at the paper's settings: {g['generation_s']:.2f}s, "
+          f"evaluation {g['evaluation_s']:.2f}s, everything else {100 * g['non_evaluation_share']:.1f}%")
+    print(json.dumps(g))
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    rss_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    print(f"\n# peak RSS: this process {rss:.0f} MiB, largest child {rss_children:.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()
