@@ -39,18 +39,20 @@ browse-web: $(BIN)/.installed   ## the same in a web viewer on localhost (headle
 
 # --- figures: each target runs only the sweep points without a complete result, then draws ---
 RERUN ?= off
+RESULTS ?= results
 SWEEP = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true
+DRAW = $(PYTHON) -m analysis --budget $(BUDGET) --root $(RESULTS)
 sweep-%: $(BIN)/.installed
-	$(SWEEP) +sweep=$*
+	$(SWEEP) +sweep=$* hydra.sweep.dir=$(RESULTS)/sweeps/$*/$(BUDGET)
 
 fig1 fig2: sweep-methods
-	$(PYTHON) -m analysis $@ --budget $(BUDGET)
+	$(DRAW) $@
 fig3 fig4: sweep-sparsity
-	$(PYTHON) -m analysis $@ --budget $(BUDGET)
+	$(DRAW) $@
 fig5: sweep-seq_length sweep-archive_size
-	$(PYTHON) -m analysis $@ --budget $(BUDGET)
+	$(DRAW) $@
 report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size
-	$(PYTHON) -m analysis report --budget $(BUDGET)
+	$(DRAW) report
 figures: fig1 fig2 fig3 fig4 fig5 report
 
 bench: $(BIN)/.installed        ## speed and memory: ratios measured side by side (README, "Performance")

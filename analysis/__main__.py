@@ -17,8 +17,8 @@ from analysis import data, report
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5"]
 
 
-def sweep_dirs(sweeps, budget, root="results/sweeps"):
-    return [Path(root) / s / budget for s in sweeps]
+def sweep_dirs(sweeps, budget, root="results"):
+    return [Path(root) / "sweeps" / s / budget for s in sweeps]
 
 
 def load_metrics(dirs) -> "data.pd.DataFrame":
@@ -49,23 +49,25 @@ def main(argv=None) -> None:
     ap.add_argument("what", choices=FIGURES + ["report"])
     ap.add_argument("--results", nargs="*", help="result folders (default: results/sweeps/<sweep>/<budget>)")
     ap.add_argument("--budget", default="quick")
-    ap.add_argument("--out", default="results/figures")
+    ap.add_argument("--root", default="results", help="results root (sweeps/, figures/, REPORT.md)")
+    ap.add_argument("--out", default=None, help="figure folder (default: <root>/figures)")
     args = ap.parse_args(argv)
-    out = Path(args.out)
+    root = Path(args.root)
+    out = Path(args.out) if args.out else root / "figures"
     if args.what in FIGURES:
         mod = importlib.import_module(f"analysis.{args.what}")
-        dirs = [Path(p) for p in args.results] if args.results else sweep_dirs(mod.SWEEPS, args.budget)
+        dirs = [Path(p) for p in args.results] if args.results else sweep_dirs(mod.SWEEPS, args.budget, root)
         draw(args.what, dirs, out)
         return
     parts = {}
     for sweep in ("methods", "sparsity", "seq_length", "archive_size"):
-        d = Path("results/sweeps") / sweep / args.budget
+        d = root / "sweeps" / sweep / args.budget
         parts[sweep] = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
     tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"])
     agg = report.aggregate(parts["methods"]) if len(parts["methods"]) else None
     text = report.render(args.budget, tables, agg, report.novelty_cost())
-    out.parent.mkdir(parents=True, exist_ok=True)
-    path = Path("results/REPORT.md") if args.out == "results/figures" else out / "REPORT.md"
+    root.mkdir(parents=True, exist_ok=True)
+    path = root / "REPORT.md"
     path.write_text(text)
     print(f"report: {path}")
 

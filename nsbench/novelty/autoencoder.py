@@ -75,7 +75,7 @@ class AENovelty:
 
     @torch.no_grad()
     def score(self, behaviors: np.ndarray) -> np.ndarray:
-        x = torch.as_tensor(np.asarray(behaviors, dtype=np.float64).reshape(-1, self.dim))
+        x = torch.as_tensor(np.ascontiguousarray(behaviors, dtype=np.float64).reshape(-1, self.dim))
         return ((self.model(x) - x) ** 2).sum(dim=1).numpy()
 
     def add(self, behaviors: np.ndarray) -> None:

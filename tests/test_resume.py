@@ -1,0 +1,52 @@
+"""Killed runs resume from their checkpoint and end bit for bit where an uninterrupted run ends."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pandas as pd
+
+from tests.conftest import ROOT, run_cli
+
+ARGS = ["env=half_cheetah", "method=nsr_ae", "budget=smoke", "rerun=off", "generations=12", "checkpoint_every=2",
+        "es.population=30", "pressure.patience=2"]
+TIMING = ["wall_time", "eval_seconds", "generation_seconds"]
+
+
+def test_sigkill_then_rerun_resumes_and_matches_uninterrupted(tmp_path):
+    whole = tmp_path / "whole"
+    run_cli(*ARGS, f"hydra.run.dir={whole}")
+
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "nsbench", *ARGS, f"hydra.run.dir={killed}"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        rows = len(pd.read_csv(killed / "metrics.csv")) if (killed / "metrics.csv").exists() else 0
+        if (killed / "checkpoint.pt").exists() and rows >= 5:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = len(pd.read_csv(killed / "metrics.csv"))
+    assert done_before < 12, "the run finished before it could be killed; make it longer"
+
+    again = run_cli(*ARGS, f"hydra.run.dir={killed}")
+    assert "resuming" in again.stdout
+    a = pd.read_csv(whole / "metrics.csv").drop(columns=TIMING)
+    b = pd.read_csv(killed / "metrics.csv").drop(columns=TIMING)
+    pd.testing.assert_frame_equal(a, b)
+    assert not (killed / "checkpoint.pt").exists()  # a complete run keeps results, not the checkpoint
+
+
+def test_relaunching_a_complete_run_trains_nothing(tmp_path):
+    d = tmp_path / "r"
+    run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={d}")
+    before = (d / "metrics.csv").read_bytes()
+    out = run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={d}")
+    assert "already complete" in out.stdout
+    assert (d / "metrics.csv").read_bytes() == before
+    changed = run_cli("budget=smoke", "rerun=off", "seed=5", f"hydra.run.dir={d}")  # new config: runs again
+    assert "complete: final performance" in changed.stdout
