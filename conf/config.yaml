@@ -36,6 +36,9 @@ es:
   layerwise: false      # true: perturb and update one random layer per generation (authors' ES)
 
 hydra:
+  callbacks:
+    sweep_summary:
+      _target_: nsbench.sweep_summary.SweepSummary
   run:
     dir: results/runs/${now:%Y-%m-%d_%H-%M-%S}_${env.name}_${method.name}_seed${seed}
   sweep:

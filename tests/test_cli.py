@@ -87,3 +87,17 @@ def test_one_and_two_workers_give_identical_metrics(tmp_path):
         frames.append(pd.read_csv(d / "metrics.csv"))
     timing = ["wall_time", "eval_seconds", "generation_seconds"]
     pd.testing.assert_frame_equal(frames[0].drop(columns=timing), frames[1].drop(columns=timing))
+
+
+def test_sweep_summary_lists_every_grid_point_and_a_failure_does_not_stop_the_others(tmp_path):
+    # one grid point names a gymnasium kwarg the env rejects: it fails, the others complete
+    sweep_dir = tmp_path / "s"
+    run_cli("-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,ns_knn",
+            "+env.kwargs.reset_noise_scale=0.01,-1e9x", f"hydra.sweep.dir={sweep_dir}")
+    summary = pd.read_csv(sweep_dir / "summary.csv")
+    assert len(summary) == 4
+    assert (summary["status"] == "complete").sum() == 2
+    failed = summary[summary["status"] != "complete"]
+    assert len(failed) == 2 and failed["grid_point"].str.contains("-1e9x").all()
+    assert pd.read_parquet(sweep_dir / "summary.parquet")["status"].tolist() == summary["status"].tolist()
+    assert failed["error"].str.len().gt(0).all()
