@@ -169,9 +169,10 @@ def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repea
         knn.add(data)
         ae = AENovelty(dim, hidden=(100,), sparsity=0.25, buffer_size=n, seed=0)
         ae.add(data)
+        knn.score(q), ae.score(q), ae.update()  # warm-up: first calls pay allocation and dispatch
         rows.append({"archive_size": n,
                      "knn_score_ms": 1e3 * _median_time(lambda: knn.score(q), repeats),
-                     "ae_score_ms": 1e3 * _median_time(lambda: ae.score(q), repeats),
+                     "ae_score_ms": 1e3 * _median_time(lambda: ae.score(q), 5 * repeats),
                      "ae_update_ms": 1e3 * _median_time(ae.update, repeats)})
         del data, knn, ae
     return rows
@@ -203,34 +204,41 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--tasks", default="half_cheetah,hopper")
-    ap.add_argument("--skip-novelty", action="store_true")
+    ap.add_argument("--parts", default="evaluation,novelty,generation",
+                    help="comma-separated subset of: evaluation, novelty, generation")
     ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
     args = ap.parse_args(argv)
     tasks = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
-    print(f"# evaluation: n=50, 1000-step episodes, {os.cpu_count()} cores, workers={args.workers}, "
-          f"median of {args.repeats}")
-    print(f"{'task':<14}{'naive (a)':>11}{'floor (b)':>11}{'nsbench (c)':>13}{'(c)/(b)':>9}{'(a)/(c)':>9}")
-    for name in args.tasks.split(","):
+    parts = set(args.parts.split(","))
+    if "evaluation" in parts:
+        print(f"# evaluation: n=50, 1000-step episodes, {os.cpu_count()} cores, workers={args.workers}, "
+              f"median of {args.repeats}")
+        print(f"{'task':<14}{'naive (a)':>11}{'floor (b)':>11}{'nsbench (c)':>13}{'(c)/(b)':>9}{'(a)/(c)':>9}")
+    for name in (args.tasks.split(",") if "evaluation" in parts else []):
         row = bench_evaluation(name, *tasks[name], workers=args.workers, repeats=args.repeats)
         print(f"{name:<14}{row['naive_s_per_gen']:>10.2f}s{row['floor_s_per_gen']:>10.2f}s"
               f"{row['nsbench_s_per_gen']:>12.2f}s{row['nsbench_over_floor']:>9.2f}{row['naive_over_nsbench']:>9.2f}")
         if "speedup_over_evotorch" in row:
             print(f"{'':<14}evotorch GymNE {row['evotorch_s_per_gen']:.2f}s: nsbench {row['speedup_over_evotorch']:.2f}x faster")
         print(json.dumps(row))
-    if not args.skip_novelty:
+    if "novelty" in parts:
         sizes = tuple(int(s) for s in args.novelty_sizes.split(","))
         print("\n# novelty cost: BC dim 100, 50 queries (ms, median)")
         print(f"{'archive/buffer':>15}{'kNN score':>12}{'AE score':>11}{'AE update':>11}")
         for r in bench_novelty(sizes):
             print(f"{r['archive_size']:>15,}{r['knn_score_ms']:>12.2f}{r['ae_score_ms']:>11.2f}{r['ae_update_ms']:>11.2f}")
             print(json.dumps(r))
-    g = bench_generation(workers=args.workers)
-    print(f"\n# whole generation, HalfCheetah NSR-AE at the paper's settings: {g['generation_s']:.2f}s, "
-          f"evaluation {g['evaluation_s']:.2f}s, everything else {100 * g['non_evaluation_share']:.1f}%")
-    print(json.dumps(g))
+    if "generation" in parts:
+        _print_generation(bench_generation(workers=args.workers))
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     rss_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     print(f"\n# peak RSS: this process {rss:.0f} MiB, largest child {rss_children:.0f} MiB")
+
+
+def _print_generation(g):
+    print(f"\n# whole generation, HalfCheetah NSR-AE at the paper's settings: {g['generation_s']:.2f}s, "
+          f"evaluation {g['evaluation_s']:.2f}s, everything else {100 * g['non_evaluation_share']:.1f}%")
+    print(json.dumps(g))
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ from nsbench.pressure import RewardPressure
 from nsbench.trainer import Trainer
 
 # Keys that change how a run is shown, never what it computes.
-PRESENTATION_KEYS = ("quiet", "progress_every", "rerun", "workers", "hydra", "checkpoint_every")
+PRESENTATION_KEYS = ("quiet", "progress_every", "rerun", "workers", "hydra", "checkpoint_every", "plot", "launcher")
 
 
 def config_hash(cfg: dict) -> str:

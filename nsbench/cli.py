@@ -90,6 +90,11 @@ def run(cfg: dict, run_dir: Path, label: str = "") -> dict:
             close()
     info = writer.finish(trainer.history)
     ckpt_path.unlink(missing_ok=True)  # the results are whole; the checkpoint has served
+    if cfg.get("plot", True):
+        from nsbench.viz.curve import plot_run
+
+        plot_run(run_dir, f"{cfg['env']['name']} / {cfg['method']['name']} / seed {cfg['seed']} "
+                          f"({cfg['generations']} generations)")
     log.info(f"{label}complete: final performance {info['final_performance']:.1f} "
              f"({results.FINAL_DEFINITION}); results in {run_dir}")
     return info

@@ -83,6 +83,7 @@ def validate(cfg: Mapping) -> None:
     _int(cfg, "workers", 1)
     _int(cfg, "checkpoint_every", 0)
     _bool(cfg, "quiet")
+    _bool(cfg, "plot")
     _choice(cfg, "backend", ("auto", "mujoco", "gym"))
 
     # env
