@@ -4,13 +4,16 @@ from analysis import plots
 from analysis.data import TASK_LABEL, final_per_run, tasks_in
 
 SWEEPS = ["sparsity"]
-METHOD = "ns_ae"
 
 
-def make(metrics, reference=None):
-    sub = metrics[metrics["method.name"] == METHOD]
+def sparsity_boxes(metrics, method: str, title: str):
+    """Shared by Figs 3 and 4: one panel per task, boxes per sparsity, one colour per hidden config."""
+    sub = metrics[metrics["method.name"] == method]
     finals = final_per_run(sub, ["env.name", "novelty.sparsity", "novelty.hidden", "seed"])
     panels = [(TASK_LABEL.get(t, t), finals[finals["env.name"] == t], "novelty.sparsity",
                "sparsity (fraction of code units kept)") for t in tasks_in(sub)]
-    return plots.box_panels(panels, hue="novelty.hidden",
-                            title="Fig 3: sparsity levels, NS-AE (pure novelty)")
+    return plots.box_panels(panels, hue="novelty.hidden", title=title)
+
+
+def make(metrics, reference=None):
+    return sparsity_boxes(metrics, "ns_ae", "Fig 3: sparsity levels, NS-AE (pure novelty)")

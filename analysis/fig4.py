@@ -1,16 +1,9 @@
 """Fig 4: final performance vs sparsity level x hidden configuration, NSR-AE (novelty + reward), per task."""
 
-from analysis import plots
-from analysis.data import TASK_LABEL, final_per_run, tasks_in
+from analysis.fig3 import sparsity_boxes
 
 SWEEPS = ["sparsity"]
-METHOD = "nsr_ae"
 
 
 def make(metrics, reference=None):
-    sub = metrics[metrics["method.name"] == METHOD]
-    finals = final_per_run(sub, ["env.name", "novelty.sparsity", "novelty.hidden", "seed"])
-    panels = [(TASK_LABEL.get(t, t), finals[finals["env.name"] == t], "novelty.sparsity",
-               "sparsity (fraction of code units kept)") for t in tasks_in(sub)]
-    return plots.box_panels(panels, hue="novelty.hidden",
-                            title="Fig 4: sparsity levels, NSR-AE (novelty + reward)")
+    return sparsity_boxes(metrics, "nsr_ae", "Fig 4: sparsity levels, NSR-AE (novelty + reward)")
