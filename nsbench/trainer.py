@@ -65,7 +65,8 @@ class Trainer:
             noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
         stats = self.normalizer.stats() if self.normalizer else None
         t_eval = time.perf_counter()
-        out = self.evaluate(params, reset_seeds, noise_seeds=noise_seeds, obs_norm=stats)
+        out = self.evaluate(params, reset_seeds, noise_seeds=noise_seeds, obs_norm=stats,
+                            track_obs=self.normalizer is not None)
         t_eval = time.perf_counter() - t_eval
         pop, centre = out.take(slice(0, n)), out.take(slice(n, n + 1))
         centre_return = float(centre.returns[0])

@@ -76,7 +76,7 @@ def test_read_only_results_folder_fails_with_a_clear_message(tmp_path):
 
 
 def _fake_eval(returns):
-    def run(params, reset_seeds, noise_seeds=None, obs_norm=None):
+    def run(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False):
         m = len(params)
         r = np.asarray(returns(m), dtype=np.float64)
         return Rollouts(r, np.zeros((m, 4)), np.zeros((m, 2, 2)), np.ones(m, dtype=np.int64), np.zeros((m, 1)),

@@ -60,9 +60,10 @@ class PopulationEvaluator:
             if trace is not None:
                 traces[i, first:last[j]] = trace[j]
 
-    def run(self, params: np.ndarray, reset_seeds, noise_seeds=None, obs_norm=None) -> Rollouts:
+    def run(self, params: np.ndarray, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False) -> Rollouts:
         """One episode per row of `params`. noise_seeds: per-member seeds for the stochastic
-        policy's action noise (a negative seed, or None: the mean action); obs_norm: (mean, std)."""
+        policy's action noise (a negative seed, or None: the mean action); obs_norm: (mean, std);
+        track_obs: also return per-member observation sums (for observation normalisation)."""
         params = np.atleast_2d(params)
         m = len(params)
         if self.vec.members < m:
@@ -81,6 +82,8 @@ class PopulationEvaluator:
         # Per-member sums, added up in member order by the caller: identical for any split of
         # the population over workers.
         obs_sum, obs_sumsq, obs_count = obs.copy(), obs**2, np.ones(m, dtype=np.int64)
+        if not track_obs:
+            obs_sum[:], obs_sumsq[:], obs_count[:] = 0.0, 0.0, 0
         noise = np.zeros((m, self.policy.act_dim)) if noise_rngs is not None else None
         for t in range(1, self.horizon + 1):
             # The forward pass runs for all m members (finished ones on their last observation):
@@ -90,24 +93,28 @@ class PopulationEvaluator:
                 for i in alive:
                     if noise_rngs[i] is not None:
                         noise[i] = noise_rngs[i].standard_normal(self.policy.act_dim)
-            actions = self.policy.act(layers, x, noise)[alive]
-            o, r, term = self.vec.step(alive, actions)
-            returns[alive] += r
-            steps[alive] = t
-            obs[alive] = o
+            everyone = len(alive) == m  # no fancy indexing while nobody has finished
+            rows = slice(None) if everyone else alive
+            actions = self.policy.act(layers, x, noise)
+            o, r, term = self.vec.step(alive, actions if everyone else actions[alive])
+            returns[rows] += r
+            steps[rows] = t
+            obs[rows] = o
             slot = int(self.slot_of_step[t])
             rec = term | (slot >= 0)
             if rec.any():
                 first = slot if slot >= 0 else int(np.searchsorted(self.samples, t))
                 last = np.where(term[rec], self.length, slot + 1)
                 self._record(bcs, traces, alive[rec], starts, first, last)
-            alive = alive[~term]
-            live = o[~term]
-            obs_sum[alive] += live
-            obs_sumsq[alive] += live**2
-            obs_count[alive] += 1
-            if len(alive) == 0:
-                break
+            if term.any():
+                alive = alive[~term]
+                if len(alive) == 0:
+                    break
+                o = o[~term]
+            if track_obs:
+                obs_sum[alive] += o
+                obs_sumsq[alive] += o**2
+                obs_count[alive] += 1
         return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count)
 
 

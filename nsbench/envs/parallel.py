@@ -54,12 +54,13 @@ class ParallelEvaluator:
     def behavior_dim(self) -> int:
         return self.local.behavior_dim
 
-    def run(self, params, reset_seeds, noise_seeds=None, obs_norm=None) -> Rollouts:
+    def run(self, params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False) -> Rollouts:
         params = np.atleast_2d(params)
         parts = [s for s in np.array_split(np.arange(len(params)), len(self.conns)) if len(s)]
         for conn, idx in zip(self.conns, parts):
             ns = None if noise_seeds is None else np.asarray(noise_seeds)[idx]
-            conn.send(((params[idx], np.asarray(reset_seeds)[idx]), {"noise_seeds": ns, "obs_norm": obs_norm}))
+            conn.send(((params[idx], np.asarray(reset_seeds)[idx]), {"noise_seeds": ns, "obs_norm": obs_norm,
+                                                                    "track_obs": track_obs}))
         results = []
         for conn in self.conns[: len(parts)]:
             status, value = conn.recv()

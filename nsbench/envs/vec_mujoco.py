@@ -168,7 +168,8 @@ class MuJoCoVecEnv:
             v[i] = qvel[i]
         if self.kernel.extras:
             self._gather_extras(members)
-        q, v, ex = q[idx], v[idx], self.ex[idx]
+        rows = slice(0, len(members)) if members[-1] == len(members) - 1 else idx  # views while all run
+        q, v, ex = q[rows], v[rows], self.ex[rows]
         obs = self.kernel.observe(q, v, ex)
         reward, term = self.kernel.outcome(q, v, ex, x_before, actions, self.dt, obs)
         return obs, reward, term
