@@ -89,3 +89,46 @@ def test_spawn_without_display_says_so_and_run_goes_on(tmp_path):
     warn = [ln for ln in proc.stdout.splitlines() if "rerun=spawn" in ln]
     assert len(warn) == 1 and "rerun=save" in warn[0] and "rerun=serve" in warn[0]
     assert (d / "recording.rrd").stat().st_size > 0
+
+
+def _free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.skipif(not Path("/usr/bin/chromium").exists(), reason="Debian's chromium is not installed")
+def test_web_viewer_serves_a_recording_and_headless_chromium_renders_it(tmp_path):
+    import time
+
+    from matplotlib import image
+
+    from nsbench.viz.rerun_recorder import RerunRecorder, _wait_for_port
+
+    rec = RerunRecorder("save", tmp_path, application_id="nsbench_test", recording_id="web", bc_dim=2,
+                        behavior_length=5)
+    for g in range(5):
+        rec.on_generation(fake_record(g))
+    rec.close()
+    grpc, web = _free_port(), _free_port()
+    env = dict(os.environ, RERUN_ANALYTICS="0")
+    server = subprocess.Popen([RERUN, "--serve-web", "--bind", "127.0.0.1", "--port", str(grpc), "--web-viewer-port",
+                               str(web), str(tmp_path / "recording.rrd")], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        assert _wait_for_port("127.0.0.1", web, 30)
+        shot = tmp_path / "shot.png"
+        url = f"http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy"
+        subprocess.run(["/usr/bin/chromium", "--headless", "--no-sandbox", "--use-angle=swiftshader",
+                        "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
+                        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                        f"--user-data-dir={tmp_path / 'chrome'}", "--window-size=1280,800",
+                        "--virtual-time-budget=20000", f"--screenshot={shot}", url],
+                       capture_output=True, timeout=180)
+        pixels = image.imread(shot)
+        assert pixels.shape[:2] == (800, 1280) and pixels[..., :3].std() > 0.02  # a drawn page, not blank
+    finally:
+        server.kill()
+        time.sleep(0.2)
