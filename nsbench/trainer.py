@@ -74,15 +74,13 @@ class Trainer:
             raise NumericalError(f"generation {g}: centre return is {centre_return}")
 
         w = self.pressure.w
-        returns = np.where(np.isfinite(pop.returns), pop.returns, -np.inf)
-        bad = ~np.isfinite(pop.returns)
+        returns = pop.returns.copy()
         if self.novelty is not None:
-            nov = np.asarray(self.novelty.score(pop.behaviors), dtype=np.float64)
-            bad |= ~np.isfinite(nov)
-            nov = np.where(np.isfinite(nov), nov, -np.inf)
+            nov = np.array(self.novelty.score(pop.behaviors), dtype=np.float64)
         else:
             nov = np.zeros(n)
         # A member whose return or novelty is not finite gets the worst rank in both.
+        bad = ~np.isfinite(returns) | ~np.isfinite(nov)
         returns[bad], nov[bad] = -np.inf, -np.inf
         scores = w * centred_ranks(returns) + (1.0 - w) * centred_ranks(nov)
         es.tell(eps, scores)
@@ -115,10 +113,7 @@ class Trainer:
             "generation_seconds": time.perf_counter() - t0,
         }
         self.history.append(metrics)
-        archive = None
-        if self.novelty is not None:
-            store = getattr(self.novelty, "archive", None) or getattr(self.novelty, "buffer", None)
-            archive = store.data if store is not None else None
+        archive = self.novelty.memory.data if self.novelty is not None else None
         record = GenerationRecord(g, metrics, pop, centre, nov, archive)
         for cb in self.callbacks:
             cb.on_generation(record)

@@ -78,6 +78,11 @@ class AENovelty:
         x = torch.as_tensor(np.ascontiguousarray(behaviors, dtype=np.float64).reshape(-1, self.dim))
         return ((self.model(x) - x) ** 2).sum(dim=1).numpy()
 
+    @property
+    def memory(self) -> FIFOArchive:
+        """The stored behaviours (for loggers; both scorers name it the same)."""
+        return self.buffer
+
     def add(self, behaviors: np.ndarray) -> None:
         self.buffer.add(behaviors)
 

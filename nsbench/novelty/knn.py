@@ -48,6 +48,11 @@ class KNNNovelty:
         dist = best if self.metric == "sqeuclidean" else np.sqrt(best)
         return dist.mean(axis=1)
 
+    @property
+    def memory(self) -> FIFOArchive:
+        """The stored behaviours (for loggers; both scorers name it the same)."""
+        return self.archive
+
     def add(self, behaviors: np.ndarray) -> None:
         self.archive.add(behaviors)
 
