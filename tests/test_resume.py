@@ -50,3 +50,19 @@ def test_relaunching_a_complete_run_trains_nothing(tmp_path):
     assert (d / "metrics.csv").read_bytes() == before
     changed = run_cli("budget=smoke", "rerun=off", "seed=5", f"hydra.run.dir={d}")  # new config: runs again
     assert "complete: final performance" in changed.stdout
+
+
+def test_relaunched_sweep_reruns_only_the_deleted_point(tmp_path):
+    import shutil
+
+    args = ["-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,ns_knn", "seed=0,1",
+            f"hydra.sweep.dir={tmp_path}"]
+    run_cli(*args)
+    victim = tmp_path / "method=ns_knn,seed=1"
+    assert (victim / "run.json").exists()
+    shutil.rmtree(victim)
+    out = run_cli(*args)
+    text = out.stdout + out.stderr
+    assert text.count("already complete") == 3
+    assert text.count("complete: final performance") == 1 and str(victim) in text
+    assert (victim / "run.json").exists()
