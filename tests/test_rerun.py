@@ -2,6 +2,7 @@
 
 import os
 import re
+import signal
 import subprocess
 import sys
 from collections import Counter
@@ -116,7 +117,7 @@ def test_web_viewer_serves_a_recording_and_headless_chromium_renders_it(tmp_path
     env = dict(os.environ, RERUN_ANALYTICS="0")
     server = subprocess.Popen([RERUN, "--serve-web", "--bind", "127.0.0.1", "--port", str(grpc), "--web-viewer-port",
                                str(web), str(tmp_path / "recording.rrd")], env=env,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         assert _wait_for_port("127.0.0.1", web, 30)
         shot = tmp_path / "shot.png"
@@ -130,5 +131,7 @@ def test_web_viewer_serves_a_recording_and_headless_chromium_renders_it(tmp_path
         pixels = image.imread(shot)
         assert pixels.shape[:2] == (800, 1280) and pixels[..., :3].std() > 0.02  # a drawn page, not blank
     finally:
-        server.kill()
+        # the `rerun` entry point runs the viewer binary as a child: end the whole group
+        os.killpg(server.pid, signal.SIGKILL)
+        server.wait()
         time.sleep(0.2)
