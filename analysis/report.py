@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pandas as pd
 
@@ -88,28 +86,13 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
     return out
 
 
-def novelty_cost(sizes=(1_000, 10_000, 100_000), dim=100, queries=50) -> pd.DataFrame:
-    """Claim 6, measured here: seconds per score call, median of 3."""
-    from nsbench.novelty import AENovelty, KNNNovelty
+def novelty_cost(sizes=(1_000, 10_000, 100_000)) -> pd.DataFrame:
+    """Claim 6, measured here with the bench's own timing (BC dim 100, 50 queries)."""
+    from nsbench.bench import bench_novelty
 
-    rng = np.random.default_rng(0)
-    q = rng.normal(size=(queries, dim))
-    rows = []
-    for n in sizes:
-        data = rng.normal(size=(n, dim))
-        knn, ae = KNNNovelty(dim, archive_size=n), AENovelty(dim, buffer_size=n, seed=0)
-        knn.add(data)
-        ae.add(data)
-        row = {"size": n}
-        for name, fn in (("knn_ms", lambda: knn.score(q)), ("ae_ms", lambda: ae.score(q))):
-            ts = []
-            for _ in range(3):
-                t0 = time.perf_counter()
-                fn()
-                ts.append(time.perf_counter() - t0)
-            row[name] = 1e3 * float(np.median(ts))
-        rows.append(row)
-    return pd.DataFrame(rows)
+    rows = bench_novelty(sizes)
+    return pd.DataFrame({"size": [r["archive_size"] for r in rows], "knn_ms": [r["knn_score_ms"] for r in rows],
+                         "ae_ms": [r["ae_score_ms"] for r in rows]})
 
 
 def aggregate(methods: pd.DataFrame) -> pd.DataFrame:

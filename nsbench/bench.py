@@ -23,12 +23,15 @@ import time
 import numpy as np
 
 
-def _median_time(fn, repeats: int) -> float:
+def _median_time(fn, repeats: int, calls: int = 1) -> float:
+    """Median over `repeats` of the mean time of `calls` back-to-back calls (calls > 1 for
+    sub-millisecond operations, whose single timings are mostly scheduler noise)."""
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
+        for _ in range(calls):
+            fn()
+        times.append((time.perf_counter() - t0) / calls)
     return statistics.median(times)
 
 
@@ -157,25 +160,35 @@ def _evotorch(gym_id, population, t_nsbench):
     return {"evotorch_s_per_gen": t, "speedup_over_evotorch": t / t_nsbench}
 
 
-def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repeats=3):
+def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repeats=5):
+    """Scoring cost per archive/buffer size. All scorers are built first and timed round-robin,
+    so drift on a shared machine spreads over every size instead of biasing one."""
     from nsbench.novelty import AENovelty, KNNNovelty
 
     rng = np.random.default_rng(0)
     q = rng.normal(size=(queries, dim))
-    rows = []
+    scorers = []
     for n in sizes:
         data = rng.normal(size=(n, dim))
         knn = KNNNovelty(dim, k=10, archive_size=n)
         knn.add(data)
         ae = AENovelty(dim, hidden=(100,), sparsity=0.25, buffer_size=n, seed=0)
         ae.add(data)
-        knn.score(q), ae.score(q), ae.update()  # warm-up: first calls pay allocation and dispatch
-        rows.append({"archive_size": n,
-                     "knn_score_ms": 1e3 * _median_time(lambda: knn.score(q), repeats),
-                     "ae_score_ms": 1e3 * _median_time(lambda: ae.score(q), 5 * repeats),
-                     "ae_update_ms": 1e3 * _median_time(ae.update, repeats)})
-        del data, knn, ae
-    return rows
+        del data
+        knn.score(q)  # warm-up: first calls pay allocation, dispatch and cache misses
+        for _ in range(50):
+            ae.score(q)
+        ae.update()
+        scorers.append((n, knn, ae))
+    times = {n: {"knn": [], "ae": [], "upd": []} for n in sizes}
+    for _ in range(repeats):
+        for n, knn, ae in scorers:
+            times[n]["knn"].append(_median_time(lambda: knn.score(q), 1))
+            times[n]["ae"].append(_median_time(lambda: ae.score(q), 1, calls=50))
+            times[n]["upd"].append(_median_time(ae.update, 1, calls=5))
+    return [{"archive_size": n, "knn_score_ms": 1e3 * statistics.median(t["knn"]),
+             "ae_score_ms": 1e3 * statistics.median(t["ae"]), "ae_update_ms": 1e3 * statistics.median(t["upd"])}
+            for n, t in times.items()]
 
 
 def bench_generation(generations=4, workers=2):
