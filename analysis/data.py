@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from nsbench import results
@@ -28,10 +27,6 @@ def reference_curves() -> pd.DataFrame:
     return pd.read_csv(REFERENCE / "curves.csv.gz")
 
 
-def reference_finals() -> pd.DataFrame:
-    return pd.read_csv(REFERENCE / "finals.csv")
-
-
 def final_per_run(metrics: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     """One row per run: the keys and its final performance (results.final_performance)."""
     rows = []
@@ -46,11 +41,3 @@ def final_per_run(metrics: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
 def tasks_in(df: pd.DataFrame) -> list[str]:
     present = set(df["env.name"]) if len(df) else set()
     return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
-
-
-def hidden_label(h) -> str:
-    return "[" + str(h) + "]"
-
-
-def as_float(x) -> float:
-    return float(x) if x is not None and not (isinstance(x, float) and np.isnan(x)) else float("nan")

@@ -6,7 +6,6 @@ from __future__ import annotations
 import hashlib
 import json
 
-import numpy as np
 
 from nsbench import seeding
 from nsbench.envs.evaluator import PopulationEvaluator

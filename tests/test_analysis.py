@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import fig1, fig2, fig3, fig5, report, stats
+from analysis import fig1, fig2, fig3, report, stats
 from nsbench import results
 from tests.conftest import ROOT
 

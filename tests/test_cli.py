@@ -1,7 +1,6 @@
 """End to end through `python -m nsbench`, as a user types it."""
 
 import json
-from pathlib import Path
 
 import pandas as pd
 import pytest

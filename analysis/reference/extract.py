@@ -4,7 +4,6 @@
 
 curves.csv.gz: learning curves of the best configuration per (task, method) of the authors'
 main runs (the configuration the paper's plots would show), every 10th iteration.
-finals.csv: every run's final logged value (iteration = max_iter), with its configuration.
 """
 
 from __future__ import annotations
@@ -18,8 +17,6 @@ HERE = Path(__file__).resolve().parent
 TASKS = {"InvertedPendulum": "inverted_pendulum", "InvertedDoublePendulum": "inverted_double_pendulum",
          "HalfCheetah": "half_cheetah", "Hopper": "hopper"}
 METHODS = {"ES": "es", "NS-KNN": "ns_knn", "NS-AE": "ns_ae", "NSR-KNN": "nsr_knn", "NSR-AE": "nsr_ae"}
-KEEP = ["source", "env", "method", "run_dir", "max_iter", "traj_length", "sparsity", "ae_hidden", "archive_size",
-        "n_epochs", "w_delta", "n_samples"]
 
 
 def main(src: Path) -> None:
@@ -39,10 +36,7 @@ def main(src: Path) -> None:
     # one best configuration per (env, method): also keep only rows of that configuration's runs
     curves = curves.assign(env=curves.env.map(TASKS), method=curves.method.map(METHODS))
     curves.to_csv(HERE / "curves.csv.gz", index=False, compression="gzip", float_format="%.4g")
-    finals = runs[(runs.iteration == runs.max_iter) & runs.env.isin(TASKS)][KEEP + ["ret"]].copy()
-    finals = finals.assign(env=finals.env.map(TASKS), method=finals.method.map(METHODS))
-    finals.to_csv(HERE / "finals.csv", index=False, float_format="%.6g")
-    print(f"curves: {len(curves)} rows, finals: {len(finals)} runs")
+    print(f"curves: {len(curves)} rows")
 
 
 if __name__ == "__main__":

@@ -29,7 +29,6 @@ from matplotlib import colormaps
 
 log = logging.getLogger("nsbench")
 RECORDING_FILE = "recording.rrd"
-SCALARS = ("centre_return", "pop_return_mean", "pop_return_max", "novelty_mean", "novelty_max", "w", "model_loss")
 
 
 def sanitize(text: str) -> str:
