@@ -112,3 +112,10 @@ def test_failed_run_is_marked_failed_not_complete(tmp_path):
     assert proc.returncode == 1 and "nsbench: error:" in proc.stderr
     info = json.loads((tmp_path / "run.json").read_text()) if (tmp_path / "run.json").exists() else {}
     assert info.get("status") != "complete"
+
+
+def test_configs_are_read_as_data_never_constructed(tmp_path):
+    (tmp_path / ".hydra").mkdir()
+    (tmp_path / ".hydra" / "config.yaml").write_text("x: !!python/object/apply:os.system ['echo pwned']\n")
+    with pytest.raises(ValueError, match="config.yaml: unreadable config"):
+        results.read_config(tmp_path)
