@@ -26,12 +26,13 @@ TASK_STARTED = False  # set once Hydra hands us a config: errors before that are
 class CheckpointWriter:
     """Callback: the trainer's full state every `every` generations (atomic)."""
 
-    def __init__(self, trainer, run_dir: Path, every: int):
+    def __init__(self, trainer, run_dir: Path, every: int, config_hash: str):
         self.trainer, self.path, self.every = trainer, Path(run_dir) / checkpoint.CHECKPOINT_FILE, every
+        self.config_hash = config_hash
 
     def on_generation(self, record) -> None:
         if self.every and (record.generation + 1) % self.every == 0:
-            checkpoint.save(self.path, {"config_hash": self.trainer_hash, **self.trainer.state_dict()})
+            checkpoint.save(self.path, {"config_hash": self.config_hash, **self.trainer.state_dict()})
 
 
 def _discard_empty_run_dir(run_dir: Path) -> None:
@@ -64,10 +65,7 @@ def run(cfg: dict, run_dir: Path, label: str = "") -> dict:
     writer = results.RunWriter(run_dir, trainer.generations, digest)
     if resumed:
         writer.rewrite(trainer.history)
-    callbacks = [writer]
-    ckpt = CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]))
-    ckpt.trainer_hash = digest
-    callbacks.append(ckpt)
+    callbacks = [writer, CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]), digest)]
     recorder = None
     if cfg["rerun"]["mode"] != "off":
         from nsbench.viz.rerun_recorder import RerunRecorder
