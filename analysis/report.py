@@ -65,25 +65,24 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
                         {"env.name": t, "method.name": m})
                 for t in tasks_in(sparsity) for m in ("ns_ae", "nsr_ae")]
         out.append(("3. Sparse encodings (0.25, 0.5) beat dense (1.0) in most settings.", pd.DataFrame(rows)))
-    if len(seq):
-        fq = final_per_run(seq, ["novelty.kind", "behavior.length", "seed"])
-        lens = sorted(fq["behavior.length"].unique())
-        rows = [compare(fq, {"behavior.length": lens[-1]}, {"behavior.length": lens[0]}, "<",
-                        f"kNN: L={lens[-1]} - L={lens[0]}", {"novelty.kind": "knn"}),
-                compare(fq, {"behavior.length": lens[-1]}, {"behavior.length": lens[0]}, ">",
-                        f"AE: L={lens[-1]} - L={lens[0]}", {"novelty.kind": "ae"})]
-        out.append(("4. kNN degrades with longer sequences; AE improves with longer sequences (Hopper).",
-                    pd.DataFrame(rows)))
-    if len(arch):
-        fa = final_per_run(arch, ["novelty.kind", "novelty.archive_size", "seed"])
-        sizes = sorted(fa["novelty.archive_size"].unique())
-        rows = [compare(fa, {"novelty.archive_size": sizes[-1]}, {"novelty.archive_size": sizes[0]}, ">",
-                        f"kNN: archive {sizes[-1]} - {sizes[0]}", {"novelty.kind": "knn"}),
-                compare(fa, {"novelty.archive_size": sizes[-1]}, {"novelty.archive_size": sizes[0]}, "=",
-                        f"AE: buffer {sizes[-1]} - {sizes[0]}", {"novelty.kind": "ae"})]
-        out.append(("5. kNN improves with archive size; AE is insensitive to buffer size (Hopper).",
-                    pd.DataFrame(rows)))
+    for text, df, key, name, expect_knn, expect_ae in (
+            ("4. kNN degrades with longer sequences; AE improves with longer sequences (Hopper).",
+             seq, "behavior.length", "L", "<", ">"),
+            ("5. kNN improves with archive size; AE is insensitive to buffer size (Hopper).",
+             arch, "novelty.archive_size", "size", ">", "=")):
+        if len(df):
+            out.append((text, _ablation(df, key, name, expect_knn, expect_ae)))
     return out
+
+
+def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expect_ae: str) -> pd.DataFrame:
+    """Largest minus smallest value of one ablated key, for kNN and for AE (NS and NSR pooled)."""
+    f = final_per_run(metrics, ["novelty.kind", key, "seed"])
+    values = sorted(f[key].unique())
+    hi, lo = values[-1], values[0]
+    return pd.DataFrame([compare(f, {key: hi}, {key: lo}, expect, f"{kind_label}: {name}={hi} - {name}={lo}",
+                                 {"novelty.kind": kind})
+                         for kind, kind_label, expect in (("knn", "kNN", expect_knn), ("ae", "AE", expect_ae))])
 
 
 def novelty_cost(sizes=(1_000, 10_000, 100_000)) -> pd.DataFrame:
