@@ -85,10 +85,7 @@ def record_controls(evaluator, params, seeds):
     vec.step = spy
     try:
         vec.reset(seeds)
-        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-        state0 = np.zeros((m, mujoco.mj_stateSize(vec.model, spec)))
-        for i in range(m):
-            mujoco.mj_getState(vec.model, vec.datas[i], state0[i], spec)
+        state0 = vec.state(mujoco.mjtState.mjSTATE_FULLPHYSICS)
         evaluator.run(params, seeds)
     finally:
         vec.step = orig

@@ -1,17 +1,18 @@
-"""The fast backend: the population's MjData stepped directly, observations, rewards and
-terminations computed for all members at once with numpy.
+"""The fast backend: the population stepped as one `mujoco.batch.Batch`, observations, rewards
+and terminations computed for all members at once with numpy.
 
 Each kernel below restates one gymnasium v5 task (obs, reward, termination, reset noise) over
-a batch; the model comes from gymnasium itself, and mj_step is called exactly as gymnasium
+a batch; the model comes from gymnasium itself, and the batch runs mj_step exactly as gymnasium
 calls it, so trajectories match gymnasium's to floating-point tolerance (tests/test_parity.py).
-What is skipped: gymnasium's per-step Python wrappers, info dicts, and mj_rnePostConstraint
-(it only fills cacc/cfrc_*, which none of these tasks reads).
+What is skipped: gymnasium's per-step Python wrappers, info dicts, a Python call per member,
+and mj_rnePostConstraint (it only fills cacc/cfrc_*, which none of these tasks reads).
 """
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+from mujoco import batch as mujoco_batch
 from gymnasium.utils import seeding as gym_seeding
 
 
@@ -103,7 +104,11 @@ def supports(task) -> bool:
 
 
 class MuJoCoVecEnv:
-    def __init__(self, task, members: int = 1):
+    """The population as one `mujoco.batch.Batch`: each member is a state row (qpos, qvel,
+    warmstart, ...), stepped in C on `threads` threads, bit-identical to one MjData per member.
+    Python touches the batch only through live (members, ...) views, once per control step."""
+
+    def __init__(self, task, members: int = 1, threads: int = 1):
         if not supports(task):
             raise ValueError(f"env.gym_id={task.gym_id!r} (kwargs {task.kwargs}): the mujoco backend supports "
                              f"{', '.join(KERNELS)} with default kwargs (Hopper: terminate_when_unhealthy); use backend=gym")
@@ -117,62 +122,61 @@ class MuJoCoVecEnv:
         self.act_low = ref.action_space.low.astype(np.float64)
         self.act_high = ref.action_space.high.astype(np.float64)
         self.kernel = KERNELS[task.gym_id](**task.kwargs)
-        self.datas: list = []
+        self.threads = int(threads)
+        self.members = 0
         self.resize(members)
 
     def resize(self, members: int) -> None:
-        while len(self.datas) < members:
-            self.datas.append(mujoco.MjData(self.model))
+        """One state row per member; a new size is a new batch (runs keep one size)."""
+        if members == self.members:
+            return
+        self.batch = mujoco_batch.Batch(self.model, nsim=members, nthread=self.threads)
         self.members = members
-        # Cached views into each MjData (attribute access builds a new array every time).
-        self._ctrl = [d.ctrl for d in self.datas]
-        self._qpos = [d.qpos for d in self.datas]
-        self._qvel = [d.qvel for d in self.datas]
-        self.q = np.zeros((members, self.model.nq))
-        self.v = np.zeros((members, self.model.nv))
+        self._qpos, self._qvel, self._ctrl = (self.batch.bind(f) for f in ("qpos", "qvel", "ctrl"))
+        if self.kernel.extras:
+            self._site_xpos, self._qfrc_constraint = self.batch.bind("site_xpos"), self.batch.bind("qfrc_constraint")
         self.ex = np.zeros((members, 4))
 
-    def _gather_extras(self, idx) -> None:
-        for i in idx:
-            d = self.datas[i]
-            self.ex[i, :3] = d.site_xpos[0]
-            self.ex[i, 3] = d.qfrc_constraint[0]
+    def _extras(self, rows):
+        if self.kernel.extras:
+            self.ex[rows, :3] = self._site_xpos[rows, 0]
+            self.ex[rows, 3] = self._qfrc_constraint[rows, 0]
+        return self.ex[rows]
 
     def reset(self, seeds) -> np.ndarray:
         """As MujocoEnv.reset(seed): mj_resetData, reset noise from gymnasium's seeded RNG, mj_forward."""
-        m = self.model
         n = len(seeds)
+        if n > self.members:
+            self.resize(n)
+        ids = None if n == self.members else np.arange(n)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         for i, s in enumerate(seeds):
-            d = self.datas[i]
             rng, _ = gym_seeding.np_random(int(s))
-            mujoco.mj_resetData(m, d)
-            qpos, qvel = self.kernel.reset_noise(rng, self.init_qpos, self.init_qvel)
-            d.qpos[:] = qpos
-            d.qvel[:] = qvel
-            mujoco.mj_forward(m, d)
-            self.q[i], self.v[i] = d.qpos, d.qvel
-        if self.kernel.extras:
-            self._gather_extras(range(n))
-        return self.kernel.observe(self.q[:n], self.v[:n], self.ex[:n])
+            self._qpos[i], self._qvel[i] = self.kernel.reset_noise(rng, self.init_qpos, self.init_qvel)
+        self.batch.forward(ids)
+        return self.kernel.observe(self._qpos[:n], self._qvel[:n], self._extras(slice(0, n)))
 
     def step(self, idx: np.ndarray, actions: np.ndarray):
-        """The hot loop: per member only ctrl in, mj_step, qpos/qvel out; the rest is batched."""
-        model, fs, mj_step = self.model, self.frame_skip, mujoco.mj_step
-        datas, ctrl, qpos, qvel, q, v = self.datas, self._ctrl, self._qpos, self._qvel, self.q, self.v
-        x_before = q[idx, 0]
-        members = idx.tolist()
-        for j, i in enumerate(members):
-            ctrl[i][:] = actions[j]
-            mj_step(model, datas[i], fs)
-            q[i] = qpos[i]
-            v[i] = qvel[i]
-        if self.kernel.extras:
-            self._gather_extras(members)
-        rows = slice(0, len(members)) if members[-1] == len(members) - 1 else idx  # views while all run
-        q, v, ex = q[rows], v[rows], self.ex[rows]
+        """One control step for members idx (sorted): ctrl in, frame_skip substeps in C, then
+        observations, rewards and terminations for all of them at once."""
+        everyone = len(idx) == self.members
+        rows = slice(None) if everyone else idx  # views while nobody has finished
+        x_before = self._qpos[rows, 0].copy()
+        self._ctrl[rows] = actions
+        self.batch.step(None if everyone else idx, nstep=self.frame_skip)
+        q, v, ex = self._qpos[rows], self._qvel[rows], self._extras(rows)
         obs = self.kernel.observe(q, v, ex)
         reward, term = self.kernel.outcome(q, v, ex, x_before, actions, self.dt, obs)
         return obs, reward, term
 
     def qpos(self, idx) -> np.ndarray:
-        return self.q[idx]
+        return self._qpos[idx]
+
+    def state(self, spec=mujoco.mjtState.mjSTATE_FULLPHYSICS) -> np.ndarray:
+        """(members, size) mj_getState(spec) rows, e.g. to replay the members elsewhere."""
+        data = mujoco.MjData(self.model)
+        out = np.zeros((self.members, mujoco.mj_stateSize(self.model, spec)))
+        for i in range(self.members):
+            mujoco.mj_setState(self.model, data, self.batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
+            mujoco.mj_getState(self.model, data, out[i], spec)
+        return out
