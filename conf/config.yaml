@@ -15,7 +15,7 @@ generations: ???        # set by the budget
 quiet: false            # true: no progress lines
 plot: true              # write learning_curve.png into the run folder at the end
 progress_every: 10      # a progress line every N generations
-workers: 1              # evaluation processes (identical results for any count)
+workers: auto           # evaluation processes: auto = every CPU this process may use (identical results for any count)
 backend: auto           # auto (fast MuJoCo backend where supported, else gymnasium) | mujoco | gym
 checkpoint_every: 10    # generations between checkpoints (0: never)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-
+import os
 
 from nsbench import seeding
 from nsbench.envs.evaluator import PopulationEvaluator
@@ -33,12 +33,20 @@ def task_spec(cfg: dict) -> TaskSpec:
                     kwargs=dict(e.get("kwargs") or {}))
 
 
+def resolve_workers(workers) -> int:
+    """`auto`: the CPUs this process may run on (its affinity: a SLURM or taskset allocation,
+    not the whole node), so a lone run uses every core it was given and no more."""
+    if workers == "auto":
+        return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return int(workers)
+
+
 def make_evaluator(cfg: dict):
     task = task_spec(cfg)
     kwargs = dict(behavior_length=cfg["behavior"]["length"], horizon=task.max_episode_steps,
                   hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"],
                   backend=cfg["backend"])
-    workers = int(cfg.get("workers", 1))
+    workers = resolve_workers(cfg.get("workers", 1))
     if workers > 1:
         from nsbench.envs.parallel import ParallelEvaluator
         return ParallelEvaluator(task, workers=workers, **kwargs)

@@ -80,7 +80,8 @@ def validate(cfg: Mapping) -> None:
     _int(cfg, "seed", 0)
     _int(cfg, "generations", 1, allowed="must be an integer >= 1 (the number of generations to run)")
     _int(cfg, "progress_every", 1)
-    _int(cfg, "workers", 1)
+    if _get(cfg, "workers") != "auto":
+        _int(cfg, "workers", 1, allowed="must be auto (every CPU this process may use) or an integer >= 1")
     _int(cfg, "checkpoint_every", 0)
     _bool(cfg, "quiet")
     _bool(cfg, "plot")

@@ -78,6 +78,18 @@ def test_paper_budget_uses_per_task_generations():
     assert smoke_config(budget="paper", env="half_cheetah")["generations"] == 2000
 
 
+def test_workers_default_to_every_cpu_the_run_may_use():
+    import os
+
+    from nsbench.build import resolve_workers
+    from tests.conftest import smoke_config
+
+    assert smoke_config()["workers"] == "auto"
+    assert resolve_workers("auto") == len(os.sched_getaffinity(0))
+    assert resolve_workers(3) == 3
+    assert smoke_config(launcher="local")["workers"] == 1  # one job per core: one worker each
+
+
 def test_one_and_two_workers_give_identical_metrics(tmp_path):
     frames = []
     for w in (1, 2):

@@ -51,7 +51,8 @@ def test_knn_method_given_ae_key_is_rejected(tmp_path):
 from tests.conftest import smoke_config  # noqa: E402
 
 EVERY_KEY = [
-    ("seed", -1), ("generations", 0), ("progress_every", 0), ("workers", 0), ("checkpoint_every", -1),
+    ("seed", -1), ("generations", 0), ("progress_every", 0), ("workers", 0), ("workers", "all"),
+    ("checkpoint_every", -1),
     ("quiet", "yes"), ("plot", 3), ("backend", "jax"), ("env.gym_id", "Nope-v0"), ("env.bc", "nope"),
     ("env.trace", "nope"), ("env.max_episode_steps", 0), ("behavior.length", 1), ("policy.hidden", []),
     ("policy.stochastic", "no"), ("es.mirrored", 1), ("es.population", 1), ("es.sigma", 0.0), ("es.lr", -1.0),

@@ -31,5 +31,6 @@ def test_launcher_matches_sequential(tmp_path, launcher, module):
     base = sweep(tmp_path, "basic")
     other = sweep(tmp_path, launcher)
     assert len(base) == 4 * 3 and other["status"].eq("complete").all()
-    pd.testing.assert_frame_equal(base.drop(columns=["hydra.launcher"], errors="ignore"),
-                                  other.drop(columns=["hydra.launcher"], errors="ignore"), check_like=True)
+    how = ["hydra.launcher", "workers"]  # how the jobs ran (a launcher pins one worker per job), not what
+    pd.testing.assert_frame_equal(base.drop(columns=how, errors="ignore"), other.drop(columns=how, errors="ignore"),
+                                  check_like=True)
