@@ -188,25 +188,73 @@ def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repea
             for n, t in times.items()]
 
 
-def bench_generation(generations=4, workers=2):
-    """A whole paper-setting HalfCheetah NSR-AE generation: the share spent outside evaluation."""
+def _tree_rss_mib(root: int | None = None) -> float:
+    """Resident memory of a process and all its descendants (the run and its workers), Linux /proc."""
+    root = os.getpid() if root is None else root
+    parent, rss = {}, {}
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            parent[int(pid)], rss[int(pid)] = int(fields[1]), int(fields[21])
+        except (OSError, IndexError, ValueError):
+            continue  # gone, or unreadable
+    tree, frontier = {root}, [root]
+    while frontier:
+        kids = [p for p, pp in parent.items() if pp in frontier and p not in tree]
+        tree.update(kids)
+        frontier = kids
+    return sum(rss.get(p, 0) for p in tree) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+class _Stopwatch:
+    """Callback, last in the list: wall time between generation ends (so the run's own
+    logging, checkpoints and recording are inside) and the resident memory of the run."""
+
+    def __init__(self):
+        self.stamps, self.rss_mib = [time.perf_counter()], []
+
+    def on_generation(self, record) -> None:
+        self.stamps.append(time.perf_counter())
+        self.rss_mib.append(_tree_rss_mib())
+
+
+def bench_generation(generations=40, workers=2, profile=None):
+    """Whole generations of a real paper-setting HalfCheetah NSR-AE run (metrics, checkpoints
+    and the Rerun recording as `python -m nsbench` writes them): the share outside evaluation.
+    profile: a path for pyinstrument's text report of the same run."""
+    import tempfile
+
+    import pandas as pd
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
-    from nsbench.build import make_trainer
-    from nsbench.cli import CONF_DIR
+    from nsbench import results
+    from nsbench.cli import CONF_DIR, run
 
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         cfg = OmegaConf.to_container(compose(config_name="config", overrides=[
-            "env=half_cheetah", "method=nsr_ae", "rerun=off", f"workers={workers}", "generations=100"]), resolve=True)
-    trainer = make_trainer(cfg)
-    rows = [trainer.step(g) for g in range(generations)]
-    gen = statistics.median(r["generation_seconds"] for r in rows[1:])
-    ev = statistics.median(r["eval_seconds"] for r in rows[1:])
-    close = getattr(trainer.evaluate.__self__, "close", None)
-    if close:
-        close()
-    return {"generation_s": gen, "evaluation_s": ev, "non_evaluation_share": (gen - ev) / gen}
+            "env=half_cheetah", "method=nsr_ae", "budget=paper", "quiet=true", "plot=false", f"workers={workers}",
+            f"generations={generations}"]), resolve=True)
+    watch = _Stopwatch()
+    profiler = None
+    if profile:
+        from pyinstrument import Profiler  # the bench extra: pip install -e '.[bench]'
+        profiler = Profiler(interval=0.0005)
+        profiler.start()
+    with tempfile.TemporaryDirectory() as tmp:
+        run(cfg, tmp, extra_callbacks=[watch])
+        history = pd.read_csv(os.path.join(tmp, results.METRICS_FILE))
+    if profiler:
+        profiler.stop()
+        with open(profile, "w") as f:
+            f.write(profiler.output_text(unicode=False, color=False, processor_options={"filter_threshold": 5e-4}))
+    whole = np.diff(watch.stamps)[1:]  # generation 0 pays the workers' first episode set-up
+    ev = history["eval_seconds"].to_numpy()[1:]
+    gen, ev_med = statistics.median(whole), statistics.median(ev)
+    rss = {f"rss_mib_gen{g}": watch.rss_mib[g - 1] for g in sorted({1, generations // 4, generations // 2, generations})}
+    return {"generation_s": gen, "evaluation_s": ev_med,
+            "non_evaluation_share": statistics.median((w - e) / w for w, e in zip(whole, ev)), **rss}
 
 
 def main(argv=None):
@@ -217,6 +265,7 @@ def main(argv=None):
     ap.add_argument("--parts", default="evaluation,novelty,generation",
                     help="comma-separated subset of: evaluation, novelty, generation")
     ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
+    ap.add_argument("--profile", metavar="PATH", help="write a pyinstrument profile of the whole-generation run")
     args = ap.parse_args(argv)
     tasks = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
     parts = set(args.parts.split(","))
@@ -239,15 +288,17 @@ def main(argv=None):
             print(f"{r['archive_size']:>15,}{r['knn_score_ms']:>12.2f}{r['ae_score_ms']:>11.2f}{r['ae_update_ms']:>11.2f}")
             print(json.dumps(r))
     if "generation" in parts:
-        _print_generation(bench_generation(workers=args.workers))
+        _print_generation(bench_generation(workers=args.workers, profile=args.profile))
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    rss_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f"\n# peak RSS: this process {rss:.0f} MiB, largest child {rss_children:.0f} MiB")
+    print(f"\n# peak RSS of the bench process: {rss:.0f} MiB")
 
 
 def _print_generation(g):
-    print(f"\n# whole generation, HalfCheetah NSR-AE at the paper's settings: {g['generation_s']:.2f}s, "
-          f"evaluation {g['evaluation_s']:.2f}s, everything else {100 * g['non_evaluation_share']:.1f}%")
+    print(f"\n# whole generation (with its logging), HalfCheetah NSR-AE at the paper's settings: "
+          f"{g['generation_s']:.2f}s, evaluation {g['evaluation_s']:.2f}s, everything else "
+          f"{100 * g['non_evaluation_share']:.1f}% (medians)")
+    print("# resident memory of the run (process + workers) after generation "
+          + ", ".join(f"{k.removeprefix('rss_mib_gen')}: {v:.0f} MiB" for k, v in g.items() if k.startswith("rss_")))
     print(json.dumps(g))
 
 

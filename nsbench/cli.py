@@ -42,8 +42,9 @@ def _discard_empty_run_dir(run_dir: Path) -> None:
         shutil.rmtree(run_dir, ignore_errors=True)
 
 
-def run(cfg: dict, run_dir: Path, label: str = "") -> dict:
-    """Run (or resume, or skip if already complete) one job in `run_dir`; returns run.json."""
+def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
+    """Run (or resume, or skip if already complete) one job in `run_dir`; returns run.json.
+    extra_callbacks run after the run's own writers (the bench times generations with one)."""
     validate(cfg)
     run_dir = Path(run_dir)
     digest = config_hash(cfg)
@@ -74,7 +75,7 @@ def run(cfg: dict, run_dir: Path, label: str = "") -> dict:
         callbacks.append(recorder)
     if not cfg["quiet"]:
         callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
-    trainer.callbacks = callbacks
+    trainer.callbacks = callbacks + list(extra_callbacks)
     try:
         trainer.run()
     except BaseException as exc:
