@@ -55,5 +55,9 @@ report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size
 	$(DRAW) report
 figures: fig1 fig2 fig3 fig4 fig5 report
 
-bench: $(BIN)/.installed        ## speed and memory: ratios measured side by side (README, "Performance")
+$(BIN)/.bench-installed: $(BIN)/.installed
+	$(PYTHON) -m pip install -q -e ".[bench]"
+	touch $@
+
+bench: $(BIN)/.bench-installed  ## speed and memory: ratios measured side by side (README, "Performance")
 	$(PYTHON) -m nsbench.bench $(ARGS)

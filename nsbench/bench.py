@@ -138,23 +138,40 @@ def bench_evaluation(task_name, gym_id, kwargs, workers, repeats, population=50,
            "floor_threads": threads, "naive_s_per_gen": t_naive, "floor_s_per_gen": t_floor,
            "nsbench_s_per_gen": t_nsbench, "nsbench_over_floor": pair_ratio,
            "naive_over_nsbench": t_naive / t_nsbench}
-    row.update(_evotorch(gym_id, population, t_nsbench))
+    row.update(_evotorch(gym_id, kwargs, population, workers, t_nsbench))
     return row
 
 
-def _evotorch(gym_id, population, t_nsbench):
+def _evotorch(gym_id, kwargs, population, workers, t_nsbench):
+    """EvoTorch's GymNE + PGPE on the same task, network and population: in one process, and
+    with `workers` Ray actors (its own way to use the cores). Medians of 2 generations after one
+    warm-up generation (which starts the actors)."""
     try:
         import evotorch  # noqa: F401
     except ImportError:
-        return {"evotorch": "not installed (pip install evotorch)"}
+        return {"evotorch": "not installed (pip install -e '.[bench]')"}
+    import logging
+
     from evotorch.algorithms import PGPE
     from evotorch.neuroevolution import GymNE
 
-    prob = GymNE(env=gym_id, network="Linear(obs_length, 64) >> Tanh() >> Linear(64, 64) >> Tanh() >> "
-                 "Linear(64, act_length)", episode_length=1000, num_actors=0)
-    algo = PGPE(prob, popsize=population, center_learning_rate=0.01, stdev_learning_rate=0.0, stdev_init=0.1)
-    t = _median_time(algo.step, 2)
-    return {"evotorch_s_per_gen": t, "speedup_over_evotorch": t / t_nsbench}
+    logging.getLogger("evotorch").setLevel(logging.WARNING)
+    row = {}
+    for actors in (0, workers) if workers > 1 else (0,):
+        if actors:
+            import ray
+
+            if not ray.is_initialized():  # quietly: its banner and actor logs would break up the table
+                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING)
+        prob = GymNE(env=gym_id, env_config=dict(kwargs), network="Linear(obs_length, 64) >> Tanh() >> "
+                     "Linear(64, 64) >> Tanh() >> Linear(64, act_length)", episode_length=1000, num_actors=actors)
+        algo = PGPE(prob, popsize=population, center_learning_rate=0.01, stdev_learning_rate=0.0, stdev_init=0.1)
+        algo.step()
+        row[f"evotorch_{actors}_actors_s_per_gen"] = _median_time(algo.step, 2)
+        if actors:
+            prob.kill_actors()
+    best = min(row.values())
+    return {**row, "evotorch_s_per_gen": best, "speedup_over_evotorch": best / t_nsbench}
 
 
 def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repeats=5):
@@ -278,7 +295,9 @@ def main(argv=None):
         print(f"{name:<14}{row['naive_s_per_gen']:>10.2f}s{row['floor_s_per_gen']:>10.2f}s"
               f"{row['nsbench_s_per_gen']:>12.2f}s{row['nsbench_over_floor']:>9.2f}{row['naive_over_nsbench']:>9.2f}")
         if "speedup_over_evotorch" in row:
-            print(f"{'':<14}evotorch GymNE {row['evotorch_s_per_gen']:.2f}s: nsbench {row['speedup_over_evotorch']:.2f}x faster")
+            runs = ", ".join(f"{k.split('_')[1]} Ray actors {v:.2f}s" for k, v in row.items()
+                             if k.startswith("evotorch_") and k.endswith("_actors_s_per_gen"))
+            print(f"{'':<14}EvoTorch GymNE+PGPE ({runs}): nsbench {row['speedup_over_evotorch']:.2f}x faster than its best")
         print(json.dumps(row))
     if "novelty" in parts:
         sizes = tuple(int(s) for s in args.novelty_sizes.split(","))
