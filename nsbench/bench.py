@@ -14,6 +14,7 @@ all three do the same number of member-steps on the same trajectories.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import resource
@@ -60,7 +61,7 @@ def naive_generation(task, params, seeds, hidden=(64, 64)):
         while not done:
             with torch.no_grad():
                 a = net(torch.as_tensor(obs, dtype=torch.float32)).numpy()
-            obs, r, term, trunc, _ = env.step(np.clip(a, low, high))
+            obs, _reward, term, trunc, _ = env.step(np.clip(a, low, high))
             total += 1
             done = term or trunc
     return total
@@ -138,7 +139,6 @@ def bench_evaluation(task_name, gym_id, kwargs, workers, repeats, population=50,
            "floor_threads": threads, "naive_s_per_gen": t_naive, "floor_s_per_gen": t_floor,
            "nsbench_s_per_gen": t_nsbench, "nsbench_over_floor": pair_ratio,
            "naive_over_nsbench": t_naive / t_nsbench}
-    row.update(_evotorch(gym_id, kwargs, population, workers, t_nsbench))
     return row
 
 
@@ -197,8 +197,8 @@ def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repea
     times = {n: {"knn": [], "ae": [], "upd": []} for n in sizes}
     for _ in range(repeats):
         for n, knn, ae in scorers:
-            times[n]["knn"].append(_median_time(lambda: knn.score(q), 1))
-            times[n]["ae"].append(_median_time(lambda: ae.score(q), 1, calls=50))
+            times[n]["knn"].append(_median_time(functools.partial(knn.score, q), 1))
+            times[n]["ae"].append(_median_time(functools.partial(ae.score, q), 1, calls=50))
             times[n]["upd"].append(_median_time(ae.update, 1, calls=5))
     return [{"archive_size": n, "knn_score_ms": 1e3 * statistics.median(t["knn"]),
              "ae_score_ms": 1e3 * statistics.median(t["ae"]), "ae_update_ms": 1e3 * statistics.median(t["upd"])}
@@ -279,26 +279,36 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--tasks", default="half_cheetah,hopper")
-    ap.add_argument("--parts", default="evaluation,novelty,generation",
-                    help="comma-separated subset of: evaluation, novelty, generation")
+    ap.add_argument("--parts", default="generation,evaluation,novelty",
+                    help="comma-separated subset of: generation, evaluation, novelty")
     ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
     ap.add_argument("--profile", metavar="PATH", help="write a pyinstrument profile of the whole-generation run")
     args = ap.parse_args(argv)
     tasks = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
     parts = set(args.parts.split(","))
+    if "generation" in parts:  # first, so the run's memory is not the other parts' leftovers
+        _print_generation(bench_generation(workers=args.workers, profile=args.profile))
     if "evaluation" in parts:
-        print(f"# evaluation: n=50, 1000-step episodes, {os.cpu_count()} cores, workers={args.workers}, "
+        print(f"\n# evaluation: n=50, 1000-step episodes, {os.cpu_count()} cores, workers={args.workers}, "
               f"median of {args.repeats}")
         print(f"{'task':<14}{'naive (a)':>11}{'floor (b)':>11}{'nsbench (c)':>13}{'(c)/(b)':>9}{'(a)/(c)':>9}")
-    for name in (args.tasks.split(",") if "evaluation" in parts else []):
-        row = bench_evaluation(name, *tasks[name], workers=args.workers, repeats=args.repeats)
-        print(f"{name:<14}{row['naive_s_per_gen']:>10.2f}s{row['floor_s_per_gen']:>10.2f}s"
-              f"{row['nsbench_s_per_gen']:>12.2f}s{row['nsbench_over_floor']:>9.2f}{row['naive_over_nsbench']:>9.2f}")
-        if "speedup_over_evotorch" in row:
-            runs = ", ".join(f"{k.split('_')[1]} Ray actors {v:.2f}s" for k, v in row.items()
-                             if k.startswith("evotorch_") and k.endswith("_actors_s_per_gen"))
-            print(f"{'':<14}EvoTorch GymNE+PGPE ({runs}): nsbench {row['speedup_over_evotorch']:.2f}x faster than its best")
-        print(json.dumps(row))
+        rows = []
+        for name in args.tasks.split(","):
+            row = bench_evaluation(name, *tasks[name], workers=args.workers, repeats=args.repeats)
+            print(f"{name:<14}{row['naive_s_per_gen']:>10.2f}s{row['floor_s_per_gen']:>10.2f}s"
+                  f"{row['nsbench_s_per_gen']:>12.2f}s{row['nsbench_over_floor']:>9.2f}{row['naive_over_nsbench']:>9.2f}")
+            rows.append(row)
+        # the peer last: its Ray processes would otherwise share the cores with the timings above
+        for name, row in zip(args.tasks.split(","), rows):
+            row.update(_evotorch(*tasks[name], 50, args.workers, row["nsbench_s_per_gen"]))
+            if "speedup_over_evotorch" in row:
+                runs = ", ".join(f"{k.split('_')[1]} Ray actors {v:.2f}s" for k, v in row.items()
+                                 if k.startswith("evotorch_") and k.endswith("_actors_s_per_gen"))
+                print(f"{name:<14}EvoTorch GymNE+PGPE ({runs}): nsbench {row['speedup_over_evotorch']:.2f}x "
+                      "faster than its best")
+        _stop_ray()
+        for row in rows:
+            print(json.dumps(row))
     if "novelty" in parts:
         sizes = tuple(int(s) for s in args.novelty_sizes.split(","))
         print("\n# novelty cost: BC dim 100, 50 queries (ms, median)")
@@ -306,14 +316,21 @@ def main(argv=None):
         for r in bench_novelty(sizes):
             print(f"{r['archive_size']:>15,}{r['knn_score_ms']:>12.2f}{r['ae_score_ms']:>11.2f}{r['ae_update_ms']:>11.2f}")
             print(json.dumps(r))
-    if "generation" in parts:
-        _print_generation(bench_generation(workers=args.workers, profile=args.profile))
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\n# peak RSS of the bench process: {rss:.0f} MiB")
 
 
+def _stop_ray():
+    try:
+        import ray
+    except ImportError:
+        return
+    if ray.is_initialized():
+        ray.shutdown()
+
+
 def _print_generation(g):
-    print(f"\n# whole generation (with its logging), HalfCheetah NSR-AE at the paper's settings: "
+    print(f"# whole generation (with its logging), HalfCheetah NSR-AE at the paper's settings: "
           f"{g['generation_s']:.2f}s, evaluation {g['evaluation_s']:.2f}s, everything else "
           f"{100 * g['non_evaluation_share']:.1f}% (medians)")
     print("# resident memory of the run (process + workers) after generation "
