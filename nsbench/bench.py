@@ -229,11 +229,16 @@ class _Stopwatch:
     logging, checkpoints and recording are inside) and the resident memory of the run."""
 
     def __init__(self):
-        self.stamps, self.rss_mib = [time.perf_counter()], []
+        self.stamps, self.rss_mib, self.probe_s = [time.perf_counter()], [], []
 
     def on_generation(self, record) -> None:
-        self.stamps.append(time.perf_counter())
+        now = time.perf_counter()
+        self.stamps.append(now)
         self.rss_mib.append(_tree_rss_mib())
+        self.probe_s.append(time.perf_counter() - now)  # the probe's own time, left out of the next generation
+
+    def generation_seconds(self) -> np.ndarray:
+        return np.diff(self.stamps) - np.r_[0.0, self.probe_s[:-1]]
 
 
 def bench_generation(generations=40, workers=2, profile=None):
@@ -266,7 +271,7 @@ def bench_generation(generations=40, workers=2, profile=None):
         profiler.stop()
         with open(profile, "w") as f:
             f.write(profiler.output_text(unicode=False, color=False, processor_options={"filter_threshold": 5e-4}))
-    whole = np.diff(watch.stamps)[1:]  # generation 0 pays the workers' first episode set-up
+    whole = watch.generation_seconds()[1:]  # generation 0 pays the workers' first episode set-up
     ev = history["eval_seconds"].to_numpy()[1:]
     gen, ev_med = statistics.median(whole), statistics.median(ev)
     rss = {f"rss_mib_gen{g}": watch.rss_mib[g - 1] for g in sorted({1, generations // 4, generations // 2, generations})}
@@ -276,7 +281,7 @@ def bench_generation(generations=40, workers=2, profile=None):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m nsbench.bench", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=7, help="floor/nsbench pairs per task (the naive loop: half)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--tasks", default="half_cheetah,hopper")
     ap.add_argument("--parts", default="generation,evaluation,novelty",

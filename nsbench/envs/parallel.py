@@ -2,7 +2,11 @@
 
 Every member's episode depends only on its own parameters and seeds, so the merged result is
 identical for any number of workers. Workers are started once per run (forkserver), keep their
-MuJoCo data between generations, and exchange only parameters in and plain arrays out.
+MuJoCo batch between generations, and exchange only parameters in and plain arrays out.
+
+Processes rather than the MuJoCo batch's own threads: with threads, the policy forward and the
+numpy kernels run serially between the parallel physics steps. Measured on 2 cores (HalfCheetah,
+n = 50, 1000 steps): batch on 2 threads 1.17 s, 2 processes 0.91 s, physics floor 0.83 s.
 """
 
 from __future__ import annotations

@@ -21,7 +21,7 @@ class Kernel:
     noise_scale: float
     accepted_kwargs: tuple = ()  # gymnasium env kwargs this kernel restates
     qvel_gaussian = False  # reset: qvel noise N(0, scale) instead of U(-scale, scale)
-    extras = False         # needs site_xpos / qfrc_constraint from the MjData
+    extras = False         # needs site_xpos / qfrc_constraint (bound as batch outputs)
 
     def reset_noise(self, rng, init_qpos, init_qvel):
         s = self.noise_scale
