@@ -259,16 +259,15 @@ def bench_generation(generations=40, workers=2, profile=None):
             "env=half_cheetah", "method=nsr_ae", "budget=paper", "quiet=true", "plot=false", f"workers={workers}",
             f"generations={generations}"]), resolve=True)
     watch = _Stopwatch()
-    profiler = None
-    if profile:
-        from pyinstrument import Profiler  # the bench extra: pip install -e '.[bench]'
-        profiler = Profiler(interval=0.0005)
-        profiler.start()
     with tempfile.TemporaryDirectory() as tmp:
         run(cfg, tmp, extra_callbacks=[watch])
         history = pd.read_csv(os.path.join(tmp, results.METRICS_FILE))
-    if profiler:
-        profiler.stop()
+    if profile:  # a second, shorter run: the sampler would take CPU from the timed one's workers
+        from pyinstrument import Profiler  # the bench extra: pip install -e '.[bench]'
+
+        profiler = Profiler()
+        with tempfile.TemporaryDirectory() as tmp, profiler:
+            run({**cfg, "generations": 10}, tmp)
         with open(profile, "w") as f:
             f.write(profiler.output_text(unicode=False, color=False, processor_options={"filter_threshold": 5e-4}))
     whole = watch.generation_seconds()[1:]  # generation 0 pays the workers' first episode set-up

@@ -33,12 +33,19 @@ def task_spec(cfg: dict) -> TaskSpec:
                     kwargs=dict(e.get("kwargs") or {}))
 
 
-def resolve_workers(workers) -> int:
-    """`auto`: the CPUs this process may run on (its affinity: a SLURM or taskset allocation,
-    not the whole node), so a lone run uses every core it was given and no more."""
-    if workers == "auto":
-        return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    return int(workers)
+AUTO_MIN_MEMBER_STEPS = 10_000  # below this per generation, worker start-up (~0.75 s) outweighs them
+
+
+def resolve_workers(cfg: dict) -> int:
+    """`workers=auto`: the CPUs this process may run on (its affinity: a SLURM or taskset
+    allocation, not the whole node), so a lone run uses every core it was given and no more;
+    one process when a generation is too small to pay for workers (the smoke budget)."""
+    workers = cfg.get("workers", 1)
+    if workers != "auto":
+        return int(workers)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    member_steps = (int(cfg["es"]["population"]) + 1) * int(cfg["env"]["max_episode_steps"])
+    return cpus if member_steps >= AUTO_MIN_MEMBER_STEPS else 1
 
 
 def make_evaluator(cfg: dict):
@@ -46,7 +53,7 @@ def make_evaluator(cfg: dict):
     kwargs = dict(behavior_length=cfg["behavior"]["length"], horizon=task.max_episode_steps,
                   hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"],
                   backend=cfg["backend"])
-    workers = resolve_workers(cfg.get("workers", 1))
+    workers = resolve_workers(cfg)
     if workers > 1:
         from nsbench.envs.parallel import ParallelEvaluator
         return ParallelEvaluator(task, workers=workers, **kwargs)

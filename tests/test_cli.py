@@ -85,8 +85,9 @@ def test_workers_default_to_every_cpu_the_run_may_use():
     from tests.conftest import smoke_config
 
     assert smoke_config()["workers"] == "auto"
-    assert resolve_workers("auto") == len(os.sched_getaffinity(0))
-    assert resolve_workers(3) == 3
+    assert resolve_workers(smoke_config(budget="quick")) == len(os.sched_getaffinity(0))
+    assert resolve_workers(smoke_config()) == 1  # 7 members x 200 steps: workers would not pay for their start-up
+    assert resolve_workers(smoke_config(workers=3)) == 3
     assert smoke_config(launcher="local")["workers"] == 1  # one job per core: one worker each
 
 
