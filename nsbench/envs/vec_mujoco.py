@@ -170,7 +170,8 @@ class MuJoCoVecEnv:
         return obs, reward, term
 
     def qpos(self, idx) -> np.ndarray:
-        return self._qpos[idx]
+        """A copy: the batch's rows change at the next step."""
+        return self._qpos[idx].copy()
 
     def state(self, spec=mujoco.mjtState.mjSTATE_FULLPHYSICS) -> np.ndarray:
         """(members, size) mj_getState(spec) rows, e.g. to replay the members elsewhere."""
