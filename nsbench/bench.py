@@ -244,7 +244,7 @@ class _Stopwatch:
 def bench_generation(generations=40, workers=2, profile=None):
     """Whole generations of a real paper-setting HalfCheetah NSR-AE run (metrics, checkpoints
     and the Rerun recording as `python -m nsbench` writes them): the share outside evaluation.
-    profile: a path for pyinstrument's text report of the same run."""
+    profile: a path for pyinstrument's text report of a separate, 10-generation run."""
     import tempfile
 
     import pandas as pd

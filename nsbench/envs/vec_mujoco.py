@@ -105,10 +105,11 @@ def supports(task) -> bool:
 
 class MuJoCoVecEnv:
     """The population as one `mujoco.batch.Batch`: each member is a state row (qpos, qvel,
-    warmstart, ...), stepped in C on `threads` threads, bit-identical to one MjData per member.
-    Python touches the batch only through live (members, ...) views, once per control step."""
+    warmstart, ...), stepped in C on one thread (the parallelism is the worker processes'),
+    bit-identical to one MjData per member. Python touches the batch only through live
+    (members, ...) views, once per control step."""
 
-    def __init__(self, task, members: int = 1, threads: int = 1):
+    def __init__(self, task, members: int = 1):
         if not supports(task):
             raise ValueError(f"env.gym_id={task.gym_id!r} (kwargs {task.kwargs}): the mujoco backend supports "
                              f"{', '.join(KERNELS)} with default kwargs (Hopper: terminate_when_unhealthy); use backend=gym")
@@ -122,7 +123,6 @@ class MuJoCoVecEnv:
         self.act_low = ref.action_space.low.astype(np.float64)
         self.act_high = ref.action_space.high.astype(np.float64)
         self.kernel = KERNELS[task.gym_id](**task.kwargs)
-        self.threads = int(threads)
         self.members = 0
         self.resize(members)
 
@@ -130,7 +130,7 @@ class MuJoCoVecEnv:
         """One state row per member; a new size is a new batch (runs keep one size)."""
         if members == self.members:
             return
-        self.batch = mujoco_batch.Batch(self.model, nsim=members, nthread=self.threads)
+        self.batch = mujoco_batch.Batch(self.model, nsim=members, nthread=1)
         self.members = members
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(f) for f in ("qpos", "qvel", "ctrl"))
         if self.kernel.extras:
