@@ -2,10 +2,20 @@
 
 import os as _os
 
-# One BLAS/OpenMP thread per process: parallelism comes from evaluation workers and launcher
-# jobs, never from math libraries oversubscribing the cores. Set at package import, which
-# `python -m nsbench...` does before numpy or torch load; worker processes inherit it.
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    _os.environ.setdefault(_var, "1")
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def limit_math_threads(force: bool = False) -> None:
+    """One BLAS/OpenMP thread per process: parallelism comes from evaluation workers and launcher
+    jobs, never from math libraries oversubscribing the cores. At package import (before numpy
+    or torch load) a user's own setting is kept; evaluation workers force one thread."""
+    for var in THREAD_VARIABLES:
+        if force:
+            _os.environ[var] = "1"
+        else:
+            _os.environ.setdefault(var, "1")
+
+
+limit_math_threads()
 
 __version__ = "0.1.0"

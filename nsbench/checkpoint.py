@@ -5,12 +5,12 @@ numpy arrays are stored as torch tensors so `torch.load(weights_only=True)` can 
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import torch
+
+from nsbench.atomic import atomic_write
 
 CHECKPOINT_FILE = "checkpoint.pt"
 
@@ -26,17 +26,7 @@ def _to_torch(x):
 
 
 def save(path: Path, state: dict) -> None:
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        torch.save(_to_torch(state), tmp)
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda tmp: torch.save(_to_torch(state), tmp))
 
 
 def load(path: Path) -> dict:
@@ -44,3 +34,30 @@ def load(path: Path) -> dict:
         return torch.load(Path(path), weights_only=True)
     except Exception as exc:  # truncated zip, bad pickle opcode, forbidden global
         raise ValueError(f"{path}: corrupted checkpoint ({type(exc).__name__}: {exc})") from exc
+
+
+class CheckpointWriter:
+    """Callback: the trainer's full state every `every` generations (0: never), tagged with the
+    run's config hash so a checkpoint of another config is never resumed."""
+
+    def __init__(self, trainer, run_dir: Path, every: int, config_hash: str):
+        self.trainer, self.path, self.every = trainer, Path(run_dir) / CHECKPOINT_FILE, every
+        self.config_hash = config_hash
+
+    def on_generation(self, record) -> None:
+        if self.every and (record.generation + 1) % self.every == 0:
+            save(self.path, {"config_hash": self.config_hash, **self.trainer.state_dict()})
+
+    def resume(self) -> bool:
+        """Load the trainer's state from this run's checkpoint if there is one of this config."""
+        if not self.path.exists():
+            return False
+        state = load(self.path)
+        if state.get("config_hash") != self.config_hash:
+            return False
+        self.trainer.load_state_dict(state)
+        return True
+
+    def discard(self) -> None:
+        """The results are whole; the checkpoint has served."""
+        self.path.unlink(missing_ok=True)

@@ -55,7 +55,7 @@ class MLPPolicy:
         """(m, P) flat vectors -> per layer (W (m, out, in), b (m, out)), as float32 views.
 
         The forward pass runs in float32, as a default torch network would: the stacked
-        weights are read every control step, and half the bytes is ~40% less forward time."""
+        weights are read every control step, and half the bytes is a markedly faster forward pass."""
         params = np.atleast_2d(params).astype(np.float32)
         layers = []
         for (out, inp), sl in zip(self.layer_shapes, self.layer_slices):

@@ -11,10 +11,8 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 import platform
 import subprocess
-import tempfile
 import time
 import warnings
 from importlib import metadata
@@ -24,9 +22,13 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from nsbench.atomic import atomic_write_text
+from nsbench.metrics import COLUMNS
+
 RUN_FILE = "run.json"
 METRICS_FILE = "metrics.csv"
 CONFIG_FILE = ".hydra/config.yaml"
+OVERRIDES_FILE = ".hydra/overrides.yaml"  # the run's command-line overrides, as Hydra recorded them
 FINAL_FRACTION = 0.1
 FINAL_DEFINITION = "mean centre-policy return over the last 10% of generations"
 PACKAGES = ("nsbench", "numpy", "torch", "mujoco", "gymnasium", "hydra-core", "pandas", "rerun-sdk")
@@ -39,21 +41,6 @@ def final_performance(centre_returns) -> float:
         return float("nan")
     k = max(1, math.ceil(FINAL_FRACTION * x.size))
     return float(x[-k:].mean())
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write to a temp file in the same folder, fsync, rename: readers see old or new, never half."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _versions() -> dict:
@@ -86,11 +73,7 @@ def read_run_json(run_dir: Path) -> dict | None:
 
 
 class RunWriter:
-    """The trainer's callback that writes a run folder."""
-
-    COLUMNS = ("generation", "env_steps", "wall_time", "centre_return", "centre_steps", "pop_return_mean",
-               "pop_return_max", "novelty_mean", "novelty_max", "w", "model_loss", "nonfinite_members",
-               "best_return", "eval_seconds", "generation_seconds")
+    """The trainer's callback that writes a run folder (metrics.csv columns: nsbench.metrics)."""
 
     def __init__(self, run_dir: Path, generations: int, config_hash: str):
         self.dir = Path(run_dir)
@@ -102,7 +85,7 @@ class RunWriter:
                      "host": platform.node()}
         self._write_info()
         self._file = open(self.dir / METRICS_FILE, "w", newline="")
-        self._csv = csv.DictWriter(self._file, fieldnames=self.COLUMNS, extrasaction="ignore")
+        self._csv = csv.DictWriter(self._file, fieldnames=COLUMNS, extrasaction="ignore")
         self._csv.writeheader()
         self._file.flush()
 
@@ -173,6 +156,20 @@ def read_config(run_dir: Path) -> dict:
         raise ValueError(f"{p}: unreadable config ({exc})") from exc
 
 
+def sweep_of(run_dir: Path) -> str | None:
+    """The sweep a run was launched by (its `+sweep=NAME` override), or None for a lone run."""
+    p = Path(run_dir) / OVERRIDES_FILE
+    try:
+        overrides = yaml.safe_load(p.read_text()) or []
+    except (OSError, yaml.YAMLError):
+        return None
+    for o in overrides:
+        key, _, value = str(o).lstrip("+~").partition("=")
+        if key == "sweep":
+            return value
+    return None
+
+
 def _check_metrics(run_dir: Path, info: dict) -> pd.DataFrame:
     p = Path(run_dir) / METRICS_FILE
     try:
@@ -189,7 +186,8 @@ def load(*paths, include_incomplete: bool = False, per: str = "generation") -> p
     """A tidy DataFrame over every run under `paths`, config values as dotted columns.
 
     per="generation": one row per (run, generation) with the metrics; per="run": one row per
-    run with its summary (final_performance, best_return, ...). Runs that are not complete are
+    run with its summary (final_performance, best_return, ...). Every row also names its run's
+    `sweep` (None for a lone run) and `config_hash` (equal hashes: the same computation). Runs that are not complete are
     skipped with a warning naming them, unless include_incomplete=True (then `status` tells).
     A complete run whose files are damaged raises ValueError naming the file.
     """
@@ -203,7 +201,8 @@ def load(*paths, include_incomplete: bool = False, per: str = "generation") -> p
             warnings.warn(f"skipping {status} run {d}", stacklevel=2)
             continue
         cfg = _flatten(read_config(d))
-        meta = {"run_dir": str(d), "status": status, **cfg}
+        meta = {"run_dir": str(d), "status": status, "sweep": sweep_of(d), "config_hash": info.get("config_hash"),
+                **cfg}
         if per == "run":
             keep = ("final_performance", "best_return", "env_steps", "wall_seconds", "generations_done", "error")
             frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in keep}}]))

@@ -8,33 +8,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from nsbench import seeding
-from nsbench.envs import vec_mujoco
+from nsbench.envs.backends import make_vec_env
 from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS, sample_steps
-from nsbench.envs.rollout import Rollouts
 from nsbench.envs.tasks import TaskSpec
-from nsbench.envs.vec_gym import GymVecEnv
 from nsbench.policy import MLPPolicy
-
-BACKENDS = ("auto", "mujoco", "gym")
-
-
-def make_vec_env(task: TaskSpec, backend: str, members: int = 1):
-    if backend not in BACKENDS:
-        raise ValueError(f"backend={backend!r}: allowed are {', '.join(BACKENDS)}")
-    if backend == "mujoco" or (backend == "auto" and vec_mujoco.supports(task)):
-        return vec_mujoco.MuJoCoVecEnv(task, members)
-    return GymVecEnv(task, members)
+from nsbench.records import Rollouts
 
 
 class PopulationEvaluator:
     def __init__(self, task: TaskSpec, behavior_length: int, horizon: int | None = None,
                  hidden=(64, 64), stochastic: bool = False, backend: str = "auto"):
         task.validate()
-        self.task = task
         self.horizon = int(horizon or task.max_episode_steps)
         self.vec = make_vec_env(task, backend)
-        self.backend = type(self.vec).__name__
         self.bc = BC_FUNCTIONS[task.bc]
         self.trace_fn = TRACE_FUNCTIONS.get(task.trace) if task.trace else None
         self.trace_args = dict(task.trace_args or {})
@@ -60,10 +46,13 @@ class PopulationEvaluator:
             if trace is not None:
                 traces[i, first:last[j]] = trace[j]
 
-    def run(self, params: np.ndarray, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False) -> Rollouts:
+    def run(self, params: np.ndarray, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False,
+            on_step=None) -> Rollouts:
         """One episode per row of `params`. noise_seeds: per-member seeds for the stochastic
         policy's action noise (a negative seed, or None: the mean action); obs_norm: (mean, std);
-        track_obs: also return per-member observation sums (for observation normalisation)."""
+        track_obs: also return per-member observation sums (for observation normalisation);
+        on_step(t, members, actions): told the clipped actions applied at each control step (the
+        bench replays them through the bare physics)."""
         params = np.atleast_2d(params)
         m = len(params)
         if self.vec.members < m:
@@ -96,7 +85,10 @@ class PopulationEvaluator:
             everyone = len(alive) == m  # no fancy indexing while nobody has finished
             rows = slice(None) if everyone else alive
             actions = self.policy.act(layers, x, noise)
-            o, r, term = self.vec.step(alive, actions if everyone else actions[alive])
+            applied = actions if everyone else actions[alive]
+            if on_step is not None:
+                on_step(t, alive, applied)
+            o, r, term = self.vec.step(alive, applied)
             returns[rows] += r
             steps[rows] = t
             obs[rows] = o
@@ -117,8 +109,5 @@ class PopulationEvaluator:
                 obs_count[alive] += 1
         return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count)
 
-
-def member_seeds(seed: int, generation: int, members: int, stream: int) -> np.ndarray:
-    """Seeds for `members` perturbed members and then the centre (last row)."""
-    ids = list(range(members)) + [seeding.CENTRE]
-    return np.array([seeding.int_seed(seed, generation, i, stream) for i in ids], dtype=np.int64)
+    def close(self) -> None:
+        """Nothing to release in-process (ParallelEvaluator stops its workers here)."""

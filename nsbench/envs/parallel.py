@@ -5,23 +5,22 @@ identical for any number of workers. Workers are started once per run (forkserve
 MuJoCo batch between generations, and exchange only parameters in and plain arrays out.
 
 Processes rather than the MuJoCo batch's own threads: with threads, the policy forward and the
-numpy kernels run serially between the parallel physics steps. Measured on 2 cores (HalfCheetah,
-n = 50, 1000 steps): batch on 2 threads 1.17 s, 2 processes 0.91 s, physics floor 0.83 s.
+numpy kernels run serially between the parallel physics steps (measured slower; see the README's
+"Performance" section for the figures).
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
-import os
 
 import numpy as np
 
-from nsbench.envs.rollout import Rollouts
+from nsbench import limit_math_threads
+from nsbench.records import Rollouts
 
 
 def _worker(conn, task, kwargs):
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ[var] = "1"
+    limit_math_threads(force=True)
     from nsbench.envs.evaluator import PopulationEvaluator
 
     ev = PopulationEvaluator(task, **kwargs)
@@ -42,7 +41,6 @@ class ParallelEvaluator:
 
         self.local = PopulationEvaluator(task, **kwargs)  # policy, shapes; also runs tiny batches
         self.policy, self.length, self.bc_dim = self.local.policy, self.local.length, self.local.bc_dim
-        self.backend = self.local.backend
         ctx = mp.get_context("forkserver")
         self.conns, self.procs = [], []
         for _ in range(workers):

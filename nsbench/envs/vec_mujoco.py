@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
-from mujoco import batch as mujoco_batch
 from gymnasium.utils import seeding as gym_seeding
+from mujoco import batch as mujoco_batch
 
 
 class Kernel:

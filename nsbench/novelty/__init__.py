@@ -1,6 +1,16 @@
-"""Novelty scorers. Each knows only arrays: `.score(B)`, `.add(B)`, `.update()`."""
+"""Novelty scorers (base.NoveltyScorer): kNN over an archive, and a k-sparse autoencoder.
 
-from nsbench.novelty.autoencoder import AENovelty, KSparseAutoencoder
-from nsbench.novelty.knn import KNNNovelty
+Loaded lazily, so reading the kNN metrics or the null scorer does not import torch.
+"""
 
-__all__ = ["AENovelty", "KNNNovelty", "KSparseAutoencoder"]
+import importlib
+
+_WHERE = {"AENovelty": "autoencoder", "KSparseAutoencoder": "autoencoder", "KNNNovelty": "knn",
+          "NoNovelty": "base", "NoveltyScorer": "base"}
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        return getattr(importlib.import_module(f"nsbench.novelty.{_WHERE[name]}"), name)
+    raise AttributeError(f"module 'nsbench.novelty' has no attribute {name!r}")

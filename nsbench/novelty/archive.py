@@ -1,4 +1,4 @@
-"""A FIFO ring buffer of behaviours: the kNN archive and the autoencoder's behaviour buffer."""
+"""A FIFO ring buffer of behaviours: the archive of both scorers (the paper calls the AE's its behaviour buffer)."""
 
 from __future__ import annotations
 

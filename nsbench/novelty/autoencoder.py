@@ -51,11 +51,14 @@ class KSparseAutoencoder(nn.Module):
 
 class AENovelty:
     """Novelty = sum of squared reconstruction errors of b. `update()` takes
-    `steps_per_generation` Adam minibatch steps on the FIFO behaviour buffer, or, if
-    `epochs_per_generation` is set, that many passes over the buffer (the authors' variant).
+    `steps_per_generation` Adam minibatch steps on the FIFO archive of behaviours (the paper's
+    behaviour buffer), or, if
+    `epochs_per_generation` is set, that many passes over the archive (the authors' variant).
     `reset_optimizer=True` starts a fresh Adam every generation, as the authors' code did."""
 
-    def __init__(self, dim: int, hidden=(100,), sparsity: float = 0.25, buffer_size: int = 1000,
+    enabled = True
+
+    def __init__(self, dim: int, hidden=(100,), sparsity: float = 0.25, archive_size: int = 1000,
                  batch_size: int = 100, lr: float = 1e-3, steps_per_generation: int = 5,
                  epochs_per_generation: int | None = None, reset_optimizer: bool = False,
                  seed: int = 0):
@@ -71,23 +74,21 @@ class AENovelty:
             torch.manual_seed(int(seed))
             self.model = KSparseAutoencoder(self.dim, hidden, sparsity).double()
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
-        self.buffer = FIFOArchive(buffer_size, self.dim)
+        self.archive = FIFOArchive(archive_size, self.dim)
 
     @torch.no_grad()
     def score(self, behaviors: np.ndarray) -> np.ndarray:
         x = torch.as_tensor(np.ascontiguousarray(behaviors, dtype=np.float64).reshape(-1, self.dim))
         return ((self.model(x) - x) ** 2).sum(dim=1).numpy()
 
-    @property
-    def memory(self) -> FIFOArchive:
-        """The stored behaviours (for loggers; both scorers name it the same)."""
-        return self.buffer
+    def archive_data(self) -> np.ndarray:
+        return self.archive.data
 
     def add(self, behaviors: np.ndarray) -> None:
-        self.buffer.add(behaviors)
+        self.archive.add(behaviors)
 
     def _batches(self):
-        n = len(self.buffer)
+        n = len(self.archive)
         if self.epochs_per_generation:
             for _ in range(int(self.epochs_per_generation)):
                 perm = torch.randperm(n, generator=self.generator)
@@ -97,12 +98,12 @@ class AENovelty:
                 yield torch.randint(n, (min(self.batch_size, n),), generator=self.generator)
 
     def update(self) -> float | None:
-        """Train on the buffer; returns the mean per-sample loss of the last minibatch."""
-        if len(self.buffer) == 0:
+        """Train on the archive; returns the mean per-sample loss of the last minibatch."""
+        if len(self.archive) == 0:
             return None
         if self.reset_optimizer:
             self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
-        data = torch.as_tensor(self.buffer.data)
+        data = torch.as_tensor(self.archive.data)
         loss = torch.tensor(float("nan"))
         for idx in self._batches():
             x = data[idx]
@@ -115,10 +116,10 @@ class AENovelty:
     def state_dict(self) -> dict:
         """A deep copy: later training never changes a state already taken."""
         return copy.deepcopy({"model": self.model.state_dict(), "optimizer": self.optimizer.state_dict(),
-                "generator": self.generator.get_state(), "buffer": self.buffer.state_dict()})
+                "generator": self.generator.get_state(), "archive": self.archive.state_dict()})
 
     def load_state_dict(self, state: dict) -> None:
         self.model.load_state_dict(state["model"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.generator.set_state(state["generator"])
-        self.buffer.load_state_dict(state["buffer"])
+        self.archive.load_state_dict(state["archive"] if "archive" in state else state["buffer"])  # older name

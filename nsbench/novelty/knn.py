@@ -18,6 +18,8 @@ class KNNNovelty:
     The archive is scanned in chunks, so memory stays bounded by chunk_rows x queries.
     """
 
+    enabled = True
+
     def __init__(self, dim: int, k: int = 10, archive_size: int = 1000,
                  metric: str = "euclidean", chunk_rows: int = 65536):
         if metric not in METRICS:
@@ -48,10 +50,8 @@ class KNNNovelty:
         dist = best if self.metric == "sqeuclidean" else np.sqrt(best)
         return dist.mean(axis=1)
 
-    @property
-    def memory(self) -> FIFOArchive:
-        """The stored behaviours (for loggers; both scorers name it the same)."""
-        return self.archive
+    def archive_data(self) -> np.ndarray:
+        return self.archive.data
 
     def add(self, behaviors: np.ndarray) -> None:
         self.archive.add(behaviors)

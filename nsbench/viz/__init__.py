@@ -1,0 +1,3 @@
+"""What a run shows: its learning curve (curve.py) and Rerun recordings (rerun_recorder.py)."""
+
+RERUN_MODES = ("off", "save", "spawn", "connect", "serve")  # the recorder's modes (rerun=...)

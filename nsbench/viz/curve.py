@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from nsbench.metrics import LABELS  # noqa: E402
+
 FIGURE_FILE = "learning_curve.png"
 
 
@@ -18,21 +20,22 @@ def plot_run(run_dir: Path, title: str) -> Path:
     run_dir = Path(run_dir)
     df = pd.read_csv(run_dir / "metrics.csv")
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, height_ratios=[3, 1.4])
-    top.plot(df["generation"], df["centre_return"], label="centre policy", color="tab:red", linewidth=1.6)
-    top.plot(df["generation"], df["pop_return_mean"], label="population mean", color="tab:blue", linewidth=1)
-    top.plot(df["generation"], df["pop_return_max"], label="population max", color="tab:blue", linewidth=0.6,
-             alpha=0.5)
+    styles = {"centre_return": dict(color="tab:red", linewidth=1.6),
+              "pop_return_mean": dict(color="tab:blue", linewidth=1),
+              "pop_return_max": dict(color="tab:blue", linewidth=0.6, alpha=0.5)}
+    for name, style in styles.items():
+        top.plot(df["generation"], df[name], label=LABELS[name], **style)
     top.set_ylabel("episode return")
     top.legend(fontsize=8)
     top.set_title(title, fontsize=10)
-    bottom.plot(df["generation"], df["w"], color="k", label="reward pressure w")
+    bottom.plot(df["generation"], df["w"], color="k", label=LABELS["w"])
     bottom.set_ylim(-0.05, 1.05)
     bottom.set_ylabel("w")
     bottom.set_xlabel("generation")
     if df["novelty_mean"].notna().any():
         ax2 = bottom.twinx()
         ax2.plot(df["generation"], df["novelty_mean"], color="tab:orange", linewidth=1)
-        ax2.set_ylabel("novelty (mean)", color="tab:orange")
+        ax2.set_ylabel(LABELS["novelty_mean"], color="tab:orange")
     fig.tight_layout()
     out = run_dir / FIGURE_FILE
     fig.savefig(out, dpi=110)

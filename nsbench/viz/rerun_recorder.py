@@ -27,6 +27,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 from matplotlib import colormaps
 
+from nsbench.metrics import PANELS
+
 log = logging.getLogger("nsbench")
 RECORDING_FILE = "recording.rrd"
 
@@ -99,19 +101,6 @@ class RerunRecorder:
         self.rec.set_sinks(*sinks, default_blueprint=bp)
         self._static()
 
-    @classmethod
-    def from_config(cls, cfg: dict, run_dir: Path, *, behavior_length: int, bc_dim: int) -> "RerunRecorder":
-        """Application id from the sweep (or 'runs'), recording id from the run folder's name,
-        so recordings of one sweep open side by side in one viewer."""
-        run_dir = Path(run_dir)
-        r = cfg["rerun"]
-        parts = run_dir.resolve().parts
-        group = "_".join(parts[parts.index("sweeps") + 1: -1]) if "sweeps" in parts else "runs"
-        return cls(r["mode"], run_dir, application_id=sanitize(f"nsbench_{group}"),
-                   recording_id=sanitize(run_dir.name), bc_dim=bc_dim, behavior_length=behavior_length,
-                   every=r["every"], max_paths=r["max_paths"], archive_points=r["archive_points"],
-                   address=r["address"], web_port=r["web_port"], grpc_port=r["grpc_port"], bind=r["bind"])
-
     @staticmethod
     def _start_server(bind: str, grpc_port: int, web_port: int):
         """The rerun CLI from the wheel, bound to `bind` (localhost by default). It outlives the
@@ -126,21 +115,18 @@ class RerunRecorder:
         return proc
 
     def _static(self) -> None:
-        names = {"returns": ("centre_return", "pop_return_mean", "pop_return_max"),
-                 "novelty": ("novelty_mean", "novelty_max"), "pressure": ("w", "model_loss")}
-        for group, keys in names.items():
-            for k in keys:
-                self.rec.log(f"/metrics/{group}/{k}", rr.SeriesLines(names=[k]), static=True)
+        for panel, names in PANELS.items():
+            for k in names:
+                self.rec.log(f"/metrics/{panel}/{k}", rr.SeriesLines(names=[k]), static=True)
 
     def on_generation(self, record) -> None:
         m = record.metrics
         g = record.generation
         self.rec.set_time("generation", sequence=g)
-        groups = {"centre_return": "returns", "pop_return_mean": "returns", "pop_return_max": "returns",
-                  "novelty_mean": "novelty", "novelty_max": "novelty", "w": "pressure", "model_loss": "pressure"}
-        for k, group in groups.items():
-            if np.isfinite(m[k]):
-                self.rec.log(f"/metrics/{group}/{k}", rr.Scalars(m[k]))
+        for panel, names in PANELS.items():
+            for k in names:
+                if np.isfinite(m[k]):
+                    self.rec.log(f"/metrics/{panel}/{k}", rr.Scalars(m[k]))
         if g % self.every:
             return
         pop = record.population

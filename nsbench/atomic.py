@@ -1,0 +1,31 @@
+"""The one way results are written: to a temp file in the same folder, fsync, rename.
+
+Readers (a resumed run, the sweep summary, `analysis`) see the old file or the new one, never
+half of one, even when the process is killed or the disk fills in the middle of a write.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+
+def atomic_write(path: Path, write: Callable[[str], None]) -> None:
+    """`write(tmp_path)` fills a temp file next to `path`, which then replaces `path` whole."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        with open(tmp, "rb") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text))

@@ -1,0 +1,53 @@
+"""What the trainer asks of a novelty scorer, and the scorer of methods without novelty (ES)."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+
+class NoveltyScorer(Protocol):
+    """Plain arrays in and out. The scorer keeps its own archive of behaviours."""
+
+    enabled: bool  # False only for NoNovelty: the run logs no novelty values
+
+    def score(self, behaviors: np.ndarray) -> np.ndarray:
+        """(m, D) behaviours -> (m,) novelty, against what is stored (not the batch itself)."""
+
+    def add(self, behaviors: np.ndarray) -> None:
+        """Store a generation's behaviours."""
+
+    def update(self) -> float | None:
+        """Fit the scorer's model to what is stored; its loss, or None without a model."""
+
+    def archive_data(self) -> np.ndarray | None:
+        """The stored behaviours (rows, any order), for loggers."""
+
+    def state_dict(self): ...
+
+    def load_state_dict(self, state) -> None: ...
+
+
+class NoNovelty:
+    """ES: every member's novelty is 0 (all ranks tie, so novelty moves nothing), nothing stored."""
+
+    enabled = False
+
+    def score(self, behaviors: np.ndarray) -> np.ndarray:
+        return np.zeros(len(behaviors))
+
+    def add(self, behaviors: np.ndarray) -> None:
+        pass
+
+    def update(self) -> None:
+        return None
+
+    def archive_data(self) -> None:
+        return None
+
+    def state_dict(self) -> None:
+        return None
+
+    def load_state_dict(self, state) -> None:
+        pass
