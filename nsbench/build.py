@@ -1,29 +1,21 @@
-"""Turn a validated plain-dict config into the trainer's parts. No Hydra in here, so tests and
-notebooks can build a run from a dict."""
+"""Turn a validated plain-dict config into a run's parts: evaluator, trainer, recorder. No
+Hydra in here, so tests and notebooks can build a run from a dict."""
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
+from pathlib import Path
 
 from nsbench import seeding
-from nsbench.envs.evaluator import PopulationEvaluator
 from nsbench.envs.tasks import TaskSpec
 from nsbench.es import ES
-from nsbench.normalizer import ObsNormalizer
-from nsbench.novelty import AENovelty, KNNNovelty
+from nsbench.normalizer import NoNormalizer, ObsNormalizer
+from nsbench.novelty.base import NoNovelty
+from nsbench.optim import OPTIMIZERS
 from nsbench.pressure import RewardPressure
 from nsbench.trainer import Trainer
 
-# Keys that change how a run is shown, never what it computes.
-PRESENTATION_KEYS = ("quiet", "progress_every", "rerun", "workers", "hydra", "checkpoint_every", "plot", "launcher")
-
-
-def config_hash(cfg: dict) -> str:
-    """Identity of a run: the resolved config without presentation keys."""
-    core = {k: v for k, v in cfg.items() if k not in PRESENTATION_KEYS}
-    return hashlib.sha256(json.dumps(core, sort_keys=True, default=str).encode()).hexdigest()[:16]
+AUTO_MIN_MEMBER_STEPS = 10_000  # below this per generation, starting workers costs more than they save
 
 
 def task_spec(cfg: dict) -> TaskSpec:
@@ -31,9 +23,6 @@ def task_spec(cfg: dict) -> TaskSpec:
     return TaskSpec(name=e["name"], gym_id=e["gym_id"], max_episode_steps=int(e["max_episode_steps"]),
                     bc=e["bc"], trace=e.get("trace"), trace_args=dict(e.get("trace_args") or {}),
                     kwargs=dict(e.get("kwargs") or {}))
-
-
-AUTO_MIN_MEMBER_STEPS = 10_000  # below this per generation, worker start-up (~0.75 s) outweighs them
 
 
 def resolve_workers(cfg: dict) -> int:
@@ -49,6 +38,8 @@ def resolve_workers(cfg: dict) -> int:
 
 
 def make_evaluator(cfg: dict):
+    from nsbench.envs.evaluator import PopulationEvaluator
+
     task = task_spec(cfg)
     kwargs = dict(behavior_length=cfg["behavior"]["length"], horizon=task.max_episode_steps,
                   hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"],
@@ -60,15 +51,17 @@ def make_evaluator(cfg: dict):
     return PopulationEvaluator(task, **kwargs)
 
 
-def make_novelty(cfg: dict, dim: int):
+def make_scorer(cfg: dict, dim: int):
+    """The method's novelty scorer (NoNovelty for ES); its keys are the config's novelty keys."""
     nov = cfg.get("novelty")
     if nov is None:
-        return None
+        return NoNovelty()
+    args = {k: v for k, v in nov.items() if k != "kind"}
     if nov["kind"] == "knn":
-        return KNNNovelty(dim, k=nov["k"], archive_size=nov["archive_size"], metric=nov["metric"])
-    return AENovelty(dim, hidden=tuple(nov["hidden"]), sparsity=nov["sparsity"], buffer_size=nov["archive_size"],
-                     batch_size=nov["batch_size"], lr=nov["lr"], steps_per_generation=nov["steps_per_generation"],
-                     epochs_per_generation=nov["epochs_per_generation"], reset_optimizer=nov["reset_optimizer"],
+        from nsbench.novelty.knn import KNNNovelty
+        return KNNNovelty(dim, **args)
+    from nsbench.novelty.autoencoder import AENovelty
+    return AENovelty(dim, **{**args, "hidden": tuple(args["hidden"])},
                      seed=seeding.int_seed(cfg["seed"], 0, 0, seeding.NOVELTY_MODEL))
 
 
@@ -77,12 +70,27 @@ def make_trainer(cfg: dict, evaluator=None, callbacks=()) -> Trainer:
     policy = evaluator.policy
     es_cfg = cfg["es"]
     theta0 = policy.init_params(seeding.rng(cfg["seed"], 0, 0, seeding.POLICY_INIT))
-    es = ES(theta0, seed=cfg["seed"], sigma=es_cfg["sigma"], lr=es_cfg["lr"], population=es_cfg["population"],
-            mirrored=es_cfg["mirrored"], optimizer=es_cfg["optimizer"], weight_decay=es_cfg["weight_decay"],
-            layer_slices=policy.layer_slices, layerwise=es_cfg["layerwise"])
-    p = cfg["pressure"]
-    pressure = RewardPressure(initial=p["initial"], adapt=p["adapt"], delta=p["delta"], patience=p["patience"])
-    return Trainer(es=es, evaluate=evaluator.run, pressure=pressure, generations=int(cfg["generations"]),
-                   seed=int(cfg["seed"]), novelty=make_novelty(cfg, evaluator.behavior_dim),
-                   normalizer=ObsNormalizer(policy.obs_dim) if es_cfg["obs_norm"] else None,
+    es = ES(theta0, seed=cfg["seed"], sigma=es_cfg["sigma"], population=es_cfg["population"],
+            mirrored=es_cfg["mirrored"], optimizer=OPTIMIZERS[es_cfg["optimizer"]](lr=es_cfg["lr"]),
+            weight_decay=es_cfg["weight_decay"], layer_slices=policy.layer_slices, layerwise=es_cfg["layerwise"])
+    return Trainer(es=es, evaluate=evaluator.run, pressure=RewardPressure(**cfg["pressure"]),
+                   generations=int(cfg["generations"]), seed=int(cfg["seed"]),
+                   scorer=make_scorer(cfg, evaluator.behavior_dim),
+                   normalizer=ObsNormalizer(policy.obs_dim) if es_cfg["obs_norm"] else NoNormalizer(),
                    stochastic=bool(cfg["policy"]["stochastic"]), callbacks=list(callbacks))
+
+
+def make_recorder(cfg: dict, run_dir: Path, evaluator):
+    """The Rerun recorder (None for rerun=off, which never imports rerun). Application id from
+    the sweep (or 'runs'), recording id from the run folder's name, so recordings of one sweep
+    open side by side in one viewer."""
+    if cfg["rerun"]["mode"] == "off":
+        return None
+    from nsbench.viz.rerun_recorder import RerunRecorder, sanitize
+
+    run_dir = Path(run_dir)
+    parts = run_dir.resolve().parts
+    group = "_".join(parts[parts.index("sweeps") + 1: -1]) if "sweeps" in parts else "runs"
+    return RerunRecorder(run_dir=run_dir, application_id=sanitize(f"nsbench_{group}"),
+                         recording_id=sanitize(run_dir.name), bc_dim=evaluator.bc_dim,
+                         behavior_length=evaluator.length, **cfg["rerun"])

@@ -1,4 +1,5 @@
-"""The Hydra entry point: validate the composed config, build the parts, run, write results."""
+"""The Hydra adapter: Hydra composes the config, the runner runs it; this module only turns
+what went wrong into exit codes and one-line messages."""
 
 from __future__ import annotations
 
@@ -13,26 +14,12 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from nsbench import checkpoint, results
-from nsbench.build import config_hash, make_evaluator, make_trainer
-from nsbench.config import ConfigError, validate
-from nsbench.progress import ProgressLine
+from nsbench.config import ConfigError
+from nsbench.config.store import CONF_DIR
+from nsbench.runner import run
 
 log = logging.getLogger("nsbench")
-CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")  # the top-level conf/ tree
 TASK_STARTED = False  # set once Hydra hands us a config: errors before that are config errors
-
-
-class CheckpointWriter:
-    """Callback: the trainer's full state every `every` generations (atomic)."""
-
-    def __init__(self, trainer, run_dir: Path, every: int, config_hash: str):
-        self.trainer, self.path, self.every = trainer, Path(run_dir) / checkpoint.CHECKPOINT_FILE, every
-        self.config_hash = config_hash
-
-    def on_generation(self, record) -> None:
-        if self.every and (record.generation + 1) % self.every == 0:
-            checkpoint.save(self.path, {"config_hash": self.config_hash, **self.trainer.state_dict()})
 
 
 def _discard_empty_run_dir(run_dir: Path) -> None:
@@ -42,64 +29,7 @@ def _discard_empty_run_dir(run_dir: Path) -> None:
         shutil.rmtree(run_dir, ignore_errors=True)
 
 
-def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
-    """Run (or resume, or skip if already complete) one job in `run_dir`; returns run.json.
-    extra_callbacks run after the run's own writers (the bench times generations with one)."""
-    validate(cfg)
-    run_dir = Path(run_dir)
-    digest = config_hash(cfg)
-    info = results.read_run_json(run_dir)
-    if info and info.get("status") == "complete" and info.get("config_hash") == digest:
-        log.info(f"{label}already complete: {run_dir}")
-        return info
-
-    evaluator = make_evaluator(cfg)
-    trainer = make_trainer(cfg, evaluator)
-    ckpt_path = run_dir / checkpoint.CHECKPOINT_FILE
-    resumed = False
-    if info and info.get("config_hash") == digest and ckpt_path.exists():
-        state = checkpoint.load(ckpt_path)
-        if state.get("config_hash") == digest:
-            trainer.load_state_dict(state)
-            resumed = True
-            log.info(f"{label}resuming {run_dir} at generation {len(trainer.history)}")
-    writer = results.RunWriter(run_dir, trainer.generations, digest)
-    if resumed:
-        writer.rewrite(trainer.history)
-    callbacks = [writer, CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]), digest)]
-    recorder = None
-    if cfg["rerun"]["mode"] != "off":
-        from nsbench.viz.rerun_recorder import RerunRecorder
-        recorder = RerunRecorder.from_config(cfg, run_dir, behavior_length=evaluator.length,
-                                             bc_dim=evaluator.bc_dim)
-        callbacks.append(recorder)
-    if not cfg["quiet"]:
-        callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
-    trainer.callbacks = callbacks + list(extra_callbacks)
-    try:
-        trainer.run()
-    except BaseException as exc:
-        writer.fail(f"{type(exc).__name__}: {exc}")
-        raise
-    finally:
-        if recorder is not None:
-            recorder.close()
-        close = getattr(evaluator, "close", None)
-        if close:
-            close()
-    info = writer.finish(trainer.history)
-    ckpt_path.unlink(missing_ok=True)  # the results are whole; the checkpoint has served
-    if cfg.get("plot", True):
-        from nsbench.viz.curve import plot_run
-
-        plot_run(run_dir, f"{cfg['env']['name']} / {cfg['method']['name']} / seed {cfg['seed']} "
-                          f"({cfg['generations']} generations)")
-    log.info(f"{label}complete: final performance {info['final_performance']:.1f} "
-             f"({results.FINAL_DEFINITION}); results in {run_dir}")
-    return info
-
-
-@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="config")
+@hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
 def main(cfg: DictConfig):
     global TASK_STARTED
     TASK_STARTED = True

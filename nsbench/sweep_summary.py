@@ -1,19 +1,20 @@
 """After a multirun: one table listing every grid point of the sweep and its state.
 
-A Hydra callback (conf/config.yaml, hydra.callbacks) that expands the sweep's grid with Hydra's
-own basic-sweeper logic, finds each point's run folder by the same override_dirname Hydra gave
-it, and writes <sweep dir>/summary.csv (and .parquet): complete, failed (with the error),
-incomplete (started, not finished) or missing (never started).
+A Hydra callback (conf/config.yaml, hydra.callbacks) that expands the sweep's grid as Hydra's
+basic sweeper does (the cartesian product of the sweep overrides, later values of a key
+replacing earlier ones), names each point's run folder as Hydra's override_dirname does (the
+point's overrides but the excluded keys, sorted, joined), and writes <sweep dir>/summary.csv
+(and .parquet): complete, failed (with the error), incomplete (started, not finished) or
+missing (never started). Only Hydra's public override parser is used.
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
 from pathlib import Path
 
 import pandas as pd
-from hydra._internal.config_loader_impl import get_overrides_dirname
-from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
@@ -24,19 +25,29 @@ log = logging.getLogger("nsbench")
 
 
 def grid_points(config: DictConfig) -> list[list[str]]:
+    """Each grid point's overrides, `key=value` strings, in the sweeper's order."""
     params = [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
-    parser = OverridesParser.create()
-    overrides = parser.parse_overrides(params + list(config.hydra.overrides.task))
-    return BasicSweeper.split_arguments(overrides, None)[0]
+    choices = {}
+    for o in OverridesParser.create().parse_overrides(params + list(config.hydra.overrides.task)):
+        key = o.get_key_element()
+        values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
+        choices[key] = [f"{key}={v}" for v in values]
+    return [list(point) for point in itertools.product(*choices.values())]
+
+
+def dirname(point: list[str], exclude_keys, item_sep: str = ",", kv_sep: str = "=") -> str:
+    """The folder name Hydra gives a grid point (hydra.job.override_dirname)."""
+    parsed = OverridesParser.create().parse_overrides(point)
+    lines = sorted(o.input_line for o in parsed if o.key_or_group not in set(exclude_keys))
+    return item_sep.join(lines).replace("=", kv_sep)
 
 
 def summarize(config: DictConfig) -> pd.DataFrame:
     sweep_dir = Path(config.hydra.sweep.dir)
     od = config.hydra.job.config.override_dirname
-    parser = OverridesParser.create()
     rows = []
-    for job in grid_points(config):
-        name = get_overrides_dirname(parser.parse_overrides(job), list(od.exclude_keys), od.item_sep, od.kv_sep)
+    for point in grid_points(config):
+        name = dirname(point, list(od.exclude_keys), od.item_sep, od.kv_sep)
         run_dir = sweep_dir / name
         try:
             info = results.read_run_json(run_dir)

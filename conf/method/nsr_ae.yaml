@@ -1,19 +1,7 @@
 # @package _global_
-# Novelty + reward: w starts at 1 and adapts (k_max = patience).
+# Novelty + reward: w starts at 1 and adapts (k_max = pressure.patience). k-sparse autoencoder novelty (defaults: nsbench/config/schema.py).
+defaults:
+  - /novelty: ae
+  - /pressure: adaptive
 method:
   name: nsr_ae
-novelty:
-  kind: ae
-  hidden: [100]            # encoder layers; the code layer is the last
-  sparsity: 0.25           # fraction of code units kept per sample, in (0, 1]
-  archive_size: 1000       # FIFO behaviour buffer the AE trains on
-  batch_size: 100
-  lr: 0.001
-  steps_per_generation: 5  # Adam minibatch steps per generation
-  epochs_per_generation: null  # set: passes over the buffer instead (the authors' runs: 1 or 5)
-  reset_optimizer: false   # true: a fresh Adam each generation (the authors' code)
-pressure:
-  initial: 1.0
-  adapt: true
-  delta: 0.05
-  patience: 50

@@ -1,0 +1,196 @@
+"""The config schema: every key's default, allowed values, meaning, and whether it is part of a
+run's identity, in one place. Hydra composes the tree (conf/, and the groups that store.py
+registers from these dataclasses); validate.py walks it; config_hash() reads identity from it.
+
+A section is a dataclass; each field is declared with `key(default, check, meaning)`. Groups
+whose options are files in conf/ (env, method, budget) have no defaults here, only their keys.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, field, fields
+
+from nsbench.config.checks import (
+    Anything,
+    AutoOrInt,
+    Bool,
+    Choice,
+    GymId,
+    Int,
+    Layers,
+    Num,
+    Optional,
+    Table,
+    Text,
+)
+from nsbench.envs.backends import BACKENDS
+from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS
+from nsbench.novelty.knn import METRICS as KNN_METRICS
+from nsbench.optim import OPTIMIZERS
+from nsbench.viz import RERUN_MODES
+
+MISSING = "???"  # Hydra's marker: a group (budget, env) must set it
+
+
+def key(default, check, meaning: str, identity: bool = True):
+    """A schema field. identity=False: it changes how a run is shown, never what it computes."""
+    meta = {"check": check, "meaning": meaning, "identity": identity}
+    if isinstance(default, (list, dict)) or dataclasses.is_dataclass(default):
+        return field(default_factory=lambda: copy.deepcopy(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+@dataclass
+class Behavior:
+    length: int = key(50, Int(2), "L: points sampled over the episode (at most env.max_episode_steps)")
+
+
+@dataclass
+class Policy:
+    hidden: list = key([64, 64], Layers(), "hidden layers of the tanh MLP")
+    stochastic: bool = key(False, Bool(), "Gaussian head with softplus std (the authors' runs)")
+
+
+@dataclass
+class ES:
+    population: int = key(50, Int(2), "n: perturbed members per generation (even when mirrored)")
+    sigma: float = key(0.1, Num(0, lo_open=True), "perturbation scale")
+    lr: float = key(0.01, Num(0, lo_open=True), "alpha: the optimiser's step size")
+    mirrored: bool = key(True, Bool(), "antithetic pairs +eps/-eps")
+    optimizer: str = key("sgd", Choice(tuple(OPTIMIZERS)), "sgd (the paper) or adam")
+    weight_decay: float = key(0.0, Num(0), "L2 pull of theta towards 0, per generation")
+    obs_norm: bool = key(False, Bool(), "normalise observations by running mean/std")
+    layerwise: bool = key(False, Bool(), "perturb and update one random layer per generation")
+
+
+@dataclass
+class Env:  # options: conf/env/*.yaml
+    name: str = key(MISSING, Text(), "task name used in folders and figures")
+    gym_id: str = key(MISSING, GymId(), "registered gymnasium id, e.g. Hopper-v5")
+    max_episode_steps: int = key(MISSING, Int(1), "episode horizon (control steps)")
+    bc: str = key(MISSING, Choice(tuple(sorted(BC_FUNCTIONS))), "behaviour characteristic (envs/behaviors.py)")
+    trace: str = key(None, Optional(Choice(tuple(sorted(TRACE_FUNCTIONS)))), "display path for Rerun, or null")
+    trace_args: dict = key({}, Table(), "arguments of the trace function")
+    kwargs: dict = key({}, Table(), "gymnasium.make keyword arguments")
+    paper_generations: int = key(MISSING, Int(1), "generations at budget=paper (the authors' runs)")
+
+
+@dataclass
+class Method:  # options: conf/method/*.yaml, each composed of a novelty kind and a pressure rule
+    name: str = key(MISSING, Choice(("es", "ns_ae", "ns_knn", "nsr_ae", "nsr_knn")), "the method's name")
+
+
+# The novelty kind each method scores with (None: reward only).
+METHOD_NOVELTY = {"es": None, "ns_knn": "knn", "nsr_knn": "knn", "ns_ae": "ae", "nsr_ae": "ae"}
+
+
+@dataclass
+class KNNNovelty:  # group novelty=knn
+    kind: str = key("knn", Choice(("knn",)), "novelty kind")
+    k: int = key(10, Int(1), "neighbours averaged")
+    archive_size: int = key(1000, Int(1), "FIFO archive of the most recent behaviours (at least k)")
+    metric: str = key("euclidean", Choice(KNN_METRICS), "euclidean (the authors' code) or sqeuclidean (Eq. 2)")
+
+
+@dataclass
+class AENovelty:  # group novelty=ae
+    kind: str = key("ae", Choice(("ae",)), "novelty kind")
+    hidden: list = key([100], Layers(), "encoder layers; the code layer is the last")
+    sparsity: float = key(0.25, Num(0, 1, lo_open=True), "fraction of code units kept per sample")
+    archive_size: int = key(1000, Int(1), "FIFO archive of behaviours the AE trains on (the behaviour buffer)")
+    batch_size: int = key(100, Int(1), "minibatch size")
+    lr: float = key(0.001, Num(0, lo_open=True), "Adam learning rate")
+    steps_per_generation: int = key(5, Int(1), "Adam minibatch steps per generation")
+    epochs_per_generation: int = key(None, Optional(Int(1)), "set: passes over the archive instead (authors: 1, 5)")
+    reset_optimizer: bool = key(False, Bool(), "a fresh Adam every generation (the authors' code)")
+
+
+NOVELTY_KINDS = {"knn": KNNNovelty, "ae": AENovelty}
+
+
+@dataclass
+class Pressure:  # groups pressure=reward | novelty | adaptive
+    initial: float = key(1.0, Num(0, 1), "w at generation 0")
+    adapt: bool = key(False, Bool(), "adapt w to the centre's progress (NSR methods)")
+    delta: float = key(0.05, Num(0, 1), "delta_w: the change of w per adaptation")
+    patience: int = key(50, Int(1), "k_max: stagnant generations before w is lowered")
+
+
+PRESSURE_RULES = {"reward": Pressure(initial=1.0, adapt=False),      # ES: w = 1 fixed
+                  "novelty": Pressure(initial=0.0, adapt=False),     # NS: w = 0 fixed
+                  "adaptive": Pressure(initial=1.0, adapt=True)}     # NSR: from 1, adapted
+
+
+@dataclass
+class Rerun:  # groups rerun=off | save | spawn | connect | serve
+    mode: str = key("off", Choice(RERUN_MODES), "off, save (recording.rrd), spawn, connect or serve")
+    every: int = key(1, Int(1), "log every k-th generation")
+    max_paths: int = key(50, Int(0), "at most this many population paths per logged generation")
+    archive_points: int = key(500, Int(0), "at most this many archived behaviours drawn")
+    address: str = key(None, Optional(Text()), "connect: address of a running viewer (default: the local one)")
+    web_port: int = key(9090, Int(1, 65535), "serve: the web viewer's port")
+    grpc_port: int = key(9876, Int(1, 65535), "the viewer's gRPC port")
+    bind: str = key("127.0.0.1", Text(), "serve: the address the servers listen on")
+
+
+@dataclass
+class Budget:  # options: conf/budget/*.yaml
+    name: str = key(MISSING, Text(), "budget name (smoke, quick, paper): the sweeps' folder")
+    sweep_seeds: str = key(MISSING, Anything(), "the seeds a sweep runs, e.g. 0,1,2")
+    sweep_envs: str = key(MISSING, Anything(), "the tasks a sweep runs")
+
+
+@dataclass
+class Run:
+    """The root: plain keys here, sections below (None: the section comes from a group)."""
+    seed: int = key(0, Int(0), "seed of every random stream")
+    generations: int = key(MISSING, Int(1, allowed="must be an integer >= 1 (the number of generations to run)"),
+                           "generations to run (set by the budget)")
+    quiet: bool = key(False, Bool(), "no progress lines", identity=False)
+    plot: bool = key(True, Bool(), "write learning_curve.png at the end", identity=False)
+    progress_every: int = key(10, Int(1), "a progress line every N generations", identity=False)
+    workers: object = key("auto", AutoOrInt(1, "must be auto (every CPU this process may use) or an integer >= 1"),
+                          "evaluation processes (results identical for any count)", identity=False)
+    backend: str = key("auto", Choice(BACKENDS), "auto (fast MuJoCo where supported), mujoco or gym")
+    checkpoint_every: int = key(10, Int(0), "generations between checkpoints (0: never)", identity=False)
+    behavior: Behavior = key(Behavior(), None, "the behaviour characteristic")
+    policy: Policy = key(Policy(), None, "the policy network")
+    es: ES = key(ES(), None, "the searcher")
+    env: Env = key(None, None, "the task (group env)")
+    method: Method = key(None, None, "the method (group method)")
+    novelty: object = key(None, None, "novelty scorer (from the method; null for ES)")
+    pressure: Pressure = key(None, None, "reward pressure rule (from the method)")
+    budget: Budget = key(None, None, "the budget (group budget)")
+    rerun: Rerun = key(None, None, "Rerun recording (group rerun)", identity=False)
+
+
+SECTIONS = {"behavior": Behavior, "policy": Policy, "es": ES, "env": Env, "method": Method, "pressure": Pressure,
+            "budget": Budget, "rerun": Rerun}  # novelty: NOVELTY_KINDS, by the method's kind
+PRESENTATION_KEYS = tuple(f.name for f in fields(Run) if not f.metadata["identity"])
+
+
+def config_hash(cfg: dict) -> str:
+    """Identity of a run: the resolved config without presentation keys (nor Hydra's own node)."""
+    core = {k: v for k, v in cfg.items() if k not in PRESENTATION_KEYS and k != "hydra"}
+    return hashlib.sha256(json.dumps(core, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def defaults(section) -> dict:
+    """A section's defaults as plain data (what Hydra merges)."""
+    return dataclasses.asdict(section() if isinstance(section, type) else section)
+
+
+def root_defaults() -> dict:
+    """The root's plain keys and the sections that have defaults here (not the groups)."""
+    out = {}
+    for f in fields(Run):
+        value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        if dataclasses.is_dataclass(value):
+            out[f.name] = defaults(value)
+        elif f.metadata["check"] is not None:
+            out[f.name] = value
+    return out

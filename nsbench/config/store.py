@@ -1,0 +1,45 @@
+"""Hydra's side of the schema: the groups and defaults that come from schema.py, registered in
+Hydra's ConfigStore, and compose_config() for code that builds a run without the CLI.
+
+conf/config.yaml's defaults list starts with `nsbench_defaults` (the root's keys from the
+schema); `novelty`, `pressure` and `rerun` options are the schema's dataclasses. Importing this
+module registers them (the CLI does; so does compose_config).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from hydra.core.config_store import ConfigStore
+
+from nsbench.config import schema
+
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"  # the top-level conf/ tree
+# Left out of a sweep point's folder name: keys that are not part of a run's identity, and the
+# groups the sweep's own folder already names (results/sweeps/<sweep>/<budget>).
+OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "budget", "launcher", "hydra.launcher.n_jobs"]
+
+
+def register() -> None:
+    cs = ConfigStore.instance()
+    root = schema.root_defaults()
+    root["hydra"] = {"job": {"config": {"override_dirname": {"exclude_keys": OVERRIDE_DIRNAME_EXCLUDES}}}}
+    cs.store(name="nsbench_defaults", node=root)
+    for kind, section in schema.NOVELTY_KINDS.items():
+        cs.store(group="novelty", name=kind, node=schema.defaults(section))
+    for rule, pressure in schema.PRESSURE_RULES.items():
+        cs.store(group="pressure", name=rule, node=schema.defaults(pressure))
+    for mode in schema.RERUN_MODES:
+        cs.store(group="rerun", name=mode, node=schema.defaults(schema.Rerun(mode=mode)))
+
+
+def compose_config(overrides=(), config_dir: Path = CONF_DIR) -> dict:
+    """The resolved config as plain data, exactly as `python -m nsbench OVERRIDES` would run it."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    with initialize_config_dir(config_dir=str(config_dir), version_base="1.3"):
+        return OmegaConf.to_container(compose(config_name="config", overrides=list(overrides)), resolve=True)
+
+
+register()

@@ -1,0 +1,63 @@
+"""One job in one run folder: skip it if complete, resume it from its checkpoint, or start it;
+wire the writers, recorder and progress line to the trainer; finish or mark it failed.
+
+Plain dicts in, run.json out: the Hydra adapter (cli.py), the bench and tests all call run().
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from nsbench import build, results
+from nsbench.checkpoint import CheckpointWriter
+from nsbench.config import config_hash, validate
+from nsbench.progress import ProgressLine
+
+log = logging.getLogger("nsbench")
+
+
+def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
+    """Run (or resume, or skip if already complete) one job in `run_dir`; returns run.json.
+    extra_callbacks run after the run's own writers (the bench times generations with one)."""
+    validate(cfg)
+    run_dir = Path(run_dir)
+    digest = config_hash(cfg)
+    info = results.read_run_json(run_dir)
+    if info and info.get("status") == "complete" and info.get("config_hash") == digest:
+        log.info(f"{label}already complete: {run_dir}")
+        return info
+
+    evaluator = build.make_evaluator(cfg)
+    trainer = build.make_trainer(cfg, evaluator)
+    checkpoints = CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]), digest)
+    resumed = bool(info and info.get("config_hash") == digest) and checkpoints.resume()
+    if resumed:
+        log.info(f"{label}resuming {run_dir} at generation {len(trainer.history)}")
+    writer = results.RunWriter(run_dir, trainer.generations, digest)
+    if resumed:
+        writer.rewrite(trainer.history)
+    recorder = build.make_recorder(cfg, run_dir, evaluator)
+    callbacks = [writer, checkpoints] + ([recorder] if recorder else [])
+    if not cfg["quiet"]:
+        callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
+    trainer.callbacks = callbacks + list(extra_callbacks)
+    try:
+        trainer.run()
+    except BaseException as exc:
+        writer.fail(f"{type(exc).__name__}: {exc}")
+        raise
+    finally:
+        if recorder is not None:
+            recorder.close()
+        evaluator.close()
+    info = writer.finish(trainer.history)
+    checkpoints.discard()
+    if cfg.get("plot", True):
+        from nsbench.viz.curve import plot_run
+
+        plot_run(run_dir, f"{cfg['env']['name']} / {cfg['method']['name']} / seed {cfg['seed']} "
+                          f"({cfg['generations']} generations)")
+    log.info(f"{label}complete: final performance {info['final_performance']:.1f} "
+             f"({results.FINAL_DEFINITION}); results in {run_dir}")
+    return info
