@@ -51,7 +51,10 @@ fig3 fig4: sweep-sparsity
 	$(DRAW) $@
 fig5: sweep-seq_length sweep-archive_size
 	$(DRAW) $@
-report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size
+# claim 6 of the report: the bench's novelty timings (make bench writes them too)
+$(RESULTS)/bench/novelty.json: | $(BIN)/.installed
+	$(PYTHON) -m nsbench.bench --parts novelty --novelty-sizes 1000,10000,100000 --out $(RESULTS)/bench
+report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size $(RESULTS)/bench/novelty.json
 	$(DRAW) report
 figures: fig1 fig2 fig3 fig4 fig5 report
 
@@ -60,4 +63,4 @@ $(BIN)/.bench-installed: $(BIN)/.installed
 	touch $@
 
 bench: $(BIN)/.bench-installed  ## speed and memory: ratios measured side by side (README, "Performance")
-	$(PYTHON) -m nsbench.bench $(ARGS)
+	$(PYTHON) -m nsbench.bench --out $(RESULTS)/bench $(ARGS)

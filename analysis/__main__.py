@@ -65,7 +65,8 @@ def main(argv=None) -> None:
         parts[sweep] = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
     tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"])
     agg = report.aggregate(parts["methods"]) if len(parts["methods"]) else None
-    text = report.render(args.budget, tables, agg, report.novelty_cost())
+    timings = root / "bench" / "novelty.json"
+    text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings))
     root.mkdir(parents=True, exist_ok=True)
     path = root / "REPORT.md"
     path.write_text(text)

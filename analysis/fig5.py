@@ -9,10 +9,11 @@ SWEEPS = ["seq_length", "archive_size"]
 
 
 def make(metrics, reference=None):
-    keys = ["env.name", "method.name", "behavior.length", "novelty.archive_size", "novelty.kind", "seed"]
+    """Runs are told apart by the sweep that launched them (results.load's `sweep` column)."""
+    keys = ["env.name", "method.name", "behavior.length", "novelty.archive_size", "novelty.kind", "seed", "sweep"]
     finals = final_per_run(metrics, keys)
-    seq = finals[finals["run_dir"].str.contains("/seq_length/")]
-    arch = finals[finals["run_dir"].str.contains("/archive_size/")]
+    seq = finals[finals["sweep"] == "seq_length"]
+    arch = finals[finals["sweep"] == "archive_size"]
     panels = [("(a) sequence length, kNN", seq[seq["novelty.kind"] == "knn"], "behavior.length", "sequence length L"),
               ("(b) sequence length, AE", seq[seq["novelty.kind"] == "ae"], "behavior.length", "sequence length L"),
               ("(c) archive size, kNN", arch[arch["novelty.kind"] == "knn"], "novelty.archive_size", "archive size"),

@@ -1,6 +1,13 @@
-"""results/REPORT.md: each claim of the paper (BRIEF §4) against our runs, with 95% CIs."""
+"""results/REPORT.md: each claim of the paper (BRIEF §4) against our runs, with 95% CIs.
+
+Reads results only: the runs' folders, and for claim 6 the novelty timings that `make bench`
+wrote (results/bench/novelty.json). It never runs a benchmark itself.
+"""
 
 from __future__ import annotations
+
+import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -85,13 +92,17 @@ def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expec
                          for kind, kind_label, expect in (("knn", "kNN", expect_knn), ("ae", "AE", expect_ae))])
 
 
-def novelty_cost(sizes=(1_000, 10_000, 100_000)) -> pd.DataFrame:
-    """Claim 6, measured here with the bench's own timing (BC dim 100, 50 queries)."""
-    from nsbench.bench import bench_novelty
-
-    rows = bench_novelty(sizes)
-    return pd.DataFrame({"size": [r["archive_size"] for r in rows], "knn_ms": [r["knn_score_ms"] for r in rows],
-                         "ae_ms": [r["ae_score_ms"] for r in rows]})
+def novelty_cost(path: Path) -> pd.DataFrame | None:
+    """Claim 6 from the bench's novelty timings (BC dim 100, 50 queries); None if not measured."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        rows = json.loads(path.read_text())["rows"]
+        return pd.DataFrame({"size": [r["archive_size"] for r in rows], "knn_ms": [r["knn_score_ms"] for r in rows],
+                             "ae_ms": [r["ae_score_ms"] for r in rows]})
+    except (ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
 
 
 def aggregate(methods: pd.DataFrame) -> pd.DataFrame:
@@ -104,7 +115,8 @@ def aggregate(methods: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None) -> str:
+def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None,
+           cost_source: str = "results/bench/novelty.json") -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`. Final performance = {FINAL_DEFINITION}. Differences are of means over seeds, "
              "with 95% percentile-bootstrap CIs (scipy.stats.bootstrap, fixed seed). A claim *holds* where the "
@@ -113,14 +125,17 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "that is the honest reading, not a defect.", ""]
     for text, table in claim_tables:
         lines += [f"## {text}", "", _md(table), ""]
-    if cost is not None:
+    if cost is None:
+        lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
+                  f"_Not measured: no {cost_source}. `make bench` (or `make report`) writes it._", ""]
+    else:
         grow = cost["knn_ms"].iloc[-1] / cost["knn_ms"].iloc[0]
         flat = cost["ae_ms"].max() / cost["ae_ms"].min()
         v = "holds" if grow > 10 and flat < 1.5 else "fails"
         lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
                   _md(cost), "",
                   f"kNN scoring grows {grow:.0f}x from {cost['size'].iloc[0]:,} to {cost['size'].iloc[-1]:,} "
-                  f"archived behaviours; AE scoring varies {flat:.2f}x: **{v}**.", ""]
+                  f"archived behaviours; AE scoring varies {flat:.2f}x: **{v}** (timings from {cost_source}).", ""]
     if agg is not None and len(agg):
         lines += ["## Final performance per task and method", "", _md(agg), ""]
     return "\n".join(lines)

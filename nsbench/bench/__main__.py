@@ -1,0 +1,106 @@
+"""`python -m nsbench.bench [--parts ...]`: run the bench's parts, print their tables, and write
+each part's rows to <out>/<part>.json (with the date, the machine and the arguments)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import time
+from pathlib import Path
+
+import nsbench.bench as bench
+from nsbench.bench.evaluation import bench_evaluation
+from nsbench.bench.generation import bench_generation
+from nsbench.bench.novelty import bench_novelty
+from nsbench.bench.peers import evotorch, stop_ray
+
+TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
+PARTS = ("generation", "evaluation", "novelty")
+
+
+def write_json(out: Path, part: str, rows, args) -> Path:
+    """<out>/<part>.json: the rows with how and where they were measured."""
+    out.mkdir(parents=True, exist_ok=True)
+    doc = {"part": part, "measured": time.strftime("%Y-%m-%dT%H:%M:%S"), "host": platform.node(),
+           "cpus": os.cpu_count(), "arguments": vars(args), "rows": rows}
+    path = out / f"{part}.json"
+    path.write_text(json.dumps(doc, indent=1))
+    return path
+
+
+def print_generation(g):
+    print(f"# whole generation (with its logging), HalfCheetah NSR-AE at the paper's settings: "
+          f"{g['generation_s']:.2f}s, evaluation {g['evaluation_s']:.2f}s, everything else "
+          f"{100 * g['non_evaluation_share']:.1f}% (medians)")
+    print("# resident memory of the run (process + workers) after generation "
+          + ", ".join(f"{k.removeprefix('rss_mib_gen')}: {v:.0f} MiB" for k, v in g.items() if k.startswith("rss_")))
+    print(json.dumps(g))
+
+
+def run_evaluation(args) -> list[dict]:
+    print(f"\n# evaluation: n=50, 1000-step episodes, {os.cpu_count()} cores, workers={args.workers}, "
+          f"median of {args.repeats}")
+    print(f"{'task':<14}{'naive (a)':>11}{'floor (b)':>11}{'nsbench (c)':>13}{'(c)/(b)':>9}{'(a)/(c)':>9}")
+    names, rows = args.tasks.split(","), []
+    for name in names:
+        row = bench_evaluation(name, *TASKS[name], workers=args.workers, repeats=args.repeats)
+        print(f"{name:<14}{row['naive_s_per_gen']:>10.2f}s{row['floor_s_per_gen']:>10.2f}s"
+              f"{row['nsbench_s_per_gen']:>12.2f}s{row['nsbench_over_floor']:>9.2f}{row['naive_over_nsbench']:>9.2f}")
+        rows.append(row)
+    # the peer last: its Ray processes would otherwise share the cores with the timings above
+    for name, row in zip(names, rows):
+        row.update(evotorch(*TASKS[name], 50, args.workers, row["nsbench_s_per_gen"]))
+        if "speedup_over_evotorch" in row:
+            runs = ", ".join(f"{k.split('_')[1]} Ray actors {v:.2f}s" for k, v in row.items()
+                             if k.startswith("evotorch_") and k.endswith("_actors_s_per_gen"))
+            print(f"{name:<14}EvoTorch GymNE+PGPE ({runs}): nsbench {row['speedup_over_evotorch']:.2f}x "
+                  "faster than its best")
+    stop_ray()
+    for row in rows:
+        print(json.dumps(row))
+    return rows
+
+
+def run_novelty(args) -> list[dict]:
+    sizes = tuple(int(s) for s in args.novelty_sizes.split(","))
+    print("\n# novelty cost: BC dim 100, 50 queries (ms, median)")
+    print(f"{'archive/buffer':>15}{'kNN score':>12}{'AE score':>11}{'AE update':>11}")
+    rows = bench_novelty(sizes)
+    for r in rows:
+        print(f"{r['archive_size']:>15,}{r['knn_score_ms']:>12.2f}{r['ae_score_ms']:>11.2f}{r['ae_update_ms']:>11.2f}")
+        print(json.dumps(r))
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m nsbench.bench", description=bench.__doc__.split("\n\n")[0])
+    ap.add_argument("--repeats", type=int, default=7, help="floor/nsbench pairs per task (the naive loop: half)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--tasks", default="half_cheetah,hopper")
+    ap.add_argument("--parts", default=",".join(PARTS), help=f"comma-separated subset of: {', '.join(PARTS)}")
+    ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
+    ap.add_argument("--profile", metavar="PATH", help="write a pyinstrument profile of the whole-generation run")
+    ap.add_argument("--out", default="results/bench", help="folder for <part>.json (default: results/bench)")
+    args = ap.parse_args(argv)
+    parts = args.parts.split(",")
+    bad = [p for p in parts if p not in PARTS] + [t for t in args.tasks.split(",") if t not in TASKS]
+    if bad:
+        ap.error(f"{bad[0]!r}: --parts allows {', '.join(PARTS)}; --tasks allows {', '.join(TASKS)}")
+    out = Path(args.out)
+    if "generation" in parts:  # first, so the run's memory is not the other parts' leftovers
+        g = bench_generation(workers=args.workers, profile=args.profile)
+        print_generation(g)
+        write_json(out, "generation", [g], args)
+    if "evaluation" in parts:
+        write_json(out, "evaluation", run_evaluation(args), args)
+    if "novelty" in parts:
+        print(f"# written to {write_json(out, 'novelty', run_novelty(args), args)}")
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"\n# peak RSS of the bench process: {rss:.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()

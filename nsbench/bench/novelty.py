@@ -1,0 +1,41 @@
+"""Novelty cost (claim 6 of the paper): kNN and AE scoring time per archive size."""
+
+from __future__ import annotations
+
+import functools
+import statistics
+
+import numpy as np
+
+from nsbench.bench.timing import median_time
+
+
+def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repeats=5):
+    """Scoring cost per archive/buffer size. All scorers are built first and timed round-robin,
+    so drift on a shared machine spreads over every size instead of biasing one."""
+    from nsbench.novelty import AENovelty, KNNNovelty
+
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(queries, dim))
+    scorers = []
+    for n in sizes:
+        data = rng.normal(size=(n, dim))
+        knn = KNNNovelty(dim, k=10, archive_size=n)
+        knn.add(data)
+        ae = AENovelty(dim, hidden=(100,), sparsity=0.25, archive_size=n, seed=0)
+        ae.add(data)
+        del data
+        knn.score(q)  # warm-up: first calls pay allocation, dispatch and cache misses
+        for _ in range(50):
+            ae.score(q)
+        ae.update()
+        scorers.append((n, knn, ae))
+    times = {n: {"knn": [], "ae": [], "upd": []} for n in sizes}
+    for _ in range(repeats):
+        for n, knn, ae in scorers:
+            times[n]["knn"].append(median_time(functools.partial(knn.score, q), 1))
+            times[n]["ae"].append(median_time(functools.partial(ae.score, q), 1, calls=50))
+            times[n]["upd"].append(median_time(ae.update, 1, calls=5))
+    return [{"archive_size": n, "knn_score_ms": 1e3 * statistics.median(t["knn"]),
+             "ae_score_ms": 1e3 * statistics.median(t["ae"]), "ae_update_ms": 1e3 * statistics.median(t["upd"])}
+            for n, t in times.items()]
