@@ -1,11 +1,14 @@
+"""Shared by the tests: run the CLI as a user would, compose a config as the CLI would."""
+
 import os
+import re
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parent.parent
+RERUN = str(Path(sys.executable).with_name("rerun"))  # the viewer CLI the rerun-sdk wheel installs
 
 
 def run_cli(*overrides, cwd=None, check=True, timeout=600):
@@ -18,17 +21,20 @@ def run_cli(*overrides, cwd=None, check=True, timeout=600):
     return proc
 
 
-@pytest.fixture
-def cli():
-    return run_cli
-
-
 def smoke_config(**over):
     """A composed smoke config as a plain dict, without the CLI (fast unit-level runs)."""
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
+    from nsbench.config.store import compose_config
 
-    overrides = ["budget=smoke", "rerun=off", "quiet=true"] + [f"{k}={v}" for k, v in over.items()]
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=overrides)
-    return OmegaConf.to_container(cfg, resolve=True)
+    return compose_config(["budget=smoke", "rerun=off", "quiet=true"] + [f"{k}={v}" for k, v in over.items()])
+
+
+def entity_rows(rrd: Path) -> Counter:
+    """Rows logged per (entity path) in a recording, from `rerun rrd print -v`."""
+    env = dict(os.environ, RERUN_ANALYTICS="0")
+    out = subprocess.run([RERUN, "rrd", "print", "-v", str(rrd)], capture_output=True, text=True, env=env,
+                         check=True).stdout
+    rows = Counter()
+    for m in re.finditer(r"with (\d+) rows .*? - (/\S+) - data columns: \[(.*?)\]", out):
+        if "Blueprint" not in m.group(3) and "SeriesLines" not in m.group(3):
+            rows[m.group(2)] += int(m.group(1))
+    return rows

@@ -1,13 +1,9 @@
 import numpy as np
 import pytest
 
-from nsbench.es import ES, centred_ranks
-
-
-def test_centred_ranks():
-    np.testing.assert_allclose(centred_ranks([3.0, 1.0, 2.0]), [0.5, -0.5, 0.0])
-    assert centred_ranks([1.0, 1.0, 1.0]).tolist() == [0.0, 0.0, 0.0]  # ties: no preference
-    assert centred_ranks([-np.inf, 0.0, 1.0])[0] == -0.5
+from nsbench.es import ES
+from nsbench.optim import OPTIMIZERS, SGD, Adam
+from nsbench.shaping import centred_ranks
 
 
 def test_mirrored_pairs():
@@ -26,7 +22,7 @@ def test_adding_members_does_not_shift_others():
 @pytest.mark.parametrize("optimizer,lr", [("sgd", 0.05), ("adam", 0.05)])
 def test_es_improves_a_quadratic(optimizer, lr):
     target = np.linspace(-1, 1, 10)
-    es = ES(np.zeros(10), seed=0, sigma=0.1, lr=lr, population=20, optimizer=optimizer)
+    es = ES(np.zeros(10), seed=0, sigma=0.1, population=20, optimizer=OPTIMIZERS[optimizer](lr=lr))
     f = lambda x: -np.sum((x - target) ** 2, axis=-1)
     start = f(es.theta)
     for g in range(300):
@@ -46,3 +42,31 @@ def test_layerwise_perturbs_one_layer():
 def test_odd_population_with_mirroring_rejected():
     with pytest.raises(ValueError, match="population=5"):
         ES(np.zeros(2), seed=0, population=5)
+
+
+def test_sgd_step_is_the_papers_update():
+    """theta_{k+1} = theta_k + alpha/(n sigma) sum_i s_i eps_i, exactly."""
+    es = ES(np.zeros(3), seed=1, sigma=0.2, population=4, optimizer=SGD(lr=0.5))
+    eps = es.ask(0)
+    scores = np.array([0.5, -0.5, 1 / 6, -1 / 6])
+    es.tell(eps, scores)
+    np.testing.assert_allclose(es.theta, 0.5 / (4 * 0.2) * eps.T @ scores)
+
+
+def test_adam_state_round_trips_through_es_state_dict():
+    a = ES(np.zeros(3), seed=0, population=4, optimizer=Adam(lr=0.1))
+    for g in range(3):
+        a.tell(a.ask(g), np.array([0.5, -0.5, 0.1, -0.1]))
+    b = ES(np.zeros(3), seed=0, population=4, optimizer=Adam(lr=0.1))
+    b.load_state_dict(a.state_dict())
+    for es in (a, b):
+        es.tell(es.ask(3), np.array([0.5, -0.5, 0.1, -0.1]))
+    np.testing.assert_array_equal(a.theta, b.theta)
+    assert b.optimizer.t == 4
+
+
+def test_checkpoints_from_before_the_optimiser_split_still_load():
+    """Older checkpoints kept Adam's moments beside theta; a resumed run reads them."""
+    es = ES(np.zeros(2), seed=0, population=2, optimizer=Adam(lr=0.1))
+    es.load_state_dict({"theta": np.ones(2), "m": np.full(2, 0.5), "v": np.full(2, 0.25), "t": 7})
+    assert es.optimizer.t == 7 and es.optimizer.m.tolist() == [0.5, 0.5] and es.theta.tolist() == [1.0, 1.0]

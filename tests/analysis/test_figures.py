@@ -1,16 +1,10 @@
-"""Figures and the report on synthetic results with known values; make fig5 end to end."""
-
-import json
-import subprocess
-import warnings
+"""Figures on synthetic results with known values (the make targets: integration/test_make_figures.py)."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import fig1, fig2, fig3, report, stats
-from nsbench import results
-from tests.conftest import ROOT
+from analysis import fig1, fig2, fig3, fig5
 
 
 def synthetic_curves(tasks=("hopper", "half_cheetah"), methods=("ns_knn", "ns_ae"), seeds=3, gens=20):
@@ -67,49 +61,19 @@ def test_fig3_boxes_and_points_match_the_table():
     assert table.set_index(["x_value", "novelty.hidden"]).loc[(0.5, "100"), "median"] == pytest.approx(51.5)
 
 
-def test_report_marks_overlapping_intervals_inconclusive():
-    rng = np.random.default_rng(0)
-    finals = pd.DataFrame({"m": ["a"] * 5 + ["b"] * 5, "final": np.r_[rng.normal(10, 5, 5), rng.normal(11, 5, 5)]})
-    row = report.compare(finals, {"m": "a"}, {"m": "b"}, ">", "a - b")
-    assert row["ci_low"] < 0 < row["ci_high"] and row["verdict"] == "inconclusive"
-    finals2 = pd.DataFrame({"m": ["a"] * 5 + ["b"] * 5, "final": np.r_[np.arange(100, 105), np.arange(5)]})
-    assert report.compare(finals2, {"m": "a"}, {"m": "b"}, ">", "")["verdict"] == "holds"
-    assert report.compare(finals2, {"m": "a"}, {"m": "b"}, "<", "")["verdict"] == "fails"
-    assert report.verdict(-1, 1, "=") == "consistent (no effect detected)"
-
-
-def test_bootstrap_is_deterministic():
-    x = np.arange(10.0)
-    assert stats.bootstrap_ci(x) == stats.bootstrap_ci(x)
-    assert stats.iqm([1, 2, 3, 4, 100, -100, 2.5, 2.5]) == pytest.approx(2.5)
-
-
-def test_half_written_run_is_skipped_with_a_warning_naming_it(tmp_path):
-    from tests.conftest import run_cli
-
-    good = tmp_path / "good"
-    run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={good}")
-    bad = tmp_path / "bad"
-    run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={bad}")
-    info = json.loads((bad / "run.json").read_text())
-    info["status"] = "running"
-    (bad / "run.json").write_text(json.dumps(info))
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        df = results.load(tmp_path)
-    assert set(df["run_dir"]) == {str(good)}
-    assert any(str(bad) in str(w.message) for w in caught)
-
-
-@pytest.mark.parametrize("target", ["fig5", "fig1"])
-def test_make_figure_smoke_end_to_end_and_second_call_trains_nothing(tmp_path, target):
-    cmd = ["make", target, "BUDGET=smoke", f"RESULTS={tmp_path}"]
-    first = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert first.returncode == 0, first.stdout[-2000:] + first.stderr[-2000:]
-    for ext in ("png", "pdf", "csv"):
-        assert (tmp_path / "figures" / f"{target}.{ext}").stat().st_size > 0
-    assert len(pd.read_csv(tmp_path / "figures" / f"{target}.csv")) > 0
-    second = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
-    assert second.returncode == 0
-    assert "complete: final performance" not in second.stdout + second.stderr
-    assert (second.stdout + second.stderr).count("already complete") > 0
+def test_fig5_tells_the_two_ablations_apart_by_the_sweep_that_ran_them():
+    rows = []
+    for sweep, key, values in (("seq_length", "behavior.length", (50, 100)), ("archive_size", "novelty.archive_size",
+                                                                               (200, 1000))):
+        for v in values:
+            for kind in ("knn", "ae"):
+                for seed in range(2):
+                    run = {"env.name": "hopper", "method.name": f"ns_{kind}", "behavior.length": 50,
+                           "novelty.archive_size": 1000, "novelty.kind": kind, "seed": seed, "sweep": sweep, key: v,
+                           "run_dir": f"/r/{sweep}/{kind}/{v}/{seed}"}
+                    rows += [{**run, "generation": g, "centre_return": float(v + seed)} for g in range(10)]
+    fig, table = fig5.make(pd.DataFrame(rows))
+    by_panel = table.groupby("panel")["x_value"].apply(lambda x: sorted(set(x))).to_dict()
+    assert by_panel == {"(a) sequence length, kNN": [50, 100], "(b) sequence length, AE": [50, 100],
+                        "(c) archive size, kNN": [200, 1000], "(d) buffer size, AE": [200, 1000]}
+    assert (table["n_seeds"] == 2).all()

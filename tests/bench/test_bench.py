@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from mujoco import rollout
 
-from nsbench.bench import _tree_rss_mib, record_controls
+from nsbench.bench.evaluation import record_controls
+from nsbench.bench.timing import tree_rss_mib
 from nsbench.envs.evaluator import PopulationEvaluator
 from nsbench.envs.tasks import TaskSpec
 
@@ -35,14 +36,29 @@ def test_floor_replays_the_trajectories_nsbench_ran(gym_id, kwargs):
 
 
 def test_run_memory_counts_the_worker_processes():
-    before = _tree_rss_mib()
+    before = tree_rss_mib()
     child = subprocess.Popen([sys.executable, "-c", "import time; x = bytearray(300 * 2**20); x[::4096] = b'1' * "
                               "len(x[::4096]); print('ready', flush=True); time.sleep(30)"], stdout=subprocess.PIPE,
                              text=True)
     try:
         assert child.stdout.readline().strip() == "ready"
         time.sleep(0.1)
-        assert _tree_rss_mib() - before > 250
+        assert tree_rss_mib() - before > 250
     finally:
         child.kill()
         child.wait()
+
+
+def test_novelty_part_writes_the_json_the_report_reads(tmp_path):
+    from analysis import report
+
+    proc = subprocess.run([sys.executable, "-m", "nsbench.bench", "--parts", "novelty", "--novelty-sizes", "100,1000",
+                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    cost = report.novelty_cost(tmp_path / "novelty.json")
+    assert cost["size"].tolist() == [100, 1000] and (cost[["knn_ms", "ae_ms"]] > 0).all().all()
+
+
+def test_a_bad_part_is_one_line_naming_it():
+    proc = subprocess.run([sys.executable, "-m", "nsbench.bench", "--parts", "speed"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "'speed'" in proc.stderr and "generation, evaluation, novelty" in proc.stderr

@@ -1,7 +1,10 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
-from nsbench.envs.behaviors import sample_steps
+from nsbench.envs.behaviors import BC_FUNCTIONS, sample_steps
 from nsbench.envs.evaluator import PopulationEvaluator
 from nsbench.envs.tasks import TaskSpec
 
@@ -61,3 +64,23 @@ def test_pendulum_bc_is_cart_and_pole():
     out = ev.run(np.zeros((1, ev.policy.n_params)), reset_seeds=[0])
     assert out.behaviors.shape == (1, 10)
     assert np.isfinite(out.traces).all()
+
+
+finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.integers(2, 2000), st.data())
+def test_sample_steps_exactly_l_increasing_ending_at_horizon(horizon, data):
+    length = data.draw(st.integers(2, horizon))
+    s = sample_steps(horizon, length)
+    assert len(s) == length and s[-1] == horizon and s[0] >= 1 and np.all(np.diff(s) > 0)
+
+
+@settings(max_examples=50, deadline=None)
+@given(arrays(np.float64, (5, 4), elements=finite), arrays(np.float64, (5, 4), elements=finite))
+def test_forward_offset_never_negative_in_x(start_q, q):
+    bc = BC_FUNCTIONS["forward_offset_xz"]
+    out = bc.fn(q, bc.start(start_q))
+    assert out.shape == (5, 2) and (out[:, 0] >= 0).all()
+    np.testing.assert_allclose(out[:, 1], q[:, 1] - start_q[:, 1])

@@ -6,7 +6,8 @@ import pandas as pd
 import pytest
 
 from nsbench import results
-from tests.conftest import ROOT, run_cli
+from nsbench.metrics import TIMING
+from tests.helpers import run_cli
 
 METHODS = ["es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae"]
 
@@ -40,8 +41,7 @@ def test_same_config_and_seed_gives_identical_metrics(tmp_path):
         run_cli("method=nsr_ae", "budget=smoke", "rerun=off", "generations=5", "pressure.patience=1",
                 f"hydra.run.dir={d}")
         frames.append(pd.read_csv(d / "metrics.csv"))
-    timing = ["wall_time", "eval_seconds", "generation_seconds"]
-    pd.testing.assert_frame_equal(frames[0].drop(columns=timing), frames[1].drop(columns=timing))
+    pd.testing.assert_frame_equal(frames[0].drop(columns=list(TIMING)), frames[1].drop(columns=list(TIMING)))
     other = tmp_path / "seed1"
     run_cli("method=nsr_ae", "budget=smoke", "rerun=off", "generations=5", "seed=1", f"hydra.run.dir={other}")
     assert not pd.read_csv(other / "metrics.csv")["centre_return"].equals(frames[0]["centre_return"])
@@ -59,38 +59,6 @@ def test_sparsity_sweep_smoke_one_complete_run_per_grid_point(tmp_path):
     assert set(runs["novelty.hidden"]) == {"50", "100", "100,50"}
 
 
-@pytest.mark.parametrize("sweep", sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml")))
-@pytest.mark.parametrize("budget", ["smoke", "quick", "paper"])
-def test_every_sweep_composes(sweep, budget):
-    from hydra import compose, initialize_config_dir
-
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[f"+sweep={sweep}", f"budget={budget}"], return_hydra_config=True)
-    params = cfg.hydra.sweeper.params
-    assert "seed" in params and params["seed"]
-    assert str(cfg.hydra.sweep.dir).endswith(f"{sweep}/{budget}")
-
-
-def test_paper_budget_uses_per_task_generations():
-    from tests.conftest import smoke_config
-
-    assert smoke_config(budget="paper", env="hopper")["generations"] == 3000
-    assert smoke_config(budget="paper", env="half_cheetah")["generations"] == 2000
-
-
-def test_workers_default_to_every_cpu_the_run_may_use():
-    import os
-
-    from nsbench.build import resolve_workers
-    from tests.conftest import smoke_config
-
-    assert smoke_config()["workers"] == "auto"
-    assert resolve_workers(smoke_config(budget="quick")) == len(os.sched_getaffinity(0))
-    assert resolve_workers(smoke_config()) == 1  # 7 members x 200 steps: workers would not pay for their start-up
-    assert resolve_workers(smoke_config(workers=3)) == 3
-    assert smoke_config(launcher="local")["workers"] == 1  # one job per core: one worker each
-
-
 def test_one_and_two_workers_give_identical_metrics(tmp_path):
     frames = []
     for w in (1, 2):
@@ -98,8 +66,7 @@ def test_one_and_two_workers_give_identical_metrics(tmp_path):
         run_cli("env=half_cheetah", "method=nsr_knn", "budget=smoke", "rerun=off", "es.obs_norm=true",
                 "policy.stochastic=true", f"workers={w}", f"hydra.run.dir={d}")
         frames.append(pd.read_csv(d / "metrics.csv"))
-    timing = ["wall_time", "eval_seconds", "generation_seconds"]
-    pd.testing.assert_frame_equal(frames[0].drop(columns=timing), frames[1].drop(columns=timing))
+    pd.testing.assert_frame_equal(frames[0].drop(columns=list(TIMING)), frames[1].drop(columns=list(TIMING)))
 
 
 def test_sweep_summary_lists_every_grid_point_and_a_failure_does_not_stop_the_others(tmp_path):

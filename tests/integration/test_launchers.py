@@ -6,16 +6,15 @@ import pandas as pd
 import pytest
 
 from nsbench import results
-from tests.conftest import run_cli
-
-TIMING = ["wall_time", "eval_seconds", "generation_seconds"]
+from nsbench.metrics import TIMING
+from tests.helpers import run_cli
 
 
 def sweep(tmp_path, launcher):
     d = tmp_path / launcher
     run_cli("-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,nsr_knn", "seed=0,1",
             f"launcher={launcher}", f"hydra.sweep.dir={d}")
-    df = results.load(d).drop(columns=TIMING)
+    df = results.load(d).drop(columns=list(TIMING))
     df["point"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
     return df.drop(columns=["run_dir"]).sort_values(["point", "generation"]).reset_index(drop=True)
 

@@ -8,11 +8,11 @@ import time
 
 import pandas as pd
 
-from tests.conftest import ROOT, run_cli
+from nsbench.metrics import TIMING
+from tests.helpers import ROOT, run_cli
 
 ARGS = ["env=half_cheetah", "method=nsr_ae", "budget=smoke", "rerun=off", "generations=12", "checkpoint_every=2",
         "es.population=30", "pressure.patience=2"]
-TIMING = ["wall_time", "eval_seconds", "generation_seconds"]
 
 
 def test_sigkill_then_rerun_resumes_and_matches_uninterrupted(tmp_path):
@@ -35,8 +35,8 @@ def test_sigkill_then_rerun_resumes_and_matches_uninterrupted(tmp_path):
 
     again = run_cli(*ARGS, f"hydra.run.dir={killed}")
     assert "resuming" in again.stdout
-    a = pd.read_csv(whole / "metrics.csv").drop(columns=TIMING)
-    b = pd.read_csv(killed / "metrics.csv").drop(columns=TIMING)
+    a = pd.read_csv(whole / "metrics.csv").drop(columns=list(TIMING))
+    b = pd.read_csv(killed / "metrics.csv").drop(columns=list(TIMING))
     pd.testing.assert_frame_equal(a, b)
     assert not (killed / "checkpoint.pt").exists()  # a complete run keeps results, not the checkpoint
 

@@ -3,6 +3,9 @@ import math
 import numpy as np
 import pytest
 import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from nsbench.novelty import AENovelty, KSparseAutoencoder
 
@@ -38,7 +41,7 @@ def test_seen_behaviour_reconstructs_better_than_unseen():
     rng = np.random.default_rng(0)
     seen = rng.normal(size=(1, 20))
     unseen = rng.normal(size=(1, 20)) + 3.0
-    nov = AENovelty(20, hidden=(16,), sparsity=0.5, buffer_size=200, batch_size=50, steps_per_generation=20, seed=0)
+    nov = AENovelty(20, hidden=(16,), sparsity=0.5, archive_size=200, batch_size=50, steps_per_generation=20, seed=0)
     for _ in range(30):
         nov.add(seen + rng.normal(scale=0.01, size=(50, 20)))
         nov.update()
@@ -74,3 +77,15 @@ def test_epochs_mode_and_state_roundtrip():
 def test_sparsity_out_of_range_rejected():
     with pytest.raises(ValueError, match="sparsity=1.5"):
         AENovelty(4, sparsity=1.5)
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(2, 10), st.integers(1, 30), st.floats(0.05, 1.0), st.data())
+def test_ae_scores_shapes_finite_nonnegative(dim, n, sparsity, data):
+    rows = data.draw(arrays(np.float64, (n, dim), elements=st.floats(-10, 10)))
+    ae = AENovelty(dim, hidden=(8,), sparsity=sparsity, seed=0, steps_per_generation=2, batch_size=8)
+    ae.add(rows)
+    loss = ae.update()
+    s = ae.score(rows)
+    assert s.shape == (n,) and np.isfinite(s).all() and (s >= 0).all() and np.isfinite(loss)
+    np.testing.assert_allclose(ae.score(rows[::-1]), s[::-1])  # per-sample: order of the batch is irrelevant

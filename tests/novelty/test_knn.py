@@ -1,5 +1,8 @@
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from nsbench.novelty import KNNNovelty
 
@@ -44,3 +47,24 @@ def test_empty_archive_scores_zero_and_few_entries_average_all():
 def test_archive_smaller_than_k_is_rejected():
     with pytest.raises(ValueError, match="archive_size=5"):
         KNNNovelty(dim=2, k=10, archive_size=5)
+
+
+finite = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 6), st.integers(1, 40), st.integers(1, 8), st.integers(1, 12), st.data())
+def test_knn_shapes_finite_nonnegative_and_archive_order_free(dim, n_archive, n_query, k, data):
+    archive = data.draw(arrays(np.float64, (n_archive, dim), elements=finite))
+    queries = data.draw(arrays(np.float64, (n_query, dim), elements=finite))
+    knn = KNNNovelty(dim, k=k, archive_size=max(k, n_archive))
+    knn.add(archive)
+    s = knn.score(queries)
+    assert s.shape == (n_query,) and np.isfinite(s).all() and (s >= 0).all()
+    perm = np.random.default_rng(0).permutation(n_archive)
+    other = KNNNovelty(dim, k=k, archive_size=max(k, n_archive))
+    other.add(archive[perm])
+    np.testing.assert_allclose(other.score(queries), s, rtol=1e-9, atol=1e-6)
+    # a query that is itself archived, with k = 1, has novelty ~0
+    if k == 1:
+        assert knn.score(archive[:1])[0] <= 1e-6 * (1 + np.abs(archive[0]).max())

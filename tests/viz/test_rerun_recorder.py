@@ -1,33 +1,15 @@
 """The Rerun adapter, read back through the `rerun` CLI that ships with the wheel."""
 
 import os
-import re
 import signal
 import subprocess
-import sys
-from collections import Counter
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from nsbench.envs.rollout import Rollouts
-from nsbench.trainer import GenerationRecord
-from tests.conftest import ROOT, run_cli
-
-RERUN = str(Path(sys.executable).with_name("rerun"))
-
-
-def entity_rows(rrd: Path) -> Counter:
-    """Rows logged per (entity path) in a recording, from `rerun rrd print -v`."""
-    env = dict(os.environ, RERUN_ANALYTICS="0")
-    out = subprocess.run([RERUN, "rrd", "print", "-v", str(rrd)], capture_output=True, text=True, env=env,
-                         check=True).stdout
-    rows = Counter()
-    for m in re.finditer(r"with (\d+) rows .*? - (/\S+) - data columns: \[(.*?)\]", out):
-        if "Blueprint" not in m.group(3) and "SeriesLines" not in m.group(3):
-            rows[m.group(2)] += int(m.group(1))
-    return rows
+from nsbench.records import GenerationRecord, Rollouts
+from tests.helpers import RERUN, entity_rows
 
 
 def fake_record(g, m=6, length=5):
@@ -60,36 +42,6 @@ def test_sanitized_ids():
 
     assert sanitize("env=hopper,method=ns_ae,novelty.hidden=[100,50],seed=0") == \
         "env_hopper_method_ns_ae_novelty.hidden_100_50_seed_0"
-
-
-def test_smoke_run_with_save_writes_recording(tmp_path):
-    d = tmp_path / "run"
-    run_cli("budget=smoke", "method=ns_knn", "env=hopper", "rerun=save", f"hydra.run.dir={d}")
-    rrd = d / "recording.rrd"
-    assert rrd.stat().st_size > 0
-    rows = entity_rows(rrd)
-    assert rows["/metrics/returns/centre_return"] == 3 and rows["/paths/population"] == 3
-
-
-def test_rerun_off_writes_nothing_and_never_imports_rerun(tmp_path):
-    code = (
-        "import sys; from tests.conftest import smoke_config; from nsbench.cli import run; "
-        f"run(smoke_config(rerun='off'), {str(tmp_path)!r}); "
-        "assert not any(m == 'rerun' or m.startswith('rerun.') for m in sys.modules), 'rerun imported'"
-    )
-    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True)
-    assert (tmp_path / "run.json").exists() and not list(tmp_path.glob("*.rrd"))
-
-
-def test_spawn_without_display_says_so_and_run_goes_on(tmp_path):
-    env_no_display = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    d = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-m", "nsbench", "budget=smoke", "rerun=spawn", f"hydra.run.dir={d}"],
-                          cwd=ROOT, env=env_no_display, capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr
-    warn = [ln for ln in proc.stdout.splitlines() if "rerun=spawn" in ln]
-    assert len(warn) == 1 and "rerun=save" in warn[0] and "rerun=serve" in warn[0]
-    assert (d / "recording.rrd").stat().st_size > 0
 
 
 def _free_port():

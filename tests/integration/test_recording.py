@@ -1,0 +1,37 @@
+"""Recordings as a user makes them: `rerun=save`, `rerun=off`, `rerun=spawn` without a display."""
+
+import os
+import subprocess
+import sys
+
+from tests.helpers import ROOT, entity_rows, run_cli
+
+
+def test_smoke_run_with_save_writes_recording(tmp_path):
+    d = tmp_path / "run"
+    run_cli("budget=smoke", "method=ns_knn", "env=hopper", "rerun=save", f"hydra.run.dir={d}")
+    rrd = d / "recording.rrd"
+    assert rrd.stat().st_size > 0
+    rows = entity_rows(rrd)
+    assert rows["/metrics/returns/centre_return"] == 3 and rows["/paths/population"] == 3
+
+
+def test_rerun_off_writes_nothing_and_never_imports_rerun(tmp_path):
+    code = (
+        "import sys; from tests.helpers import smoke_config; from nsbench.runner import run; "
+        f"run(smoke_config(rerun='off'), {str(tmp_path)!r}); "
+        "assert not any(m == 'rerun' or m.startswith('rerun.') for m in sys.modules), 'rerun imported'"
+    )
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True, capture_output=True)
+    assert (tmp_path / "run.json").exists() and not list(tmp_path.glob("*.rrd"))
+
+
+def test_spawn_without_display_says_so_and_run_goes_on(tmp_path):
+    env_no_display = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    d = tmp_path / "run"
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "budget=smoke", "rerun=spawn", f"hydra.run.dir={d}"],
+                          cwd=ROOT, env=env_no_display, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    warn = [ln for ln in proc.stdout.splitlines() if "rerun=spawn" in ln]
+    assert len(warn) == 1 and "rerun=save" in warn[0] and "rerun=serve" in warn[0]
+    assert (d / "recording.rrd").stat().st_size > 0

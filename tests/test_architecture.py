@@ -1,0 +1,69 @@
+"""The house rules of docs/ARCHITECTURE.md, checked: rooms import only downward (or within their
+own floor), and no module grows past ~300 lines."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+from tests.helpers import ROOT
+
+# Floors, lowest first. A module may import modules of its own floor or below, never above.
+FLOORS = [
+    ["nsbench", "nsbench.seeding", "nsbench.records", "nsbench.atomic", "nsbench.metrics", "nsbench.optim",
+     "nsbench.shaping", "nsbench.normalizer", "nsbench.pressure", "nsbench.policy", "nsbench.viz"],
+    ["nsbench.es", "nsbench.novelty", "nsbench.envs.behaviors", "nsbench.envs.tasks"],
+    ["nsbench.envs"],  # the backends and the evaluators
+    ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.progress", "nsbench.viz.curve",
+     "nsbench.viz.rerun_recorder", "nsbench.config"],
+    ["nsbench.build"],
+    ["nsbench.runner"],
+    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.bench"],
+    ["analysis"],
+]
+
+
+def floor_of(module: str) -> int:
+    """The floor of the longest prefix that names the module."""
+    best, level = -1, None
+    for i, names in enumerate(FLOORS):
+        for name in names:
+            if (module == name or module.startswith(name + ".")) and len(name) > best:
+                best, level = len(name), i
+    assert level is not None, f"{module} is on no floor of tests/test_architecture.py"
+    return level
+
+
+def modules():
+    for folder in ("nsbench", "analysis"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            yield ".".join(parts[:-1] if parts[-1] == "__init__" else parts), path
+
+
+def imports(path: Path, module: str):
+    """Every nsbench/analysis module a file imports, at its top or inside a function."""
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
+            names = [base]
+        else:
+            continue
+        yield from (n for n in names if n.split(".")[0] in ("nsbench", "analysis"))
+
+
+@pytest.mark.parametrize("module,path", list(modules()), ids=lambda x: str(x).rsplit("/", 1)[-1])
+def test_rooms_import_only_downward(module, path):
+    here = floor_of(module)
+    upward = [m for m in imports(path, module) if floor_of(m) > here]
+    assert not upward, f"{module} (floor {here}) imports from above: {upward}"
+
+
+@pytest.mark.parametrize("module,path", list(modules()), ids=lambda x: str(x).rsplit("/", 1)[-1])
+def test_no_module_over_300_lines(module, path):
+    assert len(path.read_text().splitlines()) <= 300, module

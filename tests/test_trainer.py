@@ -1,0 +1,101 @@
+"""The trainer as Algorithm 2: what it hands the ES, the scorer and its callbacks; numerical faults."""
+
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nsbench.es import ES
+from nsbench.novelty import KNNNovelty
+from nsbench.pressure import RewardPressure
+from nsbench.records import Rollouts
+from nsbench.trainer import NumericalError, Trainer
+
+
+def _fake_eval(returns):
+    def run(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False):
+        m = len(params)
+        r = np.asarray(returns(m), dtype=np.float64)
+        return Rollouts(r, np.zeros((m, 4)), np.zeros((m, 2, 2)), np.ones(m, dtype=np.int64), np.zeros((m, 1)),
+                        np.zeros((m, 1)), np.ones(m, dtype=np.int64))
+    return run
+
+
+def test_nan_member_return_gets_worst_rank_and_is_counted():
+    es = ES(np.zeros(3), seed=0, population=4)
+
+    def returns(m):
+        r = np.arange(m, dtype=float)
+        r[1] = np.nan
+        return r
+
+    t = Trainer(es=es, evaluate=_fake_eval(returns), pressure=RewardPressure(), generations=2, seed=0)
+    hist = t.run()
+    assert hist[0]["nonfinite_members"] == 1 and np.isfinite(es.theta).all()
+
+
+def test_nan_centre_return_stops_the_run_naming_generation_and_quantity():
+    es = ES(np.zeros(3), seed=0, population=4)
+    t = Trainer(es=es, evaluate=_fake_eval(lambda m: np.r_[np.zeros(m - 1), np.nan]), pressure=RewardPressure(),
+                generations=3, seed=0)
+    with pytest.raises(NumericalError, match="generation 0: centre return is nan"):
+        t.run()
+
+
+def _behaviour_eval(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False):
+    """Return = -|theta|^2; behaviour = theta's first two coordinates (a known, smooth task)."""
+    m = len(params)
+    r = -np.sum(params**2, axis=1)
+    return Rollouts(r, params[:, :2].copy(), np.zeros((m, 2, 2)), np.full(m, 3, dtype=np.int64), np.zeros((m, 1)),
+                    np.zeros((m, 1)), np.ones(m, dtype=np.int64))
+
+
+def test_es_without_novelty_logs_no_novelty_and_climbs_the_reward():
+    t = Trainer(es=ES(np.ones(4), seed=0, population=8), evaluate=_behaviour_eval, pressure=RewardPressure(),
+                generations=30, seed=0)
+    hist = t.run()
+    assert all(np.isnan(h["novelty_mean"]) and np.isnan(h["model_loss"]) for h in hist)
+    assert hist[-1]["centre_return"] > hist[0]["centre_return"]
+    assert [h["env_steps"] for h in hist[:2]] == [27, 54]  # 8 members + the centre, 3 steps each
+
+
+def test_pure_novelty_archives_population_and_centre_and_tells_the_callbacks():
+    records = []
+
+    class Keep:
+        def on_generation(self, record):
+            records.append(record)
+
+    scorer = KNNNovelty(2, k=3, archive_size=100)
+    t = Trainer(es=ES(np.zeros(4), seed=0, population=6), evaluate=_behaviour_eval,
+                pressure=RewardPressure(initial=0.0), generations=3, seed=0, scorer=scorer, callbacks=[Keep()])
+    t.run()
+    assert len(scorer.archive) == 3 * 7  # every member and the centre, each generation
+    assert [r.generation for r in records] == [0, 1, 2] and records[-1].archive.shape == (21, 2)
+    assert records[0].metrics["novelty_mean"] == 0.0  # nothing archived yet: every member ties at 0
+    assert records[1].metrics["novelty_mean"] > 0 and records[1].novelty.shape == (6,)
+
+
+def test_state_dict_resumes_bit_for_bit():
+    def make():
+        return Trainer(es=ES(np.ones(4), seed=3, population=6), evaluate=_behaviour_eval,
+                       pressure=RewardPressure(initial=1.0, adapt=True, patience=1), generations=6, seed=3,
+                       scorer=KNNNovelty(2, k=2, archive_size=10))
+    whole = make().run()
+    first = make()
+    first.generations = 3
+    first.run()
+    resumed = make()
+    resumed.load_state_dict(first.state_dict())
+    rest = resumed.run()
+    drop = ["eval_seconds", "generation_seconds"]
+    pd.testing.assert_frame_equal(pd.DataFrame(rest).drop(columns=drop), pd.DataFrame(whole).drop(columns=drop))
+
+
+def test_the_trainer_imports_no_simulator():
+    import subprocess
+
+    code = ("import sys, nsbench.trainer; bad = [m for m in ('mujoco', 'gymnasium') if m in sys.modules]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)
