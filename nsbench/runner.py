@@ -11,7 +11,7 @@ from pathlib import Path
 
 from nsbench import build, results
 from nsbench.checkpoint import CheckpointWriter
-from nsbench.config import config_hash, validate
+from nsbench.config import config_hash, upgrade, validate
 from nsbench.progress import ProgressLine
 
 log = logging.getLogger("nsbench")
@@ -20,6 +20,9 @@ log = logging.getLogger("nsbench")
 def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
     """Run (or resume, or skip if already complete) one job in `run_dir`; returns run.json.
     extra_callbacks run after the run's own writers (the bench times generations with one)."""
+    cfg, notices = upgrade(cfg)
+    for notice in notices:
+        log.warning(f"{label}{notice}")
     validate(cfg)
     run_dir = Path(run_dir)
     digest = config_hash(cfg)

@@ -4,14 +4,18 @@ registers from these dataclasses); validate.py walks it; config_hash() reads ide
 
 A section is a dataclass; each field is declared with `key(default, check, meaning)`. Groups
 whose options are files in conf/ (env, method, budget) have no defaults here, only their keys.
+
+Keys added after the first release carry `added=`: they may be absent from a config (older run
+folders) and count in a run's identity only when set away from their default, so adding an
+option never changes the identity of runs that do not use it. Every option that reproduces a
+behaviour of the authors' code (rajcscw/novelty-guided-rl at 612a1c7) says so, and says
+"defect" where that behaviour is one; none is a default.
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
-import hashlib
-import json
 from dataclasses import dataclass, field, fields
 
 from nsbench.config.checks import (
@@ -36,9 +40,10 @@ from nsbench.viz import RERUN_MODES
 MISSING = "???"  # Hydra's marker: a group (budget, env) must set it
 
 
-def key(default, check, meaning: str, identity: bool = True):
-    """A schema field. identity=False: it changes how a run is shown, never what it computes."""
-    meta = {"check": check, "meaning": meaning, "identity": identity}
+def key(default, check, meaning: str, identity: bool = True, added: str | None = None):
+    """A schema field. identity=False: it changes how a run is shown, never what it computes.
+    added: the version that introduced it (optional in a config, identity only off its default)."""
+    meta = {"check": check, "meaning": meaning, "identity": identity, "added": added}
     if isinstance(default, (list, dict)) or dataclasses.is_dataclass(default):
         return field(default_factory=lambda: copy.deepcopy(default), metadata=meta)
     return field(default=default, metadata=meta)
@@ -47,12 +52,22 @@ def key(default, check, meaning: str, identity: bool = True):
 @dataclass
 class Behavior:
     length: int = key(50, Int(2), "L: points sampled over the episode (at most env.max_episode_steps)")
+    characteristic: str = key("paper", Choice(("paper", "authors")),
+                              "paper: env.bc; authors: their BC (locomotion: squared offset of the centre of mass; "
+                              "pendulums: x, y of body origins, so InvertedPendulum's is the cart's x)", added="0.2")
+    sampling: str = key("horizon", Choice(("horizon", "episode")),
+                        "horizon: L points over the full horizon, an early end holds its last point; episode: the "
+                        "authors' stride ceil(T/L) over the episode as it ran, last step dropped, front-padded",
+                        added="0.2")
 
 
 @dataclass
 class Policy:
     hidden: list = key([64, 64], Layers(), "hidden layers of the tanh MLP")
     stochastic: bool = key(False, Bool(), "Gaussian head with softplus std (the authors' runs)")
+    centre_action: str = key("mean", Choice(("mean", "sample")),
+                             "the centre's episode: mean action, or one sampled episode as the authors logged it "
+                             "(needs policy.stochastic=true)", added="0.2")
 
 
 @dataclass
@@ -64,7 +79,14 @@ class ES:
     optimizer: str = key("sgd", Choice(tuple(OPTIMIZERS)), "sgd (the paper) or adam")
     weight_decay: float = key(0.0, Num(0), "L2 pull of theta towards 0, per generation")
     obs_norm: bool = key(False, Bool(), "normalise observations by running mean/std")
-    layerwise: bool = key(False, Bool(), "perturb and update one random layer per generation")
+    update: str = key("full", Choice(("full", "one_layer", "authors")),
+                      "full: all of theta (the paper); one_layer: one random layer perturbed and updated; authors: "
+                      "one layer perturbed, every layer drawn so far stepped again with its last gradient (their "
+                      "SGD never zeroes .grad: a defect)", added="0.2")
+    ranks: str = key("average", Choice(("average", "authors")),
+                     "ties share their average rank; authors: every tied value takes the rank of its last "
+                     "occurrence, +eps members first (a dict overwrite in their code: a defect)", added="0.2")
+    layerwise: bool = key(None, Optional(Bool()), "renamed: es.update=one_layer (true) or full (false)", added="0.2")
 
 
 @dataclass
@@ -77,6 +99,8 @@ class Env:  # options: conf/env/*.yaml
     trace_args: dict = key({}, Table(), "arguments of the trace function")
     kwargs: dict = key({}, Table(), "gymnasium.make keyword arguments")
     paper_generations: int = key(MISSING, Int(1), "generations at budget=paper (the authors' runs)")
+    early_stop_return: float = key(None, Optional(Num()), "end an episode once its return reaches this "
+                                   "(the authors' InvertedPendulum: 5000)", added="0.2")
 
 
 @dataclass
@@ -94,6 +118,10 @@ class KNNNovelty:  # group novelty=knn
     k: int = key(10, Int(1), "neighbours averaged")
     archive_size: int = key(1000, Int(1), "FIFO archive of the most recent behaviours (at least k)")
     metric: str = key("euclidean", Choice(KNN_METRICS), "euclidean (the authors' code) or sqeuclidean (Eq. 2)")
+    sequential: bool = key(False, Bool(), "the authors' order: each member scored, then archived, before the next "
+                           "(+eps members first), so later members see earlier ones", added="0.2")
+    zero_until_k: bool = key(False, Bool(), "the authors' rule: novelty 0 until more than k behaviours were ever "
+                             "archived (default: the mean over those there are)", added="0.2")
 
 
 @dataclass
@@ -106,7 +134,20 @@ class AENovelty:  # group novelty=ae
     lr: float = key(0.001, Num(0, lo_open=True), "Adam learning rate")
     steps_per_generation: int = key(5, Int(1), "Adam minibatch steps per generation")
     epochs_per_generation: int = key(None, Optional(Int(1)), "set: passes over the archive instead (authors: 1, 5)")
-    reset_optimizer: bool = key(False, Bool(), "a fresh Adam every generation (the authors' code)")
+    reset_optimizer: bool = key(False, Bool(), "a fresh Adam every generation")
+    reset_per_pass: bool = key(False, Bool(), "a fresh Adam for every pass over the archive (the authors' code)",
+                               added="0.2")
+    batch_order: str = key("random", Choice(("random", "fixed")),
+                           "random minibatches; fixed: passes in stored order (the authors'; needs "
+                           "epochs_per_generation)", added="0.2")
+    loss: str = key("sse", Choice(("sse", "mse")), "sse: squared error summed over the BC (the paper); mse: "
+                    "mean over the BC and the batch (the authors' code)", added="0.2")
+    mask: str = key("topk", Choice(("topk", "authors")),
+                    "topk: the ceil(sparsity Z) largest code units per sample; authors: the floor(sparsity Z) "
+                    "smallest, and on a batch the union of every row's (a defect)", added="0.2")
+    archive_policy: str = key("fifo", Choice(("fifo", "first")),
+                              "fifo: the most recent behaviours; first: the first archive_size ever seen, frozen "
+                              "once full (behaviors[:1000] in the authors' code: a defect)", added="0.2")
 
 
 NOVELTY_KINDS = {"knn": KNNNovelty, "ae": AENovelty}
@@ -138,6 +179,12 @@ class Rerun:  # groups rerun=off | save | spawn | connect | serve
 
 
 @dataclass
+class Variant:  # options: conf/variant/*.yaml
+    name: str = key("paper", Choice(("paper", "authors")),
+                    "paper: the paper's text; authors: every behaviour of the authors' code at once")
+
+
+@dataclass
 class Budget:  # options: conf/budget/*.yaml
     name: str = key(MISSING, Text(), "budget name (smoke, quick, paper): the sweeps' folder")
     sweep_seeds: str = key(MISSING, Anything(), "the seeds a sweep runs, e.g. 0,1,2")
@@ -166,17 +213,22 @@ class Run:
     pressure: Pressure = key(None, None, "reward pressure rule (from the method)")
     budget: Budget = key(None, None, "the budget (group budget)")
     rerun: Rerun = key(None, None, "Rerun recording (group rerun)", identity=False)
+    variant: Variant = key(Variant(), None, "paper text or the authors' code (group variant)", added="0.2")
 
 
 SECTIONS = {"behavior": Behavior, "policy": Policy, "es": ES, "env": Env, "method": Method, "pressure": Pressure,
-            "budget": Budget, "rerun": Rerun}  # novelty: NOVELTY_KINDS, by the method's kind
+            "budget": Budget, "rerun": Rerun, "variant": Variant}  # novelty: NOVELTY_KINDS, by the method's kind
 PRESENTATION_KEYS = tuple(f.name for f in fields(Run) if not f.metadata["identity"])
 
 
-def config_hash(cfg: dict) -> str:
-    """Identity of a run: the resolved config without presentation keys (nor Hydra's own node)."""
-    core = {k: v for k, v in cfg.items() if k not in PRESENTATION_KEYS and k != "hydra"}
-    return hashlib.sha256(json.dumps(core, sort_keys=True, default=str).encode()).hexdigest()[:16]
+def default_of(f):
+    return f.default if f.default is not dataclasses.MISSING else f.default_factory()
+
+
+def sections_of(cfg: dict) -> dict:
+    """Section name -> its dataclass, novelty by its kind (None where the config has none)."""
+    nov = cfg.get("novelty")
+    return {**SECTIONS, "novelty": NOVELTY_KINDS.get(nov.get("kind")) if isinstance(nov, dict) else None}
 
 
 def defaults(section) -> dict:
@@ -188,7 +240,7 @@ def root_defaults() -> dict:
     """The root's plain keys and the sections that have defaults here (not the groups)."""
     out = {}
     for f in fields(Run):
-        value = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+        value = default_of(f)
         if dataclasses.is_dataclass(value):
             out[f.name] = defaults(value)
         elif f.metadata["check"] is not None:

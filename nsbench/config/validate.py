@@ -11,6 +11,8 @@ from collections.abc import Mapping
 
 from nsbench.config import schema
 from nsbench.config.checks import ConfigError, Int, fail
+from nsbench.config.identity import complete
+from nsbench.envs.behaviors import AUTHORS_BC
 
 
 def _walk(node: Mapping, section, prefix: str, where: str) -> None:
@@ -22,6 +24,8 @@ def _walk(node: Mapping, section, prefix: str, where: str) -> None:
     for f in dataclasses.fields(section):
         k = f"{prefix}{f.name}"
         if f.name not in node:
+            if f.metadata["added"]:
+                continue  # a config written before the key existed: its default holds
             raise ConfigError(f"{k}: missing ({f.metadata['meaning']})")
         if f.metadata["check"] is not None:
             f.metadata["check"](k, node[f.name])
@@ -32,6 +36,8 @@ def validate(cfg: Mapping) -> None:
     root = {k: v for k, v in cfg.items() if k != "hydra"}
     _walk(root, schema.Run, "", "the config (see nsbench/config/schema.py)")
     for name, section in schema.SECTIONS.items():
+        if name not in cfg:
+            continue  # an added section (older configs): _walk above already allowed it absent
         if not isinstance(cfg[name], Mapping):
             fail(name, cfg[name], f"must be a mapping of the {name} keys")
         _walk(cfg[name], section, f"{name}.", name)
@@ -41,7 +47,20 @@ def validate(cfg: Mapping) -> None:
     n = cfg["es"]["population"]
     if cfg["es"]["mirrored"] and n % 2:
         fail("es.population", n, "must be even with es.mirrored=true (mirrored pairs)")
+    _options(complete(cfg))
     _novelty(cfg)
+
+
+def _options(cfg: Mapping) -> None:
+    """Options that need another key set a certain way."""
+    if cfg["policy"]["centre_action"] == "sample" and not cfg["policy"]["stochastic"]:
+        fail("policy.centre_action", "sample", "needs policy.stochastic=true (a deterministic policy has no sample)")
+    if cfg["behavior"]["characteristic"] == "authors" and cfg["env"]["bc"] not in AUTHORS_BC:
+        fail("behavior.characteristic", "authors", f"env.bc={cfg['env']['bc']} has no authors' counterpart "
+             f"(those that have: {', '.join(sorted(AUTHORS_BC))})")
+    nov = cfg.get("novelty") or {}
+    if nov.get("batch_order") == "fixed" and not nov.get("epochs_per_generation"):
+        fail("novelty.batch_order", "fixed", "needs novelty.epochs_per_generation (passes in stored order)")
 
 
 def _novelty(cfg: Mapping) -> None:
