@@ -3,23 +3,26 @@ Hydra in here, so tests and notebooks can build a run from a dict."""
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 
 from nsbench import seeding
+from nsbench.config import complete
 from nsbench.envs.tasks import TaskSpec
 from nsbench.es import ES
 from nsbench.normalizer import NoNormalizer, ObsNormalizer
 from nsbench.novelty.base import NoNovelty
 from nsbench.optim import OPTIMIZERS
 from nsbench.pressure import RewardPressure
+from nsbench.shaping import authors_centred_ranks, centred_ranks, mirrored_order
 from nsbench.trainer import Trainer
 
 AUTO_MIN_MEMBER_STEPS = 10_000  # below this per generation, starting workers costs more than they save
 
 
 def task_spec(cfg: dict) -> TaskSpec:
-    e = cfg["env"]
+    e = cfg["env"]  # early_stop_return and paper_generations are the evaluator's and the budget's
     return TaskSpec(name=e["name"], gym_id=e["gym_id"], max_episode_steps=int(e["max_episode_steps"]),
                     bc=e["bc"], trace=e.get("trace"), trace_args=dict(e.get("trace_args") or {}),
                     kwargs=dict(e.get("kwargs") or {}))
@@ -40,10 +43,12 @@ def resolve_workers(cfg: dict) -> int:
 def make_evaluator(cfg: dict):
     from nsbench.envs.evaluator import PopulationEvaluator
 
-    task = task_spec(cfg)
-    kwargs = dict(behavior_length=cfg["behavior"]["length"], horizon=task.max_episode_steps,
+    cfg = complete(cfg)
+    task, b = task_spec(cfg), cfg["behavior"]
+    kwargs = dict(behavior_length=b["length"], horizon=task.max_episode_steps,
                   hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"],
-                  backend=cfg["backend"])
+                  backend=cfg["backend"], characteristic=b["characteristic"], sampling=b["sampling"],
+                  early_stop_return=cfg["env"]["early_stop_return"])
     workers = resolve_workers(cfg)
     if workers > 1:
         from nsbench.envs.parallel import ParallelEvaluator
@@ -65,19 +70,30 @@ def make_scorer(cfg: dict, dim: int):
                      seed=seeding.int_seed(cfg["seed"], 0, 0, seeding.NOVELTY_MODEL))
 
 
+def make_ranks(cfg: dict):
+    """Centred ranks with ties averaged, or the authors' tie rule in their member order."""
+    es = cfg["es"]
+    if es["ranks"] == "average":
+        return centred_ranks
+    order = mirrored_order(es["population"]) if es["mirrored"] else None
+    return functools.partial(authors_centred_ranks, order=order)
+
+
 def make_trainer(cfg: dict, evaluator=None, callbacks=()) -> Trainer:
+    cfg = complete(cfg)
     evaluator = evaluator or make_evaluator(cfg)
     policy = evaluator.policy
     es_cfg = cfg["es"]
     theta0 = policy.init_params(seeding.rng(cfg["seed"], 0, 0, seeding.POLICY_INIT))
     es = ES(theta0, seed=cfg["seed"], sigma=es_cfg["sigma"], population=es_cfg["population"],
             mirrored=es_cfg["mirrored"], optimizer=OPTIMIZERS[es_cfg["optimizer"]](lr=es_cfg["lr"]),
-            weight_decay=es_cfg["weight_decay"], layer_slices=policy.layer_slices, layerwise=es_cfg["layerwise"])
+            weight_decay=es_cfg["weight_decay"], layer_slices=policy.layer_slices, update=es_cfg["update"])
     return Trainer(es=es, evaluate=evaluator.run, pressure=RewardPressure(**cfg["pressure"]),
                    generations=int(cfg["generations"]), seed=int(cfg["seed"]),
                    scorer=make_scorer(cfg, evaluator.behavior_dim),
                    normalizer=ObsNormalizer(policy.obs_dim) if es_cfg["obs_norm"] else NoNormalizer(),
-                   stochastic=bool(cfg["policy"]["stochastic"]), callbacks=list(callbacks))
+                   stochastic=bool(cfg["policy"]["stochastic"]), centre_action=cfg["policy"]["centre_action"],
+                   ranks=make_ranks(cfg), callbacks=list(callbacks))
 
 
 def make_recorder(cfg: dict, run_dir: Path, evaluator):

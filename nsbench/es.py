@@ -12,11 +12,19 @@ import numpy as np
 from nsbench import seeding
 from nsbench.optim import SGD
 
+UPDATES = ("full", "one_layer", "authors")
+
 
 class ES:
     """grad = 1/(n sigma) * sum_i s_i eps_i (minus weight decay); theta += optimizer.step(grad).
     With SGD(lr) that is the paper's theta_{k+1} = theta_k + lr/(n sigma) sum_i s_i eps_i.
-    Mirrored pairs +eps/-eps by default."""
+    Mirrored pairs +eps/-eps by default.
+
+    update: "full" perturbs and steps all of theta (the paper); "one_layer" perturbs one random
+    layer per generation and steps only it; "authors" perturbs one random layer and then steps
+    every layer drawn so far with its last gradient estimate (rajcscw/novelty-guided-rl at
+    612a1c7, core_components/models.py step_layer: the chosen layer's gradient is written into
+    its .grad and torch.optim.SGD over all parameters steps; nothing zeroes .grad, a defect)."""
 
     def __init__(
         self,
@@ -29,17 +37,20 @@ class ES:
         optimizer=None,
         weight_decay: float = 0.0,
         layer_slices: list[slice] | None = None,
-        layerwise: bool = False,
+        update: str = "full",
     ):
         if mirrored and population % 2:
             raise ValueError(f"population={population}: mirrored sampling needs an even population")
-        if layerwise and not layer_slices:
-            raise ValueError("layerwise=True needs the policy's layer slices")
+        if update not in UPDATES:
+            raise ValueError(f"update={update!r}: allowed are {', '.join(UPDATES)}")
+        if update != "full" and not layer_slices:
+            raise ValueError(f"update={update!r} needs the policy's layer slices")
         self.theta = np.asarray(theta, dtype=np.float64).copy()
         self.seed, self.sigma, self.population = seed, sigma, population
         self.mirrored, self.weight_decay = mirrored, weight_decay
         self.optimizer = optimizer if optimizer is not None else SGD()
-        self.layer_slices, self.layerwise = layer_slices, layerwise
+        self.layer_slices, self.update = layer_slices, update
+        self.stale = np.zeros_like(self.theta)  # update="authors": each layer's last gradient
 
     def ask(self, generation: int) -> np.ndarray:
         """The generation's perturbations eps, shape (population, P); member i is evaluated
@@ -54,12 +65,17 @@ class ES:
         else:
             eps = np.stack([seeding.rng(self.seed, generation, i, seeding.PERTURBATION).standard_normal(p)
                             for i in range(self.population)])
-        if self.layerwise:
-            layer = seeding.rng(self.seed, generation, 0, seeding.LAYER_CHOICE).integers(len(self.layer_slices))
-            mask = np.zeros(p, dtype=bool)
-            mask[self.layer_slices[layer]] = True
-            eps[:, ~mask] = 0.0
+        if self.update != "full":
+            self.drawn = self.layer_mask(generation)
+            eps[:, ~self.drawn] = 0.0
         return eps
+
+    def layer_mask(self, generation: int) -> np.ndarray:
+        """The parameters of the generation's randomly drawn layer."""
+        layer = seeding.rng(self.seed, generation, 0, seeding.LAYER_CHOICE).integers(len(self.layer_slices))
+        mask = np.zeros(self.theta.size, dtype=bool)
+        mask[self.layer_slices[layer]] = True
+        return mask
 
     def candidates(self, eps: np.ndarray) -> np.ndarray:
         return self.theta[None, :] + self.sigma * eps
@@ -72,13 +88,18 @@ class ES:
         grad = eps.T @ scores / (eps.shape[0] * self.sigma)
         if self.weight_decay:
             grad = grad - self.weight_decay * self.theta
+        if self.update == "authors":  # the drawn layer's entries are replaced; the others keep theirs
+            self.stale[self.drawn] = grad[self.drawn]
+            grad = self.stale.copy()
         self.theta = self.theta + self.optimizer.step(grad)
         return grad
 
     def state_dict(self) -> dict:
-        return {"theta": self.theta.copy(), "optimizer": self.optimizer.state_dict()}
+        return {"theta": self.theta.copy(), "optimizer": self.optimizer.state_dict(), "stale": self.stale.copy()}
 
     def load_state_dict(self, state: dict) -> None:
         self.theta = np.asarray(state["theta"], dtype=np.float64).copy()
         # checkpoints written before the optimiser was its own object kept Adam's moments at the top
         self.optimizer.load_state_dict(state.get("optimizer", state))
+        if "stale" in state:
+            self.stale = np.asarray(state["stale"], dtype=np.float64).copy()

@@ -21,7 +21,7 @@ from nsbench.normalizer import NoNormalizer
 from nsbench.novelty.base import NoNovelty, NoveltyScorer
 from nsbench.pressure import RewardPressure
 from nsbench.records import GenerationRecord, Rollouts
-from nsbench.shaping import combine_ranks
+from nsbench.shaping import centred_ranks, combine_ranks
 
 
 class NumericalError(RuntimeError):
@@ -48,6 +48,8 @@ class Trainer:
     scorer: NoveltyScorer = field(default_factory=NoNovelty)
     normalizer: object = field(default_factory=NoNormalizer)
     stochastic: bool = False
+    centre_action: str = "mean"  # "sample": the centre's episode samples its actions, as the authors logged it
+    ranks: Callable = centred_ranks  # or the authors' tie rule (shaping.authors_centred_ranks)
     callbacks: list = field(default_factory=list)
     env_steps: int = 0
     history: list = field(default_factory=list)
@@ -60,7 +62,7 @@ class Trainer:
         centre_return = _finite(g, "centre return", float(centre.returns[0]))
         novelty = self.scorer.score(pop.behaviors)                  # N_i against the archive
         w = self.pressure.w
-        scores, bad = combine_ranks(pop.returns, novelty, w)        # s_i = w rank(F_i) + (1 - w) rank(N_i)
+        scores, bad = combine_ranks(pop.returns, novelty, w, self.ranks)  # s_i = w rank(F_i) + (1-w) rank(N_i)
         self.es.tell(eps, scores)                                   # theta += alpha/(n sigma) sum s_i eps_i
         self.scorer.add(out.behaviors)                              # archive: population and centre
         loss = _finite(g, "autoencoder loss", self.scorer.update())  # the AE's training step (None: no model)
@@ -83,7 +85,8 @@ class Trainer:
         noise_seeds = None
         if self.stochastic:
             noise_seeds = seeding.member_seeds(self.seed, g, n, seeding.ACTION_NOISE)
-            noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
+            if self.centre_action == "mean":
+                noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
         stats = self.normalizer.stats()
         t = time.perf_counter()
         out = self.evaluate(params, reset_seeds, noise_seeds=noise_seeds, obs_norm=stats,

@@ -109,13 +109,17 @@ EVERY_KEY = [
     ("method.name", "ppo"), ("pressure.initial", 2.0), ("pressure.adapt", "x"), ("pressure.delta", -0.5),
     ("pressure.patience", 0), ("rerun.mode", "stream"), ("rerun.every", 0), ("rerun.max_paths", -1),
     ("rerun.archive_points", -1), ("rerun.web_port", 0), ("rerun.bind", 5), ("env.kwargs", "x"),
-    ("env.paper_generations", 0), ("budget.name", 3),
+    ("env.paper_generations", 0), ("budget.name", 3), ("es.update", "layer"), ("es.ranks", "dense"),
+    ("policy.centre_action", "best"), ("behavior.characteristic", "mine"), ("behavior.sampling", "all"),
+    ("env.early_stop_return", "x"), ("variant.name", "mine"),
 ]
 AE_KEYS = [("novelty.hidden", [0]), ("novelty.sparsity", 1.01), ("novelty.archive_size", 0),
            ("novelty.batch_size", 0), ("novelty.lr", 0.0), ("novelty.steps_per_generation", 0),
            ("novelty.epochs_per_generation", 0), ("novelty.reset_optimizer", "x"), ("novelty.kind", "knn"),
-           ("novelty.k", 10)]
-KNN_KEYS = [("novelty.k", 0), ("novelty.archive_size", 9), ("novelty.metric", "cosine"), ("novelty.sparsity", 0.5)]
+           ("novelty.k", 10), ("novelty.mask", "largest"), ("novelty.archive_policy", "lifo"), ("novelty.loss", "l1"),
+           ("novelty.batch_order", "sorted"), ("novelty.reset_per_pass", 1)]
+KNN_KEYS = [("novelty.k", 0), ("novelty.archive_size", 9), ("novelty.metric", "cosine"), ("novelty.sparsity", 0.5),
+            ("novelty.sequential", "yes"), ("novelty.zero_until_k", 0)]
 
 
 def _set(cfg, dotted, value):
@@ -136,3 +140,49 @@ def test_every_key_is_validated_and_named(method, key, value):
     with pytest.raises(ConfigError) as err:
         validate(cfg)
     assert str(err.value).startswith(f"{key}=") and "\n" not in str(err.value)
+
+
+def test_variant_authors_switches_every_option_and_the_per_task_settings():
+    from nsbench.config.store import compose_config
+
+    ip = compose_config(["variant=authors", "env=inverted_pendulum", "method=nsr_knn"])
+    assert ip["variant"]["name"] == "authors"
+    assert (ip["es"]["update"], ip["es"]["ranks"]) == ("authors", "authors")
+    assert (ip["policy"]["stochastic"], ip["policy"]["centre_action"]) == (True, "sample")
+    assert (ip["behavior"]["characteristic"], ip["behavior"]["sampling"]) == ("authors", "episode")
+    assert (ip["env"]["max_episode_steps"], ip["env"]["early_stop_return"]) == (5000, 5000)
+    assert ip["novelty"]["sequential"] and ip["novelty"]["zero_until_k"]
+    ae = compose_config(["variant=authors", "env=inverted_double_pendulum", "method=ns_ae"])["novelty"]
+    assert {k: ae[k] for k in ("mask", "archive_policy", "loss", "batch_order", "reset_per_pass")} == \
+        {"mask": "authors", "archive_policy": "first", "loss": "mse", "batch_order": "fixed", "reset_per_pass": True}
+    idp = compose_config(["variant=authors", "env=inverted_double_pendulum"])["es"]
+    assert (idp["population"], idp["lr"], idp["sigma"]) == (100, 0.001, 0.01)
+    validate(ip)
+    paper = compose_config(["env=inverted_pendulum", "method=nsr_knn"])
+    assert config_hash(ip) != config_hash(paper)
+    for key, value in (("es.update", "full"), ("policy.centre_action", "mean"), ("novelty.sequential", False)):
+        section, name = key.split(".")
+        assert paper[section][name] == value  # every option defaults to the paper's text
+
+
+def test_an_option_set_to_its_default_or_absent_leaves_the_identity_alone():
+    cfg = smoke_config(method="ns_knn")
+    older = {**cfg, "es": {k: v for k, v in cfg["es"].items() if k not in ("update", "ranks", "layerwise")},
+             "novelty": {k: v for k, v in cfg["novelty"].items() if k not in ("sequential", "zero_until_k")}}
+    older.pop("variant")
+    assert config_hash(older) == config_hash(cfg)  # a run folder written before the options existed
+    validate(older)
+    renamed = {**cfg, "es": {**cfg["es"], "layerwise": True}}
+    one_layer = {**cfg, "es": {**cfg["es"], "update": "one_layer"}}
+    assert config_hash(renamed) == config_hash(one_layer) != config_hash(cfg)
+
+
+@pytest.mark.parametrize("key,value,needle", [
+    ("policy.centre_action", "sample", "needs policy.stochastic=true"),
+    ("novelty.batch_order", "fixed", "needs novelty.epochs_per_generation"),
+])
+def test_options_that_need_another_key_say_which(key, value, needle):
+    cfg = smoke_config(method="ns_ae")
+    _set(cfg, key, value)
+    with pytest.raises(ConfigError, match=needle):
+        validate(cfg)

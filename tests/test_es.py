@@ -31,9 +31,9 @@ def test_es_improves_a_quadratic(optimizer, lr):
     assert f(es.theta) > 0.05 * start  # loss cut by more than 95%
 
 
-def test_layerwise_perturbs_one_layer():
+def test_one_layer_update_perturbs_one_layer():
     slices = [slice(0, 3), slice(3, 5)]
-    es = ES(np.zeros(5), seed=0, population=4, layerwise=True, layer_slices=slices)
+    es = ES(np.zeros(5), seed=0, population=4, update="one_layer", layer_slices=slices)
     eps = es.ask(0)
     nonzero = np.flatnonzero(np.abs(eps).sum(0))
     assert nonzero.tolist() in ([0, 1, 2], [3, 4])
@@ -70,3 +70,38 @@ def test_checkpoints_from_before_the_optimiser_split_still_load():
     es = ES(np.zeros(2), seed=0, population=2, optimizer=Adam(lr=0.1))
     es.load_state_dict({"theta": np.ones(2), "m": np.full(2, 0.5), "v": np.full(2, 0.25), "t": 7})
     assert es.optimizer.t == 7 and es.optimizer.m.tolist() == [0.5, 0.5] and es.theta.tolist() == [1.0, 1.0]
+
+
+def test_authors_update_replays_their_sgd_that_never_zeroes_grad():
+    """core_components/models.py PyTorchModel.step_layer at 612a1c7: the drawn layer's gradient
+    is written into its .grad, then torch.optim.SGD over all parameters steps; no zero_grad, so
+    every layer drawn before is stepped again with its last gradient."""
+    import torch
+
+    slices = [slice(0, 3), slice(3, 5), slice(5, 6)]
+    es = ES(np.zeros(6), seed=4, sigma=0.1, population=4, optimizer=SGD(lr=0.5), layer_slices=slices,
+            update="authors")
+    params = [torch.zeros(3, dtype=torch.float64, requires_grad=True),
+              torch.zeros(2, dtype=torch.float64, requires_grad=True),
+              torch.zeros(1, dtype=torch.float64, requires_grad=True)]
+    sgd = torch.optim.SGD(params, lr=0.5)
+    scores = np.array([0.5, -0.5, 1 / 6, -1 / 6])
+    for g in range(6):
+        eps = es.ask(g)
+        layer = [i for i, sl in enumerate(slices) if np.abs(eps[:, sl]).sum() > 0][0]
+        grad = eps.T @ scores / (4 * 0.1)
+        params[layer].grad = torch.as_tensor(-grad[slices[layer]])  # their step_layer(name, -gradients)
+        sgd.step()
+        es.tell(eps, scores)
+        np.testing.assert_allclose(es.theta, torch.cat([p.detach() for p in params]).numpy(), rtol=0, atol=1e-12)
+
+
+def test_one_layer_update_steps_only_the_drawn_layer():
+    slices = [slice(0, 3), slice(3, 5)]
+    es = ES(np.zeros(5), seed=0, population=4, update="one_layer", layer_slices=slices)
+    for g in range(4):
+        before = es.theta.copy()
+        eps = es.ask(g)
+        es.tell(eps, np.array([0.5, -0.5, 0.2, -0.2]))
+        moved = np.flatnonzero(es.theta != before).tolist()
+        assert moved in ([0, 1, 2], [3, 4])

@@ -58,3 +58,16 @@ def test_load_names_each_runs_sweep_and_identity(tmp_path):
     assert runs.loc[swept, "sweep"] == "methods"
     # the same configuration run twice is one computation: the same config hash
     assert runs.loc[swept, "config_hash"] == runs.loc[str(lone), "config_hash"]
+
+
+def test_final_performance_paper_and_the_authors_box_plot_value():
+    import numpy as np
+
+    x = np.arange(300, dtype=float)
+    assert results.final_performance(x) == np.mean(x[-30:])
+    # theirs: np.mean(data[:-100]) of the 50-iteration trailing mean of the returns after updates 1..299
+    trailing = [np.mean(np.r_[np.full(50, x[1]), x[1:]][j : j + 50]) for j in range(299)]
+    assert results.final_performance(x, "authors") == pytest.approx(np.mean(trailing[:-100]), abs=0.5)
+    assert np.isnan(results.final_performance(x[:100], "authors"))
+    with pytest.raises(ValueError, match="final='best'"):
+        results.final_performance(x, "best")

@@ -99,3 +99,16 @@ def test_the_trainer_imports_no_simulator():
     code = ("import sys, nsbench.trainer; bad = [m for m in ('mujoco', 'gymnasium') if m in sys.modules]; "
             "assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_the_centre_samples_its_actions_only_when_asked():
+    seen = []
+
+    def spy(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False):
+        seen.append(noise_seeds)
+        return _behaviour_eval(params, reset_seeds)
+
+    for action in ("mean", "sample"):
+        Trainer(es=ES(np.ones(4), seed=0, population=4), evaluate=spy, pressure=RewardPressure(), generations=1,
+                seed=0, stochastic=True, centre_action=action).run()
+    assert seen[0][-1] == -1 and seen[1][-1] >= 0 and seen[0][:-1].tolist() == seen[1][:-1].tolist()

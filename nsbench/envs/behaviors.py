@@ -1,10 +1,15 @@
 """Behaviour characteristics (BCs) and display traces, computed from a batch of joint positions.
 
-A BC function maps (qpos (m, nq), start) -> (m, d); the evaluator samples it at L equally
-spaced times over the episode and flattens the result. `start` is what the function's `start`
-hook returned from qpos right after reset, so BCs can be relative to the start. Working on
-plain qpos arrays lets every backend share these functions. A new task needs at most one new
+A BC function maps (qpos (m, nq), start) -> (m, d); the evaluator samples it at L times over
+the episode and flattens the result. `start` is what the function's `start` hook returned from
+qpos right after reset, so BCs can be relative to the start. Working on plain qpos arrays lets
+every backend share these functions. A BC registered with kinematic=True also gets `kin` (body
+positions from MuJoCo's kinematics, envs/kinematics.py). A new task needs at most one new
 function registered here.
+
+The authors' BCs (rajcscw/novelty-guided-rl at 612a1c7, environments/behaviors.py) are here
+too, as the `authors` counterpart of each paper BC (AUTHORS_BC), with their sampling of the L
+points (episode_sample_steps).
 """
 
 from __future__ import annotations
@@ -18,15 +23,21 @@ TRACE_FUNCTIONS: dict[str, Callable] = {}
 
 
 class BehaviorFn:
-    def __init__(self, fn: Callable, dim: Callable[[int], int], start: Callable | None = None):
-        self.fn, self.dim = fn, dim
-        self.start = start or (lambda qpos: None)
+    def __init__(self, fn: Callable, dim: Callable, start: Callable | None = None, kinematic: bool = False):
+        self.fn, self.dim, self.kinematic = fn, dim, kinematic
+        self._start = start or (lambda qpos, *kin: None)
+
+    def start(self, qpos, kin=None):
+        return self._start(qpos, kin) if self.kinematic else self._start(qpos)
+
+    def at(self, qpos, start, kin=None):
+        return self.fn(qpos, start, kin) if self.kinematic else self.fn(qpos, start)
 
 
-def register_bc(name: str, dim: Callable[[int], int], start: Callable | None = None):
-    """dim: nq -> BC dimension per sample."""
+def register_bc(name: str, dim: Callable, start: Callable | None = None, kinematic: bool = False):
+    """dim: the MuJoCo model -> BC dimension per sample."""
     def deco(fn):
-        BC_FUNCTIONS[name] = BehaviorFn(fn, dim, start)
+        BC_FUNCTIONS[name] = BehaviorFn(fn, dim, start, kinematic)
         return fn
     return deco
 
@@ -40,13 +51,13 @@ def register_trace(name: str):
 
 # --- behaviour characteristics -------------------------------------------------------------
 
-@register_bc("joint_positions", dim=lambda nq: nq)
+@register_bc("joint_positions", dim=lambda model: model.nq)
 def joint_positions(qpos, start):
     """Pendulums: cart position and pole hinge angles, the paper's 'cart and pole positions'."""
     return qpos.copy()
 
 
-@register_bc("forward_offset_xz", dim=lambda nq: 2, start=lambda qpos: qpos[:, :2].copy())
+@register_bc("forward_offset_xz", dim=lambda model: 2, start=lambda qpos: qpos[:, :2].copy())
 def forward_offset_xz(qpos, start):
     """Planar locomotion: torso (x, z) relative to its position after reset, x clipped at 0 so
     running backwards is not novel. qpos[0:2] are the rootx/rootz slide joints of the gymnasium
@@ -54,6 +65,37 @@ def forward_offset_xz(qpos, start):
     off = qpos[:, :2] - start
     off[:, 0] = np.maximum(off[:, 0], 0.0)
     return off
+
+
+# --- the authors' BCs (their counterparts of the two above) ---------------------------------
+
+AUTHORS_BC = {"forward_offset_xz": "authors_com_offset_sq", "joint_positions": "authors_body_origins_xy"}
+PENDULUM_BODIES = ("cart", "pole", "pole2")
+
+
+@register_bc("authors_com_offset_sq", dim=lambda model: 2, kinematic=True,
+             start=lambda qpos, kin: kin.centre_of_mass(qpos)[:, :2])
+def authors_com_offset_sq(qpos, start, kin):
+    """The authors' locomotion BC: the squared offset of the mass-weighted centre of mass (x, y)
+    from its position after reset, x clipped at the start first (get_behavoir_characteristic,
+    _get_pos). In the planar tasks y never moves, so it is 1-D squared forward progress."""
+    com = kin.centre_of_mass(qpos)[:, :2]
+    com[:, 0] = np.maximum(com[:, 0], start[:, 0])
+    return (com - start) ** 2
+
+
+def _pendulum_bodies(model):
+    import mujoco
+
+    return [b for b in PENDULUM_BODIES if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0]
+
+
+@register_bc("authors_body_origins_xy", dim=lambda model: 2 * len(_pendulum_bodies(model)), kinematic=True)
+def authors_body_origins_xy(qpos, start, kin):
+    """The authors' pendulum BC: (x, y) of the cart's and each pole's body origin
+    (get_body_com). A pole's origin is its hinge, so InvertedPendulum's BC is the cart's x (and
+    constants); InvertedDoublePendulum's adds the x of the first pole's tip."""
+    return kin.body_origins(qpos, _pendulum_bodies(kin.model))[:, :, :2].reshape(len(qpos), -1)
 
 
 # --- display traces (2-D points for the Rerun view; never used for novelty) ------------------
@@ -73,6 +115,20 @@ def pole_tip_xz(qpos, pole_lengths=(0.6,)):
     x = qpos[:, 0] + (lengths * np.sin(angles)).sum(axis=1)
     z = (lengths * np.cos(angles)).sum(axis=1)
     return np.stack([x, z], axis=1)
+
+
+def episode_sample_steps(steps: int, length: int) -> np.ndarray:
+    """The authors' L points of an episode that ran `steps` control steps (utility.py,
+    get_equi_spaced_points, over objective.py's trajectory): their trajectory holds the states
+    after steps 1..T-1 (not the last, terminal one); they take every ceil((T-1)/L)-th of those
+    from the first, the last one left out, and pad at the front with the first. Returns 1-based
+    step counts; 0 where the trajectory was empty (T = 1: their code made a BC of zeros)."""
+    n = steps - 1
+    if n <= 0:
+        return np.zeros(length, dtype=int)
+    idx = np.arange(0, n - 1, int(np.ceil(n / length)))
+    idx = np.concatenate([np.zeros(length - len(idx), dtype=int), idx])
+    return idx + 1
 
 
 def sample_steps(horizon: int, length: int) -> np.ndarray:

@@ -9,22 +9,39 @@ from __future__ import annotations
 import numpy as np
 
 from nsbench.envs.backends import make_vec_env
-from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS, sample_steps
+from nsbench.envs.behaviors import (
+    AUTHORS_BC,
+    BC_FUNCTIONS,
+    TRACE_FUNCTIONS,
+    episode_sample_steps,
+    sample_steps,
+)
 from nsbench.envs.tasks import TaskSpec
 from nsbench.policy import MLPPolicy
 from nsbench.records import Rollouts
 
 
 class PopulationEvaluator:
+    """characteristic: "paper" (the task's BC) or "authors" (its AUTHORS_BC counterpart);
+    sampling: "horizon" (L points over the full horizon, recorded as the episode runs) or
+    "episode" (the authors' points over the episode as it ran: every step's qpos is kept and
+    sampled at the end); early_stop_return: an episode ends once its return reaches it."""
+
     def __init__(self, task: TaskSpec, behavior_length: int, horizon: int | None = None,
-                 hidden=(64, 64), stochastic: bool = False, backend: str = "auto"):
+                 hidden=(64, 64), stochastic: bool = False, backend: str = "auto", characteristic: str = "paper",
+                 sampling: str = "horizon", early_stop_return: float | None = None):
         task.validate()
         self.horizon = int(horizon or task.max_episode_steps)
         self.vec = make_vec_env(task, backend)
-        self.bc = BC_FUNCTIONS[task.bc]
+        self.bc = BC_FUNCTIONS[task.bc if characteristic == "paper" else AUTHORS_BC[task.bc]]
+        self.kin = None
+        if self.bc.kinematic:
+            from nsbench.envs.kinematics import Kinematics
+            self.kin = Kinematics(self.vec.model)
+        self.sampling, self.early_stop_return = sampling, early_stop_return
         self.trace_fn = TRACE_FUNCTIONS.get(task.trace) if task.trace else None
         self.trace_args = dict(task.trace_args or {})
-        self.bc_dim = self.bc.dim(self.vec.model.nq)
+        self.bc_dim = self.bc.dim(self.vec.model)
         self.length = int(behavior_length)
         self.samples = sample_steps(self.horizon, self.length)
         self.slot_of_step = np.full(self.horizon + 1, -1)
@@ -39,7 +56,7 @@ class PopulationEvaluator:
     def _record(self, bcs, traces, idx, starts, first, last):
         """Write the current positions of members idx into sample slots [first, last[j])."""
         q = self.vec.qpos(idx)
-        point = self.bc.fn(q, starts[idx] if starts is not None else None)
+        point = self.bc.at(q, starts[idx] if starts is not None else None, self.kin)
         trace = self.trace_fn(q, **self.trace_args) if self.trace_fn else None
         for j, i in enumerate(idx):
             bcs[i, first:last[j]] = point[j]
@@ -59,10 +76,14 @@ class PopulationEvaluator:
             self.vec.resize(m)
         layers = self.policy.unflatten(params)
         obs = self.vec.reset(reset_seeds)
-        starts = self.bc.start(self.vec.qpos(np.arange(m)))
-        noise_rngs = None
+        starts = self.bc.start(self.vec.qpos(np.arange(m)), self.kin)
+        qlog = np.zeros((self.horizon + 1, m, self.vec.model.nq)) if self.sampling == "episode" else None
+        noise_table = None  # each member's action noise for the whole horizon, from its own stream
         if self.policy.stochastic and noise_seeds is not None:
-            noise_rngs = [np.random.default_rng(int(s)) if s >= 0 else None for s in noise_seeds]
+            noise_table = np.zeros((m, self.horizon, self.policy.act_dim))
+            for i, s in enumerate(noise_seeds):
+                if s >= 0:  # a draw per step, in order: the same numbers as drawing step by step
+                    noise_table[i] = np.random.default_rng(int(s)).standard_normal((self.horizon, self.policy.act_dim))
         returns = np.zeros(m)
         steps = np.zeros(m, dtype=np.int64)
         bcs = np.zeros((m, self.length, self.bc_dim))
@@ -73,15 +94,11 @@ class PopulationEvaluator:
         obs_sum, obs_sumsq, obs_count = obs.copy(), obs**2, np.ones(m, dtype=np.int64)
         if not track_obs:
             obs_sum[:], obs_sumsq[:], obs_count[:] = 0.0, 0.0, 0
-        noise = np.zeros((m, self.policy.act_dim)) if noise_rngs is not None else None
         for t in range(1, self.horizon + 1):
             # The forward pass runs for all m members (finished ones on their last observation):
             # cheaper than gathering the live members' weights every step.
             x = obs if obs_norm is None else np.clip((obs - obs_norm[0]) / obs_norm[1], -5.0, 5.0)
-            if noise is not None:
-                for i in alive:
-                    if noise_rngs[i] is not None:
-                        noise[i] = noise_rngs[i].standard_normal(self.policy.act_dim)
+            noise = noise_table[:, t - 1] if noise_table is not None else None
             everyone = len(alive) == m  # no fancy indexing while nobody has finished
             rows = slice(None) if everyone else alive
             actions = self.policy.act(layers, x, noise)
@@ -92,12 +109,17 @@ class PopulationEvaluator:
             returns[rows] += r
             steps[rows] = t
             obs[rows] = o
-            slot = int(self.slot_of_step[t])
-            rec = term | (slot >= 0)
-            if rec.any():
-                first = slot if slot >= 0 else int(np.searchsorted(self.samples, t))
-                last = np.where(term[rec], self.length, slot + 1)
-                self._record(bcs, traces, alive[rec], starts, first, last)
+            if self.early_stop_return is not None:
+                term = term | (returns[rows] >= self.early_stop_return)
+            if qlog is not None:  # the authors' sampling: every step kept, sampled at the end
+                qlog[t, rows] = self.vec.qpos(alive)
+            else:
+                slot = int(self.slot_of_step[t])
+                rec = term | (slot >= 0)
+                if rec.any():
+                    first = slot if slot >= 0 else int(np.searchsorted(self.samples, t))
+                    last = np.where(term[rec], self.length, slot + 1)
+                    self._record(bcs, traces, alive[rec], starts, first, last)
             if term.any():
                 alive = alive[~term]
                 if len(alive) == 0:
@@ -107,7 +129,20 @@ class PopulationEvaluator:
                 obs_sum[alive] += o
                 obs_sumsq[alive] += o**2
                 obs_count[alive] += 1
+        if qlog is not None:
+            self._sample_episodes(qlog, steps, starts, bcs, traces)
         return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count)
+
+    def _sample_episodes(self, qlog, steps, starts, bcs, traces):
+        """BCs (and display paths) at the authors' L points of each member's episode; a member
+        whose trajectory was empty gets a BC of zeros, as in their code."""
+        for i, t_i in enumerate(steps):
+            at = episode_sample_steps(int(t_i), self.length)
+            q = qlog[at, i]
+            start = None if starts is None else np.repeat(starts[i : i + 1], self.length, axis=0)
+            bcs[i] = np.where((at > 0)[:, None], self.bc.at(q, start, self.kin), 0.0)
+            if self.trace_fn:
+                traces[i] = self.trace_fn(q, **self.trace_args)
 
     def close(self) -> None:
         """Nothing to release in-process (ParallelEvaluator stops its workers here)."""

@@ -45,3 +45,14 @@ class FIFOArchive:
     def load_state_dict(self, state: dict) -> None:
         self._head, self._count = 0, 0
         self.add(state["rows"])
+
+
+class FirstArchive(FIFOArchive):
+    """Keeps the first `capacity` rows ever added and ignores the rest: the authors' AE buffer
+    (behaviors[:archive_size] in rajcscw/novelty-guided-rl at 612a1c7, novelty_components/
+    AENovelty.py _add_behaviors), frozen once full. A defect, kept as an option."""
+
+    def add(self, rows: np.ndarray) -> None:
+        rows = np.asarray(rows, dtype=np.float64).reshape(-1, self.dim)[: self.capacity - self._count]
+        self._buf[self._count : self._count + len(rows)] = rows
+        self._count += len(rows)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from nsbench.novelty.archive import FIFOArchive
+from nsbench.shaping import mirrored_order
 
 METRICS = ("euclidean", "sqeuclidean")
 
@@ -16,12 +17,18 @@ class KNNNovelty:
     paper's Eq. 2 as printed. With fewer than k behaviours archived, the mean runs over all
     of them; with none, novelty is 0 for everyone (so ranks tie and ES takes no novelty step).
     The archive is scanned in chunks, so memory stays bounded by chunk_rows x queries.
+
+    The authors' rules (rajcscw/novelty-guided-rl at 612a1c7, novelty_components/KNNNovelty.py
+    and core_components/estimators.py _parse_obj_values), each an option: sequential=True
+    scores the members one at a time in their order (+eps members first), each added to the
+    archive before the next is scored; zero_until_k=True gives novelty 0 until more than k
+    behaviours were ever archived.
     """
 
     enabled = True
 
-    def __init__(self, dim: int, k: int = 10, archive_size: int = 1000,
-                 metric: str = "euclidean", chunk_rows: int = 65536):
+    def __init__(self, dim: int, k: int = 10, archive_size: int = 1000, metric: str = "euclidean",
+                 sequential: bool = False, zero_until_k: bool = False, chunk_rows: int = 65536):
         if metric not in METRICS:
             raise ValueError(f"metric={metric!r}: allowed are {', '.join(METRICS)}")
         if k < 1:
@@ -29,12 +36,30 @@ class KNNNovelty:
         if archive_size < k:
             raise ValueError(f"archive_size={archive_size}: must be >= k={k}")
         self.k, self.metric, self.chunk_rows = int(k), metric, int(chunk_rows)
+        self.sequential, self.zero_until_k = sequential, zero_until_k
         self.archive = FIFOArchive(archive_size, dim)
+        self.seen = 0  # behaviours ever archived
 
     def score(self, behaviors: np.ndarray) -> np.ndarray:
         q = np.asarray(behaviors, dtype=np.float64)
         q = q.reshape(len(q), -1)
-        data = self.archive.data
+        if self.sequential:
+            return self._score_sequentially(q)
+        if self.zero_until_k and self.seen <= self.k:
+            return np.zeros(len(q))
+        return self._mean_distance(q, self.archive.data)
+
+    def _score_sequentially(self, q: np.ndarray) -> np.ndarray:
+        """Each member against the archive as it stands, then appended to it (a FIFO window)."""
+        window, seen, out = self.archive.ordered(), self.seen, np.zeros(len(q))
+        for i in mirrored_order(len(q)):
+            if not (self.zero_until_k and seen <= self.k):
+                out[i] = self._mean_distance(q[i : i + 1], window)[0]
+            window = np.vstack([window, q[i : i + 1]])[-self.archive.capacity :]
+            seen += 1
+        return out
+
+    def _mean_distance(self, q: np.ndarray, data: np.ndarray) -> np.ndarray:
         if len(data) == 0:
             return np.zeros(len(q))
         k = min(self.k, len(data))
@@ -54,14 +79,20 @@ class KNNNovelty:
         return self.archive.data
 
     def add(self, behaviors: np.ndarray) -> None:
-        self.archive.add(behaviors)
+        """The population's behaviours, then the centre's (the last row)."""
+        rows = np.asarray(behaviors, dtype=np.float64).reshape(len(behaviors), -1)
+        if self.sequential:  # in the order they were scored, then the centre
+            rows = rows[np.r_[mirrored_order(len(rows) - 1), len(rows) - 1]]
+        self.archive.add(rows)
+        self.seen += len(rows)
 
     def update(self) -> None:
         """kNN has no model to fit (so no model loss)."""
         return None
 
     def state_dict(self) -> dict:
-        return {"archive": self.archive.state_dict()}
+        return {"archive": self.archive.state_dict(), "seen": self.seen}
 
     def load_state_dict(self, state: dict) -> None:
         self.archive.load_state_dict(state["archive"])
+        self.seen = int(state.get("seen", len(self.archive)))

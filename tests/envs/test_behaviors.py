@@ -84,3 +84,49 @@ def test_forward_offset_never_negative_in_x(start_q, q):
     out = bc.fn(q, bc.start(start_q))
     assert out.shape == (5, 2) and (out[:, 0] >= 0).all()
     np.testing.assert_allclose(out[:, 1], q[:, 1] - start_q[:, 1])
+
+
+def test_authors_episode_sampling_as_get_equi_spaced_points():
+    """core_components/utility.py get_equi_spaced_points over objective.py's trajectory (the
+    states after steps 1..T-1) at 612a1c7: stride ceil((T-1)/L), last left out, front-padded."""
+    from nsbench.envs.behaviors import episode_sample_steps
+
+    assert episode_sample_steps(11, 4).tolist() == [1, 1, 4, 7]    # n=10, stride 3: [0, 3, 6] padded
+    assert episode_sample_steps(101, 50).tolist() == list(range(1, 100, 2))
+    assert episode_sample_steps(2, 3).tolist() == [1, 1, 1]
+    assert episode_sample_steps(1, 3).tolist() == [0, 0, 0]        # empty trajectory: a BC of zeros
+
+
+def test_authors_bcs_from_mujoco_kinematics():
+    """environments/behaviors.py get_behavoir_characteristic at 612a1c7: locomotion, the squared
+    offset of the mass-weighted centre of mass (x clipped at the start); pendulums, get_body_com
+    (body origins) of cart and poles."""
+    from nsbench.envs.kinematics import Kinematics
+
+    hop = PopulationEvaluator(TaskSpec("h", "Hopper-v5", 20, "forward_offset_xz"), behavior_length=4,
+                              characteristic="authors")
+    bc, kin = hop.bc, hop.kin
+    q0 = hop.vec.init_qpos[None, :].copy()
+    start = bc.start(q0, kin)
+    fwd, back = q0.copy(), q0.copy()
+    fwd[0, 0] += 0.5
+    back[0, 0] -= 0.5
+    np.testing.assert_allclose(bc.at(fwd, start, kin), [[0.25, 0.0]], atol=1e-12)  # every body moved 0.5
+    np.testing.assert_allclose(bc.at(back, start, kin), [[0.0, 0.0]], atol=1e-12)  # backwards: clipped
+    idp = PopulationEvaluator(TaskSpec("i", "InvertedDoublePendulum-v5", 20, "joint_positions"), behavior_length=4,
+                              characteristic="authors")
+    q = np.array([[0.3, 0.5, -0.2]])
+    out = idp.bc.at(q, None, Kinematics(idp.vec.model))
+    assert idp.bc_dim == 6 and out.shape == (1, 6)
+    np.testing.assert_allclose(out[0, [0, 2]], [0.3, 0.3], atol=1e-9)     # cart, and the first hinge on it
+    np.testing.assert_allclose(out[0, 4], 0.3 + 0.6 * np.sin(0.5), atol=1e-9)  # pole2's origin: pole1's tip
+    np.testing.assert_allclose(out[0, [1, 3, 5]], 0.0, atol=1e-12)
+
+
+def test_early_stop_return_ends_episodes_and_the_authors_sampling_gives_l_points():
+    task = TaskSpec("ip", "InvertedPendulum-v5", 50, "joint_positions")
+    ev = PopulationEvaluator(task, behavior_length=5, early_stop_return=3.0, sampling="episode",
+                             characteristic="authors")
+    out = ev.run(np.zeros((3, ev.policy.n_params)), [1, 2, 3])
+    assert out.steps.tolist() == [3, 3, 3] and out.returns.tolist() == [3.0, 3.0, 3.0]
+    assert out.behaviors.shape == (3, 5 * 4)

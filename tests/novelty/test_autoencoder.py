@@ -89,3 +89,50 @@ def test_ae_scores_shapes_finite_nonnegative(dim, n, sparsity, data):
     s = ae.score(rows)
     assert s.shape == (n,) and np.isfinite(s).all() and (s >= 0).all() and np.isfinite(loss)
     np.testing.assert_allclose(ae.score(rows[::-1]), s[::-1])  # per-sample: order of the batch is irrelevant
+
+
+def test_authors_mask_keeps_the_smallest_units_and_on_a_batch_their_union():
+    """novelty_components/AENovelty.py AE.forward at 612a1c7: argsort ascending, k =
+    int(Z * sparsity), masks[:, top_indices] = 1 (every row's indices, for every row)."""
+    ae = KSparseAutoencoder(4, (4,), sparsity=0.6, mask="authors")
+    assert ae.active == 2  # floor(2.4); the paper's k-sparse keeps ceil: 3
+    with torch.no_grad():
+        ae.encoder[0].weight.copy_(torch.eye(4) * 10)
+        ae.encoder[0].bias.zero_()
+    x = torch.tensor([[0.1, 0.9, 0.2, 0.8], [0.7, 0.3, 0.6, 0.4]])
+    codes = torch.sigmoid(10 * x)
+    alone = ae.encode(x)  # scoring: one behaviour at a time, so each row its own two smallest
+    assert (alone[0] != 0).tolist() == [True, False, True, False] and (alone[1] != 0).tolist() == [False, True, False, True]
+    batch = ae.encode(x, batch_union=True)  # training on a batch: the union {0, 2} | {1, 3}: nothing zeroed
+    torch.testing.assert_close(batch, codes)
+
+
+def test_first_archive_freezes_once_full():
+    """AENovelty.py AutoEncoderBasedDetection._add_behaviors at 612a1c7: behaviors[:archive_size]."""
+    from nsbench.novelty.archive import FirstArchive
+
+    a = FirstArchive(3, 1)
+    a.add(np.array([[1.0], [2.0]]))
+    a.add(np.array([[3.0], [4.0], [5.0]]))
+    assert a.ordered().ravel().tolist() == [1.0, 2.0, 3.0] and len(a) == 3
+
+
+def test_mse_scores_are_the_mean_error_and_fixed_passes_ignore_the_generator():
+    """AENovelty.py AE.train at 612a1c7: passes in stored order, a fresh Adam per pass, MSELoss."""
+    rows = np.random.default_rng(0).normal(size=(6, 4))
+
+    def make(**kw):
+        ae = AENovelty(4, hidden=(3,), seed=1, batch_size=2, epochs_per_generation=2, **kw)
+        ae.add(rows)
+        return ae
+
+    sse, mse = make(), make(loss="mse")
+    np.testing.assert_allclose(mse.score(rows), sse.score(rows) / 4)
+    a, b = make(batch_order="fixed", reset_per_pass=True), make(batch_order="fixed", reset_per_pass=True)
+    b.generator.manual_seed(999)  # a shuffled pass would now differ
+    assert a.update() == b.update()
+    steps = [s["step"] for s in a.optimizer.state.values()]
+    assert all(int(s) == 3 for s in steps)  # a fresh Adam for the second pass: 6 rows / 2 per batch
+    c, d = make(), make()
+    d.generator.manual_seed(999)
+    assert c.update() != d.update()

@@ -68,3 +68,24 @@ def test_knn_shapes_finite_nonnegative_and_archive_order_free(dim, n_archive, n_
     # a query that is itself archived, with k = 1, has novelty ~0
     if k == 1:
         assert knn.score(archive[:1])[0] <= 1e-6 * (1 + np.abs(archive[0]).max())
+
+
+def test_authors_sequential_scoring_and_zero_until_more_than_k():
+    """novelty_components/KNNNovelty.py NearestNeighborDetection.get_novelty/save_behaviors and
+    core_components/estimators.py ES._parse_obj_values at 612a1c7: members scored one at a time,
+    +eps members first, each saved before the next; novelty 0 while fitted_count <= k."""
+    knn = KNNNovelty(1, k=1, archive_size=3, sequential=True, zero_until_k=True)
+    knn.add(np.array([[0.0]]))  # one archived (as if a lone centre): seen = 1
+    # members in nsbench's order (+0, -0, +1, -1) = (1, 5, 2, 10); theirs: 1, 2, 5, 10
+    # 1: seen 1 <= k -> 0; 2: nearest of {0, 1} -> 1; 5: of {0, 1, 2} -> 3; 10: of {1, 2, 5} (FIFO 3) -> 5
+    np.testing.assert_allclose(knn.score(np.array([[1.0], [5.0], [2.0], [10.0]])), [0.0, 3.0, 1.0, 5.0])
+    knn.add(np.array([[1.0], [5.0], [2.0], [10.0], [7.0]]))  # then the centre (last row)
+    assert knn.archive.ordered().ravel().tolist() == [5.0, 10.0, 7.0] and knn.seen == 6
+
+
+def test_zero_until_k_counts_every_behaviour_ever_archived():
+    knn = KNNNovelty(1, k=2, archive_size=2, zero_until_k=True)
+    knn.add(np.array([[0.0], [1.0]]))
+    assert knn.score(np.array([[3.0]])).tolist() == [0.0]  # 2 seen, not more than k
+    knn.add(np.array([[2.0]]))
+    assert knn.score(np.array([[3.0]])).tolist() == [1.5]  # mean of the distances to 2 and 1
