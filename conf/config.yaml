@@ -1,7 +1,7 @@
 # nsbench: the root config. Every key's default, allowed values and meaning are declared once, in
 # nsbench/config/schema.py (`python -m nsbench --cfg job` prints the composed config).
 # Groups: env, method (composed of novelty: knn | ae and pressure: reward | novelty | adaptive),
-# budget, rerun (off | save | spawn | connect | serve), launcher (basic | local | slurm |
+# variant (paper | authors), budget, rerun (off | save | spawn | connect | serve), launcher (basic | local | slurm |
 # submitit_local | ray); +sweep=NAME picks a sweep from the top-level sweeps/ folder
 # (conf/sweep links to it).
 defaults:
@@ -9,6 +9,8 @@ defaults:
   - _self_
   - env: inverted_pendulum
   - method: nsr_ae
+  - variant: paper            # paper (the text) | authors (the reference code, defects included)
+  - optional variant_task: ${variant}_${env}
   - budget: quick
   - rerun: save
   - launcher: basic

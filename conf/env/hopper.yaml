@@ -6,3 +6,4 @@ trace: root_xz
 trace_args: {}
 kwargs: {}
 paper_generations: 3000
+early_stop_return: null   # end an episode once its return reaches this (the authors' IP: 5000)

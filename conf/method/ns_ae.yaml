@@ -2,6 +2,7 @@
 # Pure novelty: w = 0 fixed. k-sparse autoencoder novelty (defaults: nsbench/config/schema.py).
 defaults:
   - /novelty: ae
+  - optional /variant_novelty/ae@novelty: ${variant}  # the variant's ae options
   - /pressure: novelty
 method:
   name: ns_ae

@@ -2,6 +2,7 @@
 # Pure novelty: w = 0 fixed. kNN novelty (defaults: nsbench/config/schema.py).
 defaults:
   - /novelty: knn
+  - optional /variant_novelty/knn@novelty: ${variant}  # the variant's knn options
   - /pressure: novelty
 method:
   name: ns_knn
