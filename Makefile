@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 report browse browse-web clean-venv
+.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 fig-validate report browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
@@ -40,8 +40,14 @@ browse-web: $(BIN)/.installed   ## the same in a web viewer on localhost (headle
 # --- figures: each target runs only the sweep points without a complete result, then draws ---
 RERUN ?= off
 RESULTS ?= results
-SWEEP = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true
-DRAW = $(PYTHON) -m analysis --budget $(BUDGET) --root $(RESULTS)
+# VARIANT: paper (the text) | authors (the reference code), e.g. make fig5 VARIANT=authors
+VARIANT ?= paper
+# FINAL: the definition of final performance, paper | authors (their box plots' value)
+FINAL ?= paper
+# variant=paper is the default and is not passed, so the folders of paper runs keep their names
+SWEEP = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true \
+	$(if $(filter-out paper,$(VARIANT)),variant=$(VARIANT))
+DRAW = $(PYTHON) -m analysis --budget $(BUDGET) --root $(RESULTS) --variant $(VARIANT) --final $(FINAL)
 sweep-%: $(BIN)/.installed
 	$(SWEEP) +sweep=$* hydra.sweep.dir=$(RESULTS)/sweeps/$*/$(BUDGET)
 
@@ -57,6 +63,16 @@ $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size $(RESULTS)/bench/novelty.json
 	$(DRAW) report
 figures: fig1 fig2 fig3 fig4 fig5 report
+
+# Does nsbench reproduce the reference code? Both variants against the authors' logged runs
+# (README). The smoke budget keeps its own 3 generations; VALIDATE_SEEDS=0 for a quick look.
+VALIDATE_SEEDS ?= 0,1,2,3,4
+VALIDATE = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true seed=$(VALIDATE_SEEDS)
+generations_for = $(if $(filter smoke,$(BUDGET)),,generations=$(1))
+fig-validate: $(BIN)/.installed
+	$(VALIDATE) +sweep=validate_pendulum $(call generations_for,300) hydra.sweep.dir=$(RESULTS)/sweeps/validate_pendulum/$(BUDGET)
+	$(VALIDATE) +sweep=validate_locomotion $(call generations_for,250) hydra.sweep.dir=$(RESULTS)/sweeps/validate_locomotion/$(BUDGET)
+	$(PYTHON) -m analysis validate --budget $(BUDGET) --root $(RESULTS)
 
 $(BIN)/.bench-installed: $(BIN)/.installed
 	$(PYTHON) -m pip install -q -e ".[bench]"

@@ -1,12 +1,16 @@
-"""python -m analysis {fig1..fig5,report} [--results DIR ...] [--budget B] [--out DIR]
+"""python -m analysis {fig1..fig5,validate,report} [--results DIR ...] [--budget B] [--out DIR]
+                    [--variant paper|authors] [--final paper|authors]
 
-Draws from existing results only (make figN runs the missing sweep points first).
+Draws from existing results only (make figN runs the missing sweep points first). --variant
+picks the runs of one variant (a sweep folder may hold both); --final picks the definition of
+final performance (authors: their box plots' value).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import inspect
 import sys
 from pathlib import Path
 
@@ -14,7 +18,7 @@ import matplotlib.pyplot as plt
 
 from analysis import data, report
 
-FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5"]
+FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "validate"]
 
 
 def sweep_dirs(sweeps, budget, root="results"):
@@ -29,19 +33,23 @@ def load_metrics(dirs) -> "data.pd.DataFrame":
     return data.load_runs(*dirs, per="generation")
 
 
-def draw(name: str, dirs, out: Path) -> Path:
+def draw(name: str, dirs, out: Path, variant: str = "paper", final: str = "paper") -> Path:
     mod = importlib.import_module(f"analysis.{name}")
     metrics = load_metrics(dirs)
+    options = {"final": final} if "final" in inspect.signature(mod.make).parameters else {}
+    if name != "validate":  # the validation figure shows both variants side by side
+        metrics = metrics[data.variant_of(metrics) == variant] if len(metrics) else metrics
     if metrics.empty:
-        raise SystemExit(f"analysis: error: no complete runs under {', '.join(map(str, dirs))}")
-    fig, table = mod.make(metrics, reference=data.reference_curves())
+        raise SystemExit(f"analysis: error: no complete {variant} runs under {', '.join(map(str, dirs))}")
+    fig, table = mod.make(metrics, reference=getattr(mod, "reference", data.reference_curves)(), **options)
     out.mkdir(parents=True, exist_ok=True)
+    stem = name if variant == "paper" else f"{name}_{variant}"
     for ext in ("png", "pdf"):
-        fig.savefig(out / f"{name}.{ext}", dpi=120)
+        fig.savefig(out / f"{stem}.{ext}", dpi=120)
     plt.close(fig)
-    table.to_csv(out / f"{name}.csv", index=False)
-    print(f"{name}: {out / (name + '.png')} (+ .pdf, .csv; {metrics['run_dir'].nunique()} runs)")
-    return out / f"{name}.png"
+    table.to_csv(out / f"{stem}.csv", index=False)
+    print(f"{name}: {out / (stem + '.png')} (+ .pdf, .csv; {metrics['run_dir'].nunique()} runs)")
+    return out / f"{stem}.png"
 
 
 def main(argv=None) -> None:
@@ -51,24 +59,29 @@ def main(argv=None) -> None:
     ap.add_argument("--budget", default="quick")
     ap.add_argument("--root", default="results", help="results root (sweeps/, figures/, REPORT.md)")
     ap.add_argument("--out", default=None, help="figure folder (default: <root>/figures)")
+    ap.add_argument("--variant", default="paper", choices=["paper", "authors"],
+                    help="whose behaviour: the paper's text (default) or the authors' code (variant=authors runs)")
+    ap.add_argument("--final", default="paper", choices=["paper", "authors"],
+                    help="final performance: the suite's definition (default) or the authors' box-plot value")
     args = ap.parse_args(argv)
     root = Path(args.root)
     out = Path(args.out) if args.out else root / "figures"
     if args.what in FIGURES:
         mod = importlib.import_module(f"analysis.{args.what}")
         dirs = [Path(p) for p in args.results] if args.results else sweep_dirs(mod.SWEEPS, args.budget, root)
-        draw(args.what, dirs, out)
+        draw(args.what, dirs, out, args.variant, args.final)
         return
     parts = {}
     for sweep in ("methods", "sparsity", "seq_length", "archive_size"):
         d = root / "sweeps" / sweep / args.budget
-        parts[sweep] = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
-    tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"])
-    agg = report.aggregate(parts["methods"]) if len(parts["methods"]) else None
+        runs = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
+        parts[sweep] = runs[data.variant_of(runs) == args.variant] if len(runs) else runs
+    tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], args.final)
+    agg = report.aggregate(parts["methods"], args.final) if len(parts["methods"]) else None
     timings = root / "bench" / "novelty.json"
-    text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings))
+    text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings), args.final, args.variant)
     root.mkdir(parents=True, exist_ok=True)
-    path = root / "REPORT.md"
+    path = root / ("REPORT.md" if args.variant == "paper" else f"REPORT_{args.variant}.md")
     path.write_text(text)
     print(f"report: {path}")
 

@@ -27,13 +27,26 @@ def reference_curves() -> pd.DataFrame:
     return pd.read_csv(REFERENCE / "curves.csv.gz")
 
 
-def final_per_run(metrics: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
-    """One row per run: the keys and its final performance (results.final_performance)."""
+def validation_reference() -> pd.DataFrame:
+    """The authors' runs of the configurations nsbench's defaults match (fig-validate)."""
+    return pd.read_csv(REFERENCE / "validation.csv.gz")
+
+
+def variant_of(metrics: pd.DataFrame) -> pd.Series:
+    """Each row's variant: variant.name, or paper for runs made before variants existed."""
+    if "variant.name" not in metrics:
+        return pd.Series("paper", index=metrics.index)
+    return metrics["variant.name"].fillna("paper")
+
+
+def final_per_run(metrics: pd.DataFrame, keys: list[str], final: str = "paper") -> pd.DataFrame:
+    """One row per run: the keys and its final performance (results.final_performance with
+    the named definition: "paper", or "authors" for their box plots' value)."""
     rows = []
     for run_dir, g in metrics.groupby("run_dir", sort=True):
         g = g.sort_values("generation")
         row = {k: g[k].iloc[0] for k in keys}
-        row.update(run_dir=run_dir, final=results.final_performance(g["centre_return"].to_numpy()))
+        row.update(run_dir=run_dir, final=results.final_performance(g["centre_return"].to_numpy(), final))
         rows.append(row)
     return pd.DataFrame(rows)
 

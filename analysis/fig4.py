@@ -5,5 +5,5 @@ from analysis.fig3 import sparsity_boxes
 SWEEPS = ["sparsity"]
 
 
-def make(metrics, reference=None):
-    return sparsity_boxes(metrics, "nsr_ae", "Fig 4: sparsity levels, NSR-AE (novelty + reward)")
+def make(metrics, reference=None, final="paper"):
+    return sparsity_boxes(metrics, "nsr_ae", "Fig 4: sparsity levels, NSR-AE (novelty + reward)", final)

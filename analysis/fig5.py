@@ -8,10 +8,10 @@ from analysis.data import final_per_run
 SWEEPS = ["seq_length", "archive_size"]
 
 
-def make(metrics, reference=None):
+def make(metrics, reference=None, final="paper"):
     """Runs are told apart by the sweep that launched them (results.load's `sweep` column)."""
     keys = ["env.name", "method.name", "behavior.length", "novelty.archive_size", "novelty.kind", "seed", "sweep"]
-    finals = final_per_run(metrics, keys)
+    finals = final_per_run(metrics, keys, final)
     seq = finals[finals["sweep"] == "seq_length"]
     arch = finals[finals["sweep"] == "archive_size"]
     panels = [("(a) sequence length, kNN", seq[seq["novelty.kind"] == "knn"], "behavior.length", "sequence length L"),
@@ -19,4 +19,5 @@ def make(metrics, reference=None):
               ("(c) archive size, kNN", arch[arch["novelty.kind"] == "knn"], "novelty.archive_size", "archive size"),
               ("(d) buffer size, AE", arch[arch["novelty.kind"] == "ae"], "novelty.archive_size",
                "behaviour-buffer size")]
-    return plots.box_panels(panels, hue="method.name", title="Fig 5: Hopper ablations (NS and NSR pooled)")
+    return plots.box_panels(panels, hue="method.name", title="Fig 5: Hopper ablations (NS and NSR pooled)",
+                            final=final)

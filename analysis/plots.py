@@ -12,13 +12,13 @@ import pandas as pd  # noqa: E402
 
 from analysis import stats  # noqa: E402
 from analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_LABEL  # noqa: E402
-from nsbench.results import FINAL_DEFINITION  # noqa: E402
+from nsbench.results import FINAL_DEFINITIONS  # noqa: E402
 
 SMOOTH = 10  # generations of trailing mean applied to our curves (the authors logged 50)
 
 
-def _grid(n: int, width: float = 4.2, height: float = 3.4):
-    cols = min(n, 4)
+def grid(n: int, width: float = 4.2, height: float = 3.4, columns: int = 4):
+    cols = min(n, columns)
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows + 0.8), squeeze=False)
     for ax in axes.flat[n:]:
@@ -30,7 +30,7 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
                     reference: pd.DataFrame | None = None) -> tuple[plt.Figure, pd.DataFrame]:
     """One panel per task; per method the mean centre return over seeds with a 95% bootstrap
     band; the authors' runs dashed, over the same generation range."""
-    fig, axes = _grid(len(tasks))
+    fig, axes = grid(len(tasks))
     rows = []
     for ax, task in zip(axes, tasks):
         sub = metrics[metrics["env.name"] == task]
@@ -72,10 +72,10 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
 
 
 def box_panels(panels: list[tuple[str, pd.DataFrame, str, str]], hue: str | None,
-               title: str) -> tuple[plt.Figure, pd.DataFrame]:
+               title: str, final: str = "paper") -> tuple[plt.Figure, pd.DataFrame]:
     """One panel per (label, subset, x column, x label): boxes of the subset's `final` column per
     x value (and per hue), each seed drawn as a point. Returns the figure and the plotted table."""
-    fig, axes = _grid(len(panels))
+    fig, axes = grid(len(panels))
     table = []
     for ax, (label, sub, x, xlabel) in zip(axes, panels):
         xs = sorted(sub[x].unique(), key=lambda v: (float(v) if _numeric(v) else str(v)))
@@ -108,7 +108,7 @@ def box_panels(panels: list[tuple[str, pd.DataFrame, str, str]], hue: str | None
         if hue:
             ax.legend(title={"method.name": "method", "novelty.hidden": "hidden"}.get(hue, hue), fontsize=7,
                       title_fontsize=7)
-    fig.suptitle(f"{title}\nfinal performance = {FINAL_DEFINITION}; each point is one seed", fontsize=9)
+    fig.suptitle(f"{title}\nfinal performance = {FINAL_DEFINITIONS[final]}; each point is one seed", fontsize=9)
     fig.tight_layout()
     return fig, pd.DataFrame(table)
 

@@ -14,7 +14,7 @@ import pandas as pd
 
 from analysis import stats
 from analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
-from nsbench.results import FINAL_DEFINITION
+from nsbench.results import FINAL_DEFINITIONS
 
 
 def verdict(low: float, high: float, expect: str) -> str:
@@ -46,10 +46,11 @@ def compare(finals: pd.DataFrame, a: dict, b: dict, expect: str, label: str, ext
             "verdict": verdict(lo, hi, expect)}
 
 
-def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arch: pd.DataFrame) -> list:
+def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arch: pd.DataFrame,
+           final: str = "paper") -> list:
     """[(claim text, DataFrame of comparisons)] from the four sweeps' per-generation metrics."""
     out = []
-    fm = final_per_run(methods, ["env.name", "method.name", "seed"]) if len(methods) else pd.DataFrame()
+    fm = final_per_run(methods, ["env.name", "method.name", "seed"], final) if len(methods) else pd.DataFrame()
     if len(fm):
         rows = [compare(fm, {"method.name": "ns_ae"}, {"method.name": "ns_knn"}, ">",
                         f"{TASK_LABEL.get(t, t)}: NS-AE - NS-KNN", {"env.name": t})
@@ -66,7 +67,7 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
         out.append(("2. NSR methods beat reward-only ES; NSR-AE beats NSR-KNN on three of four tasks.",
                     pd.DataFrame(rows)))
     if len(sparsity):
-        fs = final_per_run(sparsity, ["env.name", "method.name", "novelty.sparsity", "seed"])
+        fs = final_per_run(sparsity, ["env.name", "method.name", "novelty.sparsity", "seed"], final)
         rows = [compare(fs, {"novelty.sparsity": [0.25, 0.5]}, {"novelty.sparsity": 1.0}, ">",
                         f"{TASK_LABEL.get(t, t)}, {METHOD_LABEL[m]}: sparse (0.25, 0.5) - dense (1.0)",
                         {"env.name": t, "method.name": m})
@@ -78,13 +79,14 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
             ("5. kNN improves with archive size; AE is insensitive to buffer size (Hopper).",
              arch, "novelty.archive_size", "size", ">", "=")):
         if len(df):
-            out.append((text, _ablation(df, key, name, expect_knn, expect_ae)))
+            out.append((text, _ablation(df, key, name, expect_knn, expect_ae, final)))
     return out
 
 
-def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expect_ae: str) -> pd.DataFrame:
+def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expect_ae: str,
+              final: str = "paper") -> pd.DataFrame:
     """Largest minus smallest value of one ablated key, for kNN and for AE (NS and NSR pooled)."""
-    f = final_per_run(metrics, ["novelty.kind", key, "seed"])
+    f = final_per_run(metrics, ["novelty.kind", key, "seed"], final)
     values = sorted(f[key].unique())
     hi, lo = values[-1], values[0]
     return pd.DataFrame([compare(f, {key: hi}, {key: lo}, expect, f"{kind_label}: {name}={hi} - {name}={lo}",
@@ -105,8 +107,8 @@ def novelty_cost(path: Path) -> pd.DataFrame | None:
         raise ValueError(f"{path}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
 
 
-def aggregate(methods: pd.DataFrame) -> pd.DataFrame:
-    fm = final_per_run(methods, ["env.name", "method.name", "seed"])
+def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
+    fm = final_per_run(methods, ["env.name", "method.name", "seed"], final)
     rows = []
     for (t, m), g in fm.groupby(["env.name", "method.name"]):
         lo, hi = stats.bootstrap_ci(g["final"])
@@ -116,9 +118,9 @@ def aggregate(methods: pd.DataFrame) -> pd.DataFrame:
 
 
 def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None,
-           cost_source: str = "results/bench/novelty.json") -> str:
+           cost_source: str = "results/bench/novelty.json", final: str = "paper", variant: str = "paper") -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
-             f"Budget: `{budget}`. Final performance = {FINAL_DEFINITION}. Differences are of means over seeds, "
+             f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}. Differences are of means over seeds, "
              "with 95% percentile-bootstrap CIs (scipy.stats.bootstrap, fixed seed). A claim *holds* where the "
              "CI excludes 0 in the claimed direction, *fails* where it excludes 0 the other way, and is "
              "*inconclusive* where it contains 0. Small budgets and few seeds make most verdicts inconclusive: "

@@ -4,6 +4,9 @@
 
 curves.csv.gz: learning curves of the best configuration per (task, method) of the authors'
 main runs (the configuration the paper's plots would show), every 10th iteration.
+validation.csv.gz: for `make fig-validate`, the authors' runs of the configurations nsbench's
+defaults match (ES; NSR-AE with one hidden layer of 100, sparsity 0.25, 5 passes per
+iteration, delta_w 0.05) on InvertedPendulum, HalfCheetah and Hopper, iterations <= 300.
 """
 
 from __future__ import annotations
@@ -37,6 +40,21 @@ def main(src: Path) -> None:
     curves = curves.assign(env=curves.env.map(TASKS), method=curves.method.map(METHODS))
     curves.to_csv(HERE / "curves.csv.gz", index=False, compression="gzip", float_format="%.4g")
     print(f"curves: {len(curves)} rows")
+    validation(runs)
+
+
+VALIDATED = {"InvertedPendulum", "HalfCheetah", "Hopper"}
+
+
+def validation(runs: pd.DataFrame) -> None:
+    r = runs[(runs.source == "main") & runs.env.isin(VALIDATED) & (runs.iteration <= 300)]
+    es = r.method == "ES"
+    ae = ((r.method == "NSR-AE") & (r.ae_hidden.astype(str) == "100") & (r.sparsity == 0.25) & (r.n_epochs == 5)
+          & (r.w_delta == 0.05))
+    out = r[es | ae][["env", "method", "run_dir", "iteration", "ret"]]
+    out = out.assign(env=out.env.map(TASKS), method=out.method.map(METHODS))
+    out.to_csv(HERE / "validation.csv.gz", index=False, compression={"method": "gzip", "mtime": 0}, float_format="%.5g")
+    print(f"validation: {len(out)} rows, {out.run_dir.nunique()} runs")
 
 
 if __name__ == "__main__":

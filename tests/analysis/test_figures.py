@@ -77,3 +77,22 @@ def test_fig5_tells_the_two_ablations_apart_by_the_sweep_that_ran_them():
     assert by_panel == {"(a) sequence length, kNN": [50, 100], "(b) sequence length, AE": [50, 100],
                         "(c) archive size, kNN": [200, 1000], "(d) buffer size, AE": [200, 1000]}
     assert (table["n_seeds"] == 2).all()
+
+
+def test_validation_figure_puts_both_variants_beside_the_authors_logs():
+    from analysis import validate
+
+    rows = []
+    for variant, level in (("paper", 10.0), ("authors", 30.0)):
+        for seed in range(2):
+            rows += [{"env.name": "inverted_pendulum", "method.name": "es", "variant.name": variant, "seed": seed,
+                      "generation": g, "centre_return": level + seed, "run_dir": f"/r/{variant}/{seed}"}
+                     for g in range(120)]
+    logs = pd.DataFrame([{"env": "inverted_pendulum", "method": "es", "run_dir": f"a{r}", "iteration": i,
+                          "ret": 50.0 + r} for r in range(3) for i in range(0, 301, 10)])
+    fig, table = validate.make(pd.DataFrame(rows), reference=logs)
+    at100 = table[table["checkpoint"] == 100].set_index("source")
+    assert at100.loc["paper", "mean"] == pytest.approx(10.5) and at100.loc["authors", "mean"] == pytest.approx(30.5)
+    assert (at100.loc["logs", "min"], at100.loc["logs", "max"], at100.loc["logs", "n_runs"]) == (50.0, 52.0, 3)
+    labels = [ln.get_label() for ln in fig.axes[0].get_lines()]
+    assert any("variant=paper" in s for s in labels) and any("variant=authors" in s for s in labels)

@@ -1,0 +1,77 @@
+"""Does nsbench reproduce the reference code? For ES and NSR-AE on InvertedPendulum,
+HalfCheetah and Hopper: the 50-generation trailing mean of the centre's return (the score the
+authors logged) of nsbench's `variant=paper` runs, its `variant=authors` runs, and the authors'
+own logged runs of the matching configuration (analysis/reference/validation.csv.gz), each as
+the mean over runs with the min-max band. The table gives them at the checkpoints.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from analysis import plots
+from analysis.data import METHOD_LABEL, TASK_LABEL, validation_reference, variant_of
+from nsbench.results import trailing_mean
+
+SWEEPS = ["validate_pendulum", "validate_locomotion"]
+CHECKPOINTS = {"inverted_pendulum": (100, 200, 300), "half_cheetah": (100, 250), "hopper": (100, 250)}
+METHODS = ["es", "nsr_ae"]
+SOURCES = {"paper": ("nsbench, variant=paper", "tab:blue", "-"), "authors": ("nsbench, variant=authors", "tab:red", "-"),
+           "logs": ("authors' logged runs (gym v2)", "k", "--")}
+
+
+def reference():
+    return validation_reference()
+
+
+def _curves(metrics: pd.DataFrame) -> dict:
+    """(task, method, source) -> (generations, runs x generations) of trailing means."""
+    out = {}
+    m = metrics.assign(variant=variant_of(metrics))
+    for (task, method, variant), g in m.groupby(["env.name", "method.name", "variant"]):
+        wide = g.pivot_table(index="run_dir", columns="generation", values="centre_return")
+        out[(task, method, variant)] = (wide.columns.to_numpy(),
+                                        np.stack([trailing_mean(r) for r in wide.to_numpy()]))
+    return out
+
+
+def _logged(ref: pd.DataFrame) -> dict:
+    out = {}
+    for (task, method), g in ref.groupby(["env", "method"]):
+        wide = g.pivot_table(index="run_dir", columns="iteration", values="ret")
+        out[(task, method, "logs")] = (wide.columns.to_numpy(), wide.to_numpy())
+    return out
+
+
+def make(metrics, reference=None):
+    ref = validation_reference() if reference is None else reference
+    ours = _curves(metrics)
+    panels = [(t, m) for t in CHECKPOINTS for m in METHODS if any(k[:2] == (t, m) for k in ours)]
+    curves = {**ours, **_logged(ref)}
+    fig, axes = plots.grid(len(panels), columns=len(METHODS))
+    rows = []
+    for i, (task, method) in enumerate(panels):
+        ax = axes[i]
+        last = max((curves[k][0].max() for k in curves if k[:2] == (task, method) and k[2] != "logs"), default=0)
+        for source, (label, color, style) in SOURCES.items():
+            if (task, method, source) not in curves:
+                continue
+            gens, runs = curves[(task, method, source)]
+            keep = gens <= max(last, 1)
+            gens, runs = gens[keep], runs[:, keep]
+            ax.plot(gens, runs.mean(0), color=color, linestyle=style, label=f"{label} (n={len(runs)})")
+            ax.fill_between(gens, runs.min(0), runs.max(0), color=color, alpha=0.15, linewidth=0)
+            for c in CHECKPOINTS[task]:
+                at = int(np.searchsorted(gens, min(c, gens.max())))
+                at = min(at, len(gens) - 1)
+                rows.append({"env": task, "method": method, "source": source, "checkpoint": c,
+                             "generation": int(gens[at]), "n_runs": len(runs), "mean": runs[:, at].mean(),
+                             "min": runs[:, at].min(), "max": runs[:, at].max()})
+        ax.set_title(f"{TASK_LABEL.get(task, task)}, {METHOD_LABEL.get(method, method)}")
+        ax.set_xlabel("generation (the authors': iteration)")
+        ax.set_ylabel("50-generation trailing mean of the centre's return")
+        ax.legend(fontsize=7)
+    fig.suptitle("Does nsbench reproduce the reference code? Mean over runs, band: min-max over runs", fontsize=10)
+    fig.tight_layout()
+    return fig, pd.DataFrame(rows)
