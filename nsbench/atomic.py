@@ -1,7 +1,9 @@
 """The one way results are written: to a temp file in the same folder, fsync, rename.
 
 Readers (a resumed run, the sweep summary, `analysis`) see the old file or the new one, never
-half of one, even when the process is killed or the disk fills in the middle of a write.
+half of one, even when the process is killed or the disk fills in the middle of a write. The
+file gets the mode a plain open() would give it (0666 less the umask), not the temp file's
+0600, so collaborators on a shared results folder can read it.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ def atomic_write(path: Path, write: Callable[[str], None]) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
+        os.chmod(tmp, 0o666 & ~current_umask())
         write(tmp)
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
@@ -25,6 +28,13 @@ def atomic_write(path: Path, write: Callable[[str], None]) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def current_umask() -> int:
+    """The process's umask (read by setting it and putting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def atomic_write_text(path: Path, text: str) -> None:

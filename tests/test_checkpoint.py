@@ -70,3 +70,20 @@ def test_a_checkpoint_resumes_only_the_config_it_was_written_for(tmp_path):
     assert not CheckpointWriter(other, tmp_path, every=2, config_hash="bbbb").resume() and other.x == [0.0]
     same = _Trainer([0.0])
     assert CheckpointWriter(same, tmp_path, every=2, config_hash="aaaa").resume() and same.x == [1.0, 2.0]
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o027, 0o002])
+def test_atomic_files_get_the_mode_a_plain_open_would(tmp_path, umask):
+    from nsbench.atomic import atomic_write_text
+
+    old = os.umask(umask)
+    try:
+        atomic_write_text(tmp_path / "run.json", "{}")
+        checkpoint.save(tmp_path / "checkpoint.pt", {"x": np.zeros(2)})
+        (tmp_path / "plain.csv").write_text("a")
+    finally:
+        os.umask(old)
+    want = (tmp_path / "plain.csv").stat().st_mode & 0o777
+    assert want == 0o666 & ~umask
+    for name in ("run.json", "checkpoint.pt"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == want, name
