@@ -90,7 +90,7 @@ class Trainer:
         stats = self.normalizer.stats()
         t = time.perf_counter()
         out = self.evaluate(params, reset_seeds, noise_seeds=noise_seeds, obs_norm=stats,
-                            track_obs=self.normalizer.enabled)
+                            track_obs=self.normalizer.enabled, generation=g)
         return out, time.perf_counter() - t
 
     def run(self) -> list[dict]:

@@ -14,7 +14,7 @@ from nsbench.trainer import NumericalError, Trainer
 
 
 def _fake_eval(returns):
-    def run(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False):
+    def run(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False, generation=None):
         m = len(params)
         r = np.asarray(returns(m), dtype=np.float64)
         return Rollouts(r, np.zeros((m, 4)), np.zeros((m, 2, 2)), np.ones(m, dtype=np.int64), np.zeros((m, 1)),
@@ -43,7 +43,7 @@ def test_nan_centre_return_stops_the_run_naming_generation_and_quantity():
         t.run()
 
 
-def _behaviour_eval(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False):
+def _behaviour_eval(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False, generation=None):
     """Return = -|theta|^2; behaviour = theta's first two coordinates (a known, smooth task)."""
     m = len(params)
     r = -np.sum(params**2, axis=1)
@@ -104,7 +104,7 @@ def test_the_trainer_imports_no_simulator():
 def test_the_centre_samples_its_actions_only_when_asked():
     seen = []
 
-    def spy(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False):
+    def spy(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False, generation=None):
         seen.append(noise_seeds)
         return _behaviour_eval(params, reset_seeds)
 

@@ -64,12 +64,12 @@ class PopulationEvaluator:
                 traces[i, first:last[j]] = trace[j]
 
     def run(self, params: np.ndarray, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False,
-            on_step=None) -> Rollouts:
+            on_step=None, generation=None) -> Rollouts:
         """One episode per row of `params`. noise_seeds: per-member seeds for the stochastic
         policy's action noise (a negative seed, or None: the mean action); obs_norm: (mean, std);
         track_obs: also return per-member observation sums (for observation normalisation);
         on_step(t, members, actions): told the clipped actions applied at each control step (the
-        bench replays them through the bare physics)."""
+        bench replays them through the bare physics); generation: for messages only."""
         params = np.atleast_2d(params)
         m = len(params)
         if self.vec.members < m:
