@@ -18,6 +18,8 @@ defaults:
 
 hydra:
   callbacks:
+    folder_check:
+      _target_: nsbench.folders.FolderCheck
     sweep_summary:
       _target_: nsbench.sweep_summary.SweepSummary
   run:

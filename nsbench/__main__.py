@@ -1,9 +1,32 @@
 """`python -m nsbench [overrides]`: one run, or a sweep with +sweep=NAME."""
 
+import importlib.util
 import sys
+
+# launcher option -> (the Hydra plugin it needs, the extra that installs it)
+LAUNCHER_PLUGINS = {"local": ("hydra_plugins.hydra_joblib_launcher", "local"),
+                    "slurm": ("hydra_plugins.hydra_submitit_launcher", "slurm"),
+                    "submitit_local": ("hydra_plugins.hydra_submitit_launcher", "slurm"),
+                    "ray": ("hydra_plugins.hydra_ray_launcher", "ray")}
+
+
+def _missing_launcher(argv) -> str | None:
+    """One line for a launcher= whose plugin is not installed (Hydra would list its own)."""
+    for arg in argv:
+        if arg.startswith("launcher="):
+            for name in arg.split("=", 1)[1].split(","):
+                module, extra = LAUNCHER_PLUGINS.get(name, (None, None))
+                if module and (importlib.util.find_spec("hydra_plugins") is None
+                               or importlib.util.find_spec(module) is None):
+                    return f"launcher={name} needs its Hydra plugin: pip install -e \".[{extra}]\""
+    return None
 
 
 def _entry() -> None:
+    missing = _missing_launcher(sys.argv[1:])
+    if missing:
+        print(f"nsbench: error: {missing}", file=sys.stderr)
+        sys.exit(2)
     from nsbench import cli
 
     try:

@@ -46,7 +46,10 @@ class CheckpointWriter:
 
     def on_generation(self, record) -> None:
         if self.every and (record.generation + 1) % self.every == 0:
-            save(self.path, {"config_hash": self.config_hash, **self.trainer.state_dict()})
+            self.save_now()
+
+    def save_now(self) -> None:
+        save(self.path, {"config_hash": self.config_hash, **self.trainer.state_dict()})
 
     def resume(self) -> bool:
         """Load the trainer's state from this run's checkpoint if there is one of this config."""

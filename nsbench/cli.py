@@ -16,10 +16,14 @@ from omegaconf import DictConfig, OmegaConf
 
 from nsbench.config import ConfigError
 from nsbench.config.store import CONF_DIR
+from nsbench.envs.parallel import WorkerLost
+from nsbench.lock import RunLocked
 from nsbench.runner import run
+from nsbench.stopping import Interrupted
 
 log = logging.getLogger("nsbench")
 TASK_STARTED = False  # set once Hydra hands us a config: errors before that are config errors
+EXIT_LOCKED = 75  # EX_TEMPFAIL: the folder is being run by another process; try again later
 
 
 def _discard_empty_run_dir(run_dir: Path) -> None:
@@ -44,6 +48,26 @@ def main(cfg: DictConfig):
         _discard_empty_run_dir(run_dir)
         print(f"nsbench: error: {exc}", file=sys.stderr)
         sys.exit(2)
+    except RunLocked as exc:  # another launch runs this point: skip it, run the rest
+        if multirun:
+            log.warning(f"{label}skipped: {exc}")
+            return None
+        print(f"nsbench: error: {exc}", file=sys.stderr)
+        sys.exit(EXIT_LOCKED)
+    except Interrupted as exc:
+        print(f"nsbench: interrupted: {exc} ({run_dir})", file=sys.stderr)
+        sys.exit(128 + exc.signum)
+    except KeyboardInterrupt:
+        print(f"nsbench: interrupted at once; the same command resumes from the last checkpoint ({run_dir})",
+              file=sys.stderr)
+        sys.exit(130)
+    except WorkerLost as exc:
+        (run_dir / "error.txt").write_text(traceback.format_exc())
+        print(f"nsbench: error: {exc}; resume from the last checkpoint with: python -m nsbench "
+              f"{' '.join(sys.argv[1:])}", file=sys.stderr)
+        if multirun:
+            return None
+        sys.exit(1)
     except Exception as exc:
         (run_dir / "error.txt").write_text(traceback.format_exc())
         if multirun:  # one failing grid point must not stop the sweep; run.json says failed

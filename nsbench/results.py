@@ -140,10 +140,11 @@ class RunWriter:
         self._write_info()
         return self.info
 
-    def fail(self, error: str) -> None:
+    def fail(self, error: str, status: str = "failed") -> None:
+        """status "interrupted": stopped on a signal, resumable by the same command."""
         if not self._file.closed:
             self._file.close()
-        self.info.update(status="failed", error=error, finished=time.time())
+        self.info.update(status=status, error=error, finished=time.time())
         self._write_info()
 
 

@@ -12,7 +12,9 @@ from pathlib import Path
 from nsbench import build, results
 from nsbench.checkpoint import CheckpointWriter
 from nsbench.config import config_hash, upgrade, validate
+from nsbench.lock import RunLock
 from nsbench.progress import ProgressLine
+from nsbench.stopping import Interrupted, StopOnSignal
 
 log = logging.getLogger("nsbench")
 
@@ -25,6 +27,11 @@ def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
         log.warning(f"{label}{notice}")
     validate(cfg)
     run_dir = Path(run_dir)
+    with RunLock(run_dir):  # one owner per folder: a second launch gets RunLocked
+        return _run(cfg, run_dir, label, extra_callbacks)
+
+
+def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
     digest = config_hash(cfg)
     info = results.read_run_json(run_dir)
     if info and info.get("status") == "complete" and info.get("config_hash") == digest:
@@ -44,9 +51,18 @@ def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
     callbacks = [writer, checkpoints] + ([recorder] if recorder else [])
     if not cfg["quiet"]:
         callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
-    trainer.callbacks = callbacks + list(extra_callbacks)
+    stop = StopOnSignal(checkpoints.save_now, label)
+    trainer.callbacks = callbacks + list(extra_callbacks) + [stop]
     try:
-        trainer.run()
+        with stop:
+            trainer.run()
+    except Interrupted as exc:
+        writer.fail(str(exc), status="interrupted")
+        raise
+    except KeyboardInterrupt:
+        writer.fail("stopped at once (a second Ctrl-C); the same command resumes from the last checkpoint",
+                    status="interrupted")
+        raise
     except BaseException as exc:
         writer.fail(f"{type(exc).__name__}: {exc}")
         raise

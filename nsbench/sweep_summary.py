@@ -4,8 +4,9 @@ A Hydra callback (conf/config.yaml, hydra.callbacks) that expands the sweep's gr
 basic sweeper does (the cartesian product of the sweep overrides, later values of a key
 replacing earlier ones), names each point's run folder as Hydra's override_dirname does (the
 point's overrides but the excluded keys, sorted, joined), and writes <sweep dir>/summary.csv
-(and .parquet): complete, failed (with the error), incomplete (started, not finished) or
-missing (never started). Only Hydra's public override parser is used.
+(and .parquet): complete, failed (with the error), interrupted (SIGINT/SIGTERM; resumable),
+running (its folder's lock is held by a live process, e.g. another launch), incomplete
+(started, not finished, nobody running it) or missing (never started). Only Hydra's public override parser is used.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from nsbench import results
+from nsbench.lock import is_held
 
 log = logging.getLogger("nsbench")
 
@@ -53,7 +55,9 @@ def summarize(config: DictConfig) -> pd.DataFrame:
             info = results.read_run_json(run_dir)
         except ValueError as exc:
             info = {"status": "failed", "error": str(exc)}
-        status = "missing" if info is None else {"running": "incomplete"}.get(info["status"], info["status"])
+        status = "missing" if info is None else info["status"]
+        if status == "running" or (status != "complete" and is_held(run_dir)):
+            status = "running" if is_held(run_dir) else "incomplete"  # running now, or left by a dead run
         rows.append({"grid_point": name, "status": status, "run_dir": str(run_dir),
                      "final_performance": (info or {}).get("final_performance"),
                      "error": (info or {}).get("error")})

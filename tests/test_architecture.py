@@ -11,14 +11,15 @@ from tests.helpers import ROOT
 # Floors, lowest first. A module may import modules of its own floor or below, never above.
 FLOORS = [
     ["nsbench", "nsbench.seeding", "nsbench.records", "nsbench.atomic", "nsbench.metrics", "nsbench.optim",
-     "nsbench.shaping", "nsbench.normalizer", "nsbench.pressure", "nsbench.policy", "nsbench.viz"],
+     "nsbench.shaping", "nsbench.normalizer", "nsbench.pressure", "nsbench.policy", "nsbench.viz", "nsbench.lock",
+     "nsbench.stopping"],
     ["nsbench.es", "nsbench.novelty", "nsbench.envs.behaviors", "nsbench.envs.tasks"],
     ["nsbench.envs"],  # the backends and the evaluators
     ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.progress", "nsbench.viz.curve",
      "nsbench.viz.rerun_recorder", "nsbench.config"],
     ["nsbench.build"],
     ["nsbench.runner"],
-    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.bench"],
+    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.folders", "nsbench.bench"],
     ["analysis"],
 ]
 
