@@ -47,7 +47,7 @@ FINAL ?= paper
 # variant=paper is the default and is not passed, so the folders of paper runs keep their names
 SWEEP = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true \
 	$(if $(filter-out paper,$(VARIANT)),variant=$(VARIANT))
-DRAW = $(PYTHON) -m analysis --budget $(BUDGET) --root $(RESULTS) --variant $(VARIANT) --final $(FINAL)
+DRAW = $(PYTHON) -m nsbench.analysis --budget $(BUDGET) --root $(RESULTS) --variant $(VARIANT) --final $(FINAL)
 sweep-%: $(BIN)/.installed
 	$(SWEEP) +sweep=$* hydra.sweep.dir=$(RESULTS)/sweeps/$*/$(BUDGET)
 
@@ -72,7 +72,7 @@ generations_for = $(if $(filter smoke,$(BUDGET)),,generations=$(1))
 fig-validate: $(BIN)/.installed
 	$(VALIDATE) +sweep=validate_pendulum $(call generations_for,300) hydra.sweep.dir=$(RESULTS)/sweeps/validate_pendulum/$(BUDGET)
 	$(VALIDATE) +sweep=validate_locomotion $(call generations_for,250) hydra.sweep.dir=$(RESULTS)/sweeps/validate_locomotion/$(BUDGET)
-	$(PYTHON) -m analysis validate --budget $(BUDGET) --root $(RESULTS)
+	$(PYTHON) -m nsbench.analysis validate --budget $(BUDGET) --root $(RESULTS)
 
 $(BIN)/.bench-installed: $(BIN)/.installed
 	$(PYTHON) -m pip install -q -e ".[bench]"

@@ -1,4 +1,4 @@
-"""python -m analysis {fig1..fig5,validate,report} [--results DIR ...] [--budget B] [--out DIR]
+"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,validate,report} [--results DIR ...] [--budget B] [--out DIR]
                     [--variant paper|authors] [--final paper|authors]
 
 Draws from existing results only (make figN runs the missing sweep points first). --variant
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from analysis import data, report
+from nsbench.analysis import data, report
 
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "validate"]
 
@@ -34,7 +34,7 @@ def load_metrics(dirs) -> "data.pd.DataFrame":
 
 
 def draw(name: str, dirs, out: Path, variant: str = "paper", final: str = "paper") -> Path:
-    mod = importlib.import_module(f"analysis.{name}")
+    mod = importlib.import_module(f"nsbench.analysis.{name}")
     metrics = load_metrics(dirs)
     options = {"final": final} if "final" in inspect.signature(mod.make).parameters else {}
     if name != "validate":  # the validation figure shows both variants side by side
@@ -53,7 +53,7 @@ def draw(name: str, dirs, out: Path, variant: str = "paper", final: str = "paper
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(prog="python -m analysis")
+    ap = argparse.ArgumentParser(prog="python -m nsbench.analysis")
     ap.add_argument("what", choices=FIGURES + ["report"])
     ap.add_argument("--results", nargs="*", help="result folders (default: results/sweeps/<sweep>/<budget>)")
     ap.add_argument("--budget", default="quick")
@@ -67,7 +67,7 @@ def main(argv=None) -> None:
     root = Path(args.root)
     out = Path(args.out) if args.out else root / "figures"
     if args.what in FIGURES:
-        mod = importlib.import_module(f"analysis.{args.what}")
+        mod = importlib.import_module(f"nsbench.analysis.{args.what}")
         dirs = [Path(p) for p in args.results] if args.results else sweep_dirs(mod.SWEEPS, args.budget, root)
         draw(args.what, dirs, out, args.variant, args.final)
         return

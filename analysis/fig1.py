@@ -1,7 +1,7 @@
 """Fig 1: learning curves with pure novelty (w = 0): NS-KNN vs NS-AE, one panel per task."""
 
-from analysis import plots
-from analysis.data import tasks_in
+from nsbench.analysis import plots
+from nsbench.analysis.data import tasks_in
 
 SWEEPS = ["methods"]
 METHODS = ["ns_knn", "ns_ae"]

@@ -1,7 +1,7 @@
 """Fig 2: learning curves with novelty + reward: ES vs NSR-KNN vs NSR-AE, one panel per task."""
 
-from analysis import plots
-from analysis.data import tasks_in
+from nsbench.analysis import plots
+from nsbench.analysis.data import tasks_in
 
 SWEEPS = ["methods"]
 METHODS = ["es", "nsr_knn", "nsr_ae"]

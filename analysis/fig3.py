@@ -1,7 +1,7 @@
 """Fig 3: final performance vs sparsity level x hidden configuration, NS-AE (pure novelty), per task."""
 
-from analysis import plots
-from analysis.data import TASK_LABEL, final_per_run, tasks_in
+from nsbench.analysis import plots
+from nsbench.analysis.data import TASK_LABEL, final_per_run, tasks_in
 
 SWEEPS = ["sparsity"]
 

@@ -1,6 +1,6 @@
 """Fig 4: final performance vs sparsity level x hidden configuration, NSR-AE (novelty + reward), per task."""
 
-from analysis.fig3 import sparsity_boxes
+from nsbench.analysis.fig3 import sparsity_boxes
 
 SWEEPS = ["sparsity"]
 

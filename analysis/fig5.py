@@ -2,8 +2,8 @@
 with kNN, (d) behaviour-buffer size with AE. NS and NSR runs pooled, as in the authors' plot,
 each seed's point coloured by method."""
 
-from analysis import plots
-from analysis.data import final_per_run
+from nsbench.analysis import plots
+from nsbench.analysis.data import final_per_run
 
 SWEEPS = ["seq_length", "archive_size"]
 

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis import stats
-from analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
+from nsbench.analysis import stats
+from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
 from nsbench.results import FINAL_DEFINITIONS
 
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from analysis import plots
-from analysis.data import METHOD_LABEL, TASK_LABEL, validation_reference, variant_of
+from nsbench.analysis import plots
+from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, validation_reference, variant_of
 from nsbench.results import trailing_mean
 
 SWEEPS = ["validate_pendulum", "validate_locomotion"]

@@ -20,7 +20,7 @@ FLOORS = [
     ["nsbench.build"],
     ["nsbench.runner"],
     ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.folders", "nsbench.bench"],
-    ["analysis"],
+    ["nsbench.analysis"],
 ]
 
 
@@ -36,10 +36,12 @@ def floor_of(module: str) -> int:
 
 
 def modules():
-    for folder in ("nsbench", "analysis"):
+    """(module name, file): analysis/ is installed as nsbench.analysis (pyproject's package-dir)."""
+    for folder, package in (("nsbench", "nsbench"), ("analysis", "nsbench.analysis")):
         for path in sorted((ROOT / folder).rglob("*.py")):
-            parts = path.relative_to(ROOT).with_suffix("").parts
-            yield ".".join(parts[:-1] if parts[-1] == "__init__" else parts), path
+            parts = path.relative_to(ROOT / folder).with_suffix("").parts
+            parts = parts[:-1] if parts[-1] == "__init__" else parts
+            yield ".".join((package, *parts)), path
 
 
 def imports(path: Path, module: str):
@@ -55,7 +57,7 @@ def imports(path: Path, module: str):
             names = [base]
         else:
             continue
-        yield from (n for n in names if n.split(".")[0] in ("nsbench", "analysis"))
+        yield from (n for n in names if n.split(".")[0] == "nsbench")
 
 
 @pytest.mark.parametrize("module,path", list(modules()), ids=lambda x: str(x).rsplit("/", 1)[-1])

@@ -1,6 +1,6 @@
 """Regenerate this folder's small extracts from the full reference data in ../shared/reference.
 
-  python -m analysis.reference.extract /path/to/shared/reference
+  python -m nsbench.analysis.reference.extract /path/to/shared/reference
 
 curves.csv.gz: learning curves of the best configuration per (task, method) of the authors'
 main runs (the configuration the paper's plots would show), every 10th iteration.

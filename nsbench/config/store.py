@@ -14,7 +14,10 @@ from hydra.core.config_store import ConfigStore
 
 from nsbench.config import schema
 
-CONF_DIR = Path(__file__).resolve().parents[2] / "conf"  # the top-level conf/ tree
+_PACKAGE = Path(__file__).resolve().parents[1]
+# conf/ ships inside an installed wheel (nsbench/conf); in a clone (editable install) it is the
+# repository's top-level conf/ (facebookresearch/hydra#2125: configs must travel with the code)
+CONF_DIR = _PACKAGE / "conf" if (_PACKAGE / "conf" / "config.yaml").exists() else _PACKAGE.parent / "conf"
 # Left out of a sweep point's folder name: keys that are not part of a run's identity, and the
 # groups the sweep's own folder already names (results/sweeps/<sweep>/<budget>).
 OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "budget", "launcher", "hydra.launcher.n_jobs"]

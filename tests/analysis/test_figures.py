@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis import fig1, fig2, fig3, fig5
+from nsbench.analysis import fig1, fig2, fig3, fig5
 
 
 def synthetic_curves(tasks=("hopper", "half_cheetah"), methods=("ns_knn", "ns_ae"), seeds=3, gens=20):
@@ -32,7 +32,7 @@ def test_fig1_one_panel_per_task_one_line_per_method_with_known_values():
 
 
 def test_fig2_overlays_the_authors_runs_labelled():
-    from analysis.data import reference_curves
+    from nsbench.analysis.data import reference_curves
 
     df = synthetic_curves(tasks=("hopper",), methods=("es", "nsr_knn", "nsr_ae"))
     fig, table = fig2.make(df, reference=reference_curves())
@@ -80,7 +80,7 @@ def test_fig5_tells_the_two_ablations_apart_by_the_sweep_that_ran_them():
 
 
 def test_validation_figure_puts_both_variants_beside_the_authors_logs():
-    from analysis import validate
+    from nsbench.analysis import validate
 
     rows = []
     for variant, level in (("paper", 10.0), ("authors", 30.0)):

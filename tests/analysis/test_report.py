@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pandas as pd
 
-from analysis import report
+from nsbench.analysis import report
 
 
 def test_report_marks_overlapping_intervals_inconclusive():

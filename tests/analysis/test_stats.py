@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from analysis import stats
+from nsbench.analysis import stats
 
 
 def test_bootstrap_is_deterministic():

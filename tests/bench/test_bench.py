@@ -50,7 +50,7 @@ def test_run_memory_counts_the_worker_processes():
 
 
 def test_novelty_part_writes_the_json_the_report_reads(tmp_path):
-    from analysis import report
+    from nsbench.analysis import report
 
     proc = subprocess.run([sys.executable, "-m", "nsbench.bench", "--parts", "novelty", "--novelty-sizes", "100,1000",
                            "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
