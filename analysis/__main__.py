@@ -15,7 +15,6 @@ import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-
 from nsbench.analysis import data, report
 
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "validate"]
@@ -79,7 +78,9 @@ def main(argv=None) -> None:
     tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], args.final)
     agg = report.aggregate(parts["methods"], args.final) if len(parts["methods"]) else None
     timings = root / "bench" / "novelty.json"
-    text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings), args.final, args.variant)
+    grid = report.grid_selection(parts["sparsity"], args.final) if len(parts["sparsity"]) else None
+    text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings), args.final, args.variant,
+                         bias=report.selection_bias(data.reference_configurations()), grid=grid)
     root.mkdir(parents=True, exist_ok=True)
     path = root / ("REPORT.md" if args.variant == "paper" else f"REPORT_{args.variant}.md")
     path.write_text(text)

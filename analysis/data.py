@@ -27,6 +27,11 @@ def reference_curves() -> pd.DataFrame:
     return pd.read_csv(REFERENCE / "curves.csv.gz")
 
 
+def reference_configurations() -> pd.DataFrame:
+    """Per task and method of the authors' main runs: configurations run, best and median final mean."""
+    return pd.read_csv(REFERENCE / "configurations.csv")
+
+
 def validation_reference() -> pd.DataFrame:
     """The authors' runs of the configurations nsbench's defaults match (fig-validate)."""
     return pd.read_csv(REFERENCE / "validation.csv.gz")

@@ -11,14 +11,17 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
 from nsbench.analysis import stats
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
+
 from nsbench.results import FINAL_DEFINITIONS
 
 
-def verdict(low: float, high: float, expect: str) -> str:
-    """expect '>' (effect should be positive), '<' (negative) or '=' (no effect)."""
+def verdict(low: float, high: float, expect: str, n_a: int | None = None, n_b: int | None = None) -> str:
+    """expect '>' (effect should be positive), '<' (negative) or '=' (no effect). With fewer
+    than stats.MIN_SEEDS runs in an arm the verdict is "too few seeds", whatever the interval."""
+    if n_a is not None and n_b is not None and min(n_a, n_b) < stats.MIN_SEEDS:
+        return f"too few seeds ({n_a} and {n_b}; a verdict needs {stats.MIN_SEEDS} per arm)"
     if not np.isfinite(low) or not np.isfinite(high):
         return "inconclusive (too few seeds)"
     if expect == "=":
@@ -41,9 +44,15 @@ def compare(finals: pd.DataFrame, a: dict, b: dict, expect: str, label: str, ext
     if xa.size == 0 or xb.size == 0:
         return {"comparison": label, "n_a": xa.size, "n_b": xb.size, "difference": np.nan,
                 "ci_low": np.nan, "ci_high": np.nan, "verdict": "no data"}
-    d, lo, hi = stats.diff_ci(xa, xb)
+    d, lo, hi = stats.welch_diff_ci(xa, xb)
     return {"comparison": label, "n_a": xa.size, "n_b": xb.size, "difference": d, "ci_low": lo, "ci_high": hi,
-            "verdict": verdict(lo, hi, expect)}
+            "verdict": verdict(lo, hi, expect, xa.size, xb.size), "seeds_needed": _needed(xa, xb, d)}
+
+
+def _needed(a, b, effect) -> str:
+    """Per arm, for the interval to exclude 0 if the effect is what was measured here."""
+    n = stats.seeds_needed(a, b, effect)
+    return "unknown" if n is None and (len(a) < 2 or len(b) < 2) else ("> 1000" if n is None else str(n))
 
 
 def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arch: pd.DataFrame,
@@ -107,6 +116,39 @@ def novelty_cost(path: Path) -> pd.DataFrame | None:
         raise ValueError(f"{path}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
 
 
+def selection_bias(configs: pd.DataFrame) -> pd.DataFrame:
+    """The authors' AE-vs-kNN difference judged by the AE's best configuration (what their
+    figures show) and by its median one, with how many configurations each method had."""
+    c = configs.set_index(["env", "method"])
+    rows = []
+    for task in _reference_tasks(configs):
+        for ae, knn in (("ns_ae", "ns_knn"), ("nsr_ae", "nsr_knn")):
+            if (task, ae) not in c.index or (task, knn) not in c.index:
+                continue
+            a, k = c.loc[(task, ae)], c.loc[(task, knn)]
+            rows.append({"task": TASK_LABEL.get(task, task), "comparison": f"{METHOD_LABEL[ae]} - {METHOD_LABEL[knn]}",
+                         "configurations": f"{int(a.configurations)} vs {int(k.configurations)}",
+                         "by best AE configuration": a.best_final_mean - k.best_final_mean,
+                         "by median AE configuration": a.median_final_mean - k.median_final_mean})
+    return pd.DataFrame(rows)
+
+
+def grid_selection(sparsity: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
+    """nsbench's own AE grid (the sparsity sweep): the best and the median configuration per
+    task and method, i.e. how much picking the best of k moves the number a figure shows."""
+    f = final_per_run(sparsity, ["env.name", "method.name", "novelty.sparsity", "novelty.hidden", "seed"], final)
+    per = f.groupby(["env.name", "method.name", "novelty.sparsity", "novelty.hidden"])["final"].mean().reset_index()
+    rows = []
+    for (t, m), g in per.groupby(["env.name", "method.name"]):
+        rows.append({"task": TASK_LABEL.get(t, t), "method": METHOD_LABEL.get(m, m), "configurations": len(g),
+                     "best configuration": g["final"].max(), "median configuration": g["final"].median()})
+    return pd.DataFrame(rows)
+
+
+def _reference_tasks(df: pd.DataFrame) -> list[str]:
+    return tasks_in(df.rename(columns={"env": "env.name"}))
+
+
 def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
     fm = final_per_run(methods, ["env.name", "method.name", "seed"], final)
     rows = []
@@ -118,28 +160,42 @@ def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
 
 
 def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None,
-           cost_source: str = "results/bench/novelty.json", final: str = "paper", variant: str = "paper") -> str:
+           cost_source: str = "results/bench/novelty.json", final: str = "paper", variant: str = "paper",
+           bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
-             f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}. Differences are of means over seeds, "
-             "with 95% percentile-bootstrap CIs (scipy.stats.bootstrap, fixed seed). A claim *holds* where the "
-             "CI excludes 0 in the claimed direction, *fails* where it excludes 0 the other way, and is "
-             "*inconclusive* where it contains 0. Small budgets and few seeds make most verdicts inconclusive: "
-             "that is the honest reading, not a defect.", ""]
+             f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}. Differences "
+             "are of means over seeds, with 95% Welch t intervals (their coverage holds at few seeds; "
+             "tests/analysis/test_stats.py simulates it). A claim *holds* where the interval excludes 0 in the "
+             "claimed direction, *fails* where it excludes 0 the other way, and is *inconclusive* where it "
+             f"contains 0; with fewer than {stats.MIN_SEEDS} runs in an arm it gets *too few seeds*, whatever the "
+             "interval. `seeds_needed`: runs per arm at which the interval would exclude 0 if the difference "
+             "and spread are what was measured here.", ""]
     for text, table in claim_tables:
         lines += [f"## {text}", "", _md(table), ""]
     if cost is None:
         lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
                   f"_Not measured: no {cost_source}. `make bench` (or `make report`) writes it._", ""]
     else:
-        grow = cost["knn_ms"].iloc[-1] / cost["knn_ms"].iloc[0]
-        flat = cost["ae_ms"].max() / cost["ae_ms"].min()
-        v = "holds" if grow > 10 and flat < 1.5 else "fails"
+        knn, ae = stats.loglog_slope(cost["size"], cost["knn_ms"]), stats.loglog_slope(cost["size"], cost["ae_ms"])
+        v = "holds" if 0.8 <= knn <= 1.2 and abs(ae) < 0.1 else "fails"
         lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
                   _md(cost), "",
-                  f"kNN scoring grows {grow:.0f}x from {cost['size'].iloc[0]:,} to {cost['size'].iloc[-1]:,} "
-                  f"archived behaviours; AE scoring varies {flat:.2f}x: **{v}** (timings from {cost_source}).", ""]
+                  f"Slopes of log(time) on log(size) from {cost['size'].iloc[0]:,} to {cost['size'].iloc[-1]:,} "
+                  f"archived behaviours: kNN {knn:.2f} (linear: 0.8-1.2), AE {ae:.2f} (flat: |slope| < 0.1): "
+                  f"**{v}** (timings from {cost_source}).", ""]
     if agg is not None and len(agg):
         lines += ["## Final performance per task and method", "", _md(agg), ""]
+    if bias is not None and len(bias):
+        lines += ["## Selection bias: the authors' runs", "",
+                  "Each AE method had many configurations (5 runs each), ES and kNN one or two, and the paper "
+                  "shows the best. Differences of final means (the authors' logged score at the last iteration; "
+                  "analysis/reference/configurations.csv):", "", _md(bias), "",
+                  "Where the two columns disagree in sign, the paper's AE advantage is the choice of configuration, "
+                  "not the method.", ""]
+    if grid is not None and len(grid):
+        lines += ["## Selection bias: nsbench's AE grid (sparsity sweep)", "",
+                  "The best of k configurations against the median one, per task and method (mean over seeds): "
+                  "an equal tuning budget compares best-of-k for every method, or medians.", "", _md(grid), ""]
     return "\n".join(lines)
 
 

@@ -1,4 +1,7 @@
-"""Statistics shared by the figures and the report: bootstrap CIs (scipy), IQM."""
+"""Statistics shared by the figures and the report: bootstrap CIs (scipy), IQM, and for claims
+the Welch t interval of a difference of means, whose coverage holds at the few seeds RL papers
+run (tests/analysis/test_stats.py simulates it; a percentile bootstrap of a mean over 3 values
+has 10 distinct resamples and too narrow intervals), the seeds a claim needs, and power-law fits."""
 
 from __future__ import annotations
 
@@ -52,3 +55,42 @@ def band(values_by_seed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     boot = np.nanmean(v[idx], axis=1)  # (resamples, columns)
     lo, hi = np.nanpercentile(boot, [2.5, 97.5], axis=0)
     return mean, lo, hi
+
+
+MIN_SEEDS = 5  # fewer runs per arm: no claim gets "holds" or "fails", whatever its interval
+
+
+def welch_diff_ci(a, b, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
+    """mean(a) - mean(b) with the Welch t interval (unequal variances, Welch-Satterthwaite df)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    d = float(a.mean() - b.mean())
+    if a.size < 2 or b.size < 2:
+        return d, float("nan"), float("nan")
+    va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
+    se = np.sqrt(va + vb)
+    if se == 0:
+        return d, d, d
+    df = (va + vb) ** 2 / (va**2 / (a.size - 1) + vb**2 / (b.size - 1))
+    half = stats.t.ppf(0.5 + confidence / 2, df) * se
+    return d, float(d - half), float(d + half)
+
+
+def seeds_needed(a, b, effect: float, confidence: float = CONFIDENCE, most: int = 1000) -> int | None:
+    """Runs per arm at which the interval's half-width, with the spread measured here, falls
+    below |effect|; None if not even `most` would do (or the spread is unknown)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if a.size < 2 or b.size < 2 or not np.isfinite(effect) or effect == 0:
+        return None
+    spread = a.var(ddof=1) + b.var(ddof=1)
+    if spread == 0:
+        return 2
+    for n in range(2, most + 1):
+        if stats.t.ppf(0.5 + confidence / 2, 2 * n - 2) * np.sqrt(spread / n) < abs(effect):
+            return n
+    return None
+
+
+def loglog_slope(sizes, times) -> float:
+    """Least-squares slope of log(time) on log(size): 0 flat, 1 linear in the size."""
+    x, y = np.log(np.asarray(sizes, dtype=np.float64)), np.log(np.asarray(times, dtype=np.float64))
+    return float(np.polyfit(x, y, 1)[0])

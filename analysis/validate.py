@@ -9,9 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-
 from nsbench.analysis import plots
-from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, validation_reference, variant_of
+from nsbench.analysis.data import (
+    METHOD_LABEL,
+    TASK_LABEL,
+    validation_reference,
+    variant_of,
+)
+
 from nsbench.results import trailing_mean
 
 SWEEPS = ["validate_pendulum", "validate_locomotion"]

@@ -4,6 +4,8 @@
 
 curves.csv.gz: learning curves of the best configuration per (task, method) of the authors'
 main runs (the configuration the paper's plots would show), every 10th iteration.
+configurations.csv: per (task, method) of the authors' main runs, how many configurations they
+ran and the final mean of the best and of the median one (the selection bias of the figures).
 validation.csv.gz: for `make fig-validate`, the authors' runs of the configurations nsbench's
 defaults match (ES; NSR-AE with one hidden layer of 100, sparsity 0.25, 5 passes per
 iteration, delta_w 0.05) on InvertedPendulum, HalfCheetah and Hopper, iterations <= 300.
@@ -41,6 +43,7 @@ def main(src: Path) -> None:
     curves.to_csv(HERE / "curves.csv.gz", index=False, compression="gzip", float_format="%.4g")
     print(f"curves: {len(curves)} rows")
     validation(runs)
+    configurations(summary)
 
 
 VALIDATED = {"InvertedPendulum", "HalfCheetah", "Hopper"}
@@ -59,3 +62,14 @@ def validation(runs: pd.DataFrame) -> None:
 
 if __name__ == "__main__":
     main(Path(sys.argv[1] if len(sys.argv) > 1 else HERE.parents[2] / "shared" / "reference"))
+
+
+def configurations(summary: pd.DataFrame) -> None:
+    main_ = summary[(summary.source == "main") & summary.env.isin(TASKS)]
+    rows = []
+    for (env, method), g in main_.groupby(["env", "method"]):
+        rows.append({"env": TASKS[env], "method": METHODS[method], "configurations": len(g),
+                     "runs_per_configuration": int(g.n_runs.median()), "best_final_mean": g.final_mean.max(),
+                     "median_final_mean": g.final_mean.median()})
+    pd.DataFrame(rows).to_csv(HERE / "configurations.csv", index=False, float_format="%.1f")
+    print(f"configurations: {len(rows)} rows")

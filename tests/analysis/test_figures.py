@@ -3,7 +3,6 @@
 import numpy as np
 import pandas as pd
 import pytest
-
 from nsbench.analysis import fig1, fig2, fig3, fig5
 
 

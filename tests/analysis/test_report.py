@@ -6,13 +6,15 @@ import sys
 
 import numpy as np
 import pandas as pd
-
+import pytest
 from nsbench.analysis import report
 
 
 def test_report_marks_overlapping_intervals_inconclusive():
     rng = np.random.default_rng(0)
     finals = pd.DataFrame({"m": ["a"] * 5 + ["b"] * 5, "final": np.r_[rng.normal(10, 5, 5), rng.normal(11, 5, 5)]})
+    few = pd.DataFrame({"m": ["a"] * 3 + ["b"] * 3, "final": [100.0, 101, 102, 0, 1, 2]})
+    assert report.compare(few, {"m": "a"}, {"m": "b"}, ">", "")["verdict"].startswith("too few seeds")
     row = report.compare(finals, {"m": "a"}, {"m": "b"}, ">", "a - b")
     assert row["ci_low"] < 0 < row["ci_high"] and row["verdict"] == "inconclusive"
     finals2 = pd.DataFrame({"m": ["a"] * 5 + ["b"] * 5, "final": np.r_[np.arange(100, 105), np.arange(5)]})
@@ -36,3 +38,28 @@ def test_drawing_a_report_never_imports_the_bench_or_the_cli():
     code = ("import sys, analysis.report, analysis.__main__; "
             "bad = [m for m in ('nsbench.bench', 'nsbench.cli', 'hydra') if m in sys.modules]; assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_selection_bias_judges_the_authors_ae_by_its_best_and_its_median_configuration():
+    configs = pd.DataFrame([
+        {"env": "hopper", "method": "ns_ae", "configurations": 12, "runs_per_configuration": 5,
+         "best_final_mean": 2145.1, "median_final_mean": 1385.3},
+        {"env": "hopper", "method": "ns_knn", "configurations": 1, "runs_per_configuration": 5,
+         "best_final_mean": 1463.2, "median_final_mean": 1463.2}])
+    row = report.selection_bias(configs).iloc[0]
+    assert row["configurations"] == "12 vs 1"
+    assert row["by best AE configuration"] == pytest.approx(681.9)
+    assert row["by median AE configuration"] == pytest.approx(-77.9)  # the sign flips
+    text = report.render("smoke", [], None, None, bias=report.selection_bias(configs))
+    assert "Selection bias: the authors' runs" in text and "12 vs 1" in text
+
+
+def test_nsbench_grid_best_and_median_configuration():
+    rows = []
+    for sp, level in ((0.25, 10.0), (0.5, 20.0), (1.0, 60.0)):
+        for seed in range(2):
+            rows += [{"env.name": "hopper", "method.name": "ns_ae", "novelty.sparsity": sp, "novelty.hidden": "100",
+                      "seed": seed, "generation": g, "centre_return": level, "run_dir": f"/r/{sp}/{seed}"}
+                     for g in range(10)]
+    g = report.grid_selection(pd.DataFrame(rows)).iloc[0]
+    assert (g["configurations"], g["best configuration"], g["median configuration"]) == (3, 60.0, 20.0)
