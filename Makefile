@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 fig-validate report browse browse-web clean-venv
+.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-validate report browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
@@ -53,6 +53,8 @@ sweep-%: $(BIN)/.installed
 
 fig1 fig2: sweep-methods
 	$(DRAW) $@
+fig-aggregate: sweep-methods   ## IQM, mean, P(X > Y) and performance profiles across tasks
+	$(DRAW) fig_aggregate
 fig3 fig4: sweep-sparsity
 	$(DRAW) $@
 fig5: sweep-seq_length sweep-archive_size
@@ -62,7 +64,7 @@ $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 	$(PYTHON) -m nsbench.bench --parts novelty --novelty-sizes 1000,10000,100000 --out $(RESULTS)/bench
 report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size $(RESULTS)/bench/novelty.json
 	$(DRAW) report
-figures: fig1 fig2 fig3 fig4 fig5 report
+figures: fig1 fig2 fig3 fig4 fig5 fig-aggregate report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
 # (README). The smoke budget keeps its own 3 generations; VALIDATE_SEEDS=0 for a quick look.

@@ -15,9 +15,9 @@ import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from nsbench.analysis import data, report
+from nsbench.analysis import data, fig_aggregate, report
 
-FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "validate"]
+FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate"]
 
 
 def sweep_dirs(sweeps, budget, root="results"):
@@ -70,17 +70,25 @@ def main(argv=None) -> None:
         dirs = [Path(p) for p in args.results] if args.results else sweep_dirs(mod.SWEEPS, args.budget, root)
         draw(args.what, dirs, out, args.variant, args.final)
         return
-    parts = {}
+    every, by_variant = {}, {}
     for sweep in ("methods", "sparsity", "seq_length", "archive_size"):
         d = root / "sweeps" / sweep / args.budget
-        runs = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
-        parts[sweep] = runs[data.variant_of(runs) == args.variant] if len(runs) else runs
+        every[sweep] = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
+    for v in ("paper", "authors"):
+        by_variant[v] = {k: (r[data.variant_of(r) == v] if len(r) else r) for k, r in every.items()}
+    parts = by_variant[args.variant]
     tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], args.final)
+    other = "authors" if args.variant == "paper" else "paper"
+    o = by_variant[other]
+    both = (report.side_by_side({args.variant: tables, other: report.claims(o["methods"], o["sparsity"], o["seq_length"],
+                                                                           o["archive_size"], args.final)})
+            if any(len(r) for r in o.values()) else None)
     agg = report.aggregate(parts["methods"], args.final) if len(parts["methods"]) else None
     timings = root / "bench" / "novelty.json"
     grid = report.grid_selection(parts["sparsity"], args.final) if len(parts["sparsity"]) else None
+    aggregate = fig_aggregate.tables(parts["methods"], args.final) if len(parts["methods"]) else None
     text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings), args.final, args.variant,
-                         bias=report.selection_bias(data.reference_configurations()), grid=grid)
+                         bias=report.selection_bias(data.reference_configurations()), grid=grid, aggregate=aggregate, both=both)
     root.mkdir(parents=True, exist_ok=True)
     path = root / ("REPORT.md" if args.variant == "paper" else f"REPORT_{args.variant}.md")
     path.write_text(text)

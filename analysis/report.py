@@ -116,6 +116,21 @@ def novelty_cost(path: Path) -> pd.DataFrame | None:
         raise ValueError(f"{path}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
 
 
+def side_by_side(claims_by_variant: dict) -> pd.DataFrame:
+    """Every comparison's verdict under each variant (where both were run)."""
+    frames = []
+    for variant, tables in claims_by_variant.items():
+        for text, table in tables:
+            if len(table):
+                frames.append(table.assign(claim=text.split(".")[0], variant=variant)[
+                    ["claim", "comparison", "variant", "difference", "verdict"]])
+    if not frames:
+        return pd.DataFrame()
+    long = pd.concat(frames, ignore_index=True)
+    wide = long.pivot_table(index=["claim", "comparison"], columns="variant", values="verdict", aggfunc="first")
+    return wide.reset_index().rename_axis(columns=None)
+
+
 def selection_bias(configs: pd.DataFrame) -> pd.DataFrame:
     """The authors' AE-vs-kNN difference judged by the AE's best configuration (what their
     figures show) and by its median one, with how many configurations each method had."""
@@ -161,7 +176,8 @@ def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
 
 def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None,
            cost_source: str = "results/bench/novelty.json", final: str = "paper", variant: str = "paper",
-           bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None) -> str:
+           bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
+           both: pd.DataFrame | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}. Differences "
              "are of means over seeds, with 95% Welch t intervals (their coverage holds at few seeds; "
@@ -185,6 +201,17 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                   f"**{v}** (timings from {cost_source}).", ""]
     if agg is not None and len(agg):
         lines += ["## Final performance per task and method", "", _md(agg), ""]
+    if both is not None and len(both):
+        lines += ["## The paper's text and the authors' code, side by side", "",
+                  "Each comparison's verdict with `variant=paper` and with `variant=authors` (README, \"The paper's "
+                  "text and the authors' code\"): a claim that holds under one only depends on that behaviour.", "",
+                  _md(both), ""]
+    if aggregate is not None and len(aggregate[0]):
+        lines += ["## Aggregates across tasks and seeds (rliable's estimators)", "",
+                  "Normalised final performance (random initial policy = 0, the authors' ES final = 1), IQM and "
+                  "mean with stratified-bootstrap 95% intervals, and the probability of improvement "
+                  "(analysis/aggregates.py; `make fig-aggregate` draws them with performance profiles).", "",
+                  _md(aggregate[0]), "", _md(aggregate[1]), ""]
     if bias is not None and len(bias):
         lines += ["## Selection bias: the authors' runs", "",
                   "Each AE method had many configurations (5 runs each), ES and kNN one or two, and the paper "

@@ -63,3 +63,11 @@ def test_nsbench_grid_best_and_median_configuration():
                      for g in range(10)]
     g = report.grid_selection(pd.DataFrame(rows)).iloc[0]
     assert (g["configurations"], g["best configuration"], g["median configuration"]) == (3, 60.0, 20.0)
+
+
+def test_both_variants_side_by_side():
+    t = pd.DataFrame([{"comparison": "Hopper: NS-AE - NS-KNN", "difference": 5.0, "verdict": "holds"}])
+    u = pd.DataFrame([{"comparison": "Hopper: NS-AE - NS-KNN", "difference": -1.0, "verdict": "inconclusive"}])
+    both = report.side_by_side({"paper": [("1. AE beats kNN.", t)], "authors": [("1. AE beats kNN.", u)]})
+    assert both.iloc[0][["paper", "authors"]].tolist() == ["holds", "inconclusive"]
+    assert "side by side" in report.render("smoke", [], None, None, both=both)

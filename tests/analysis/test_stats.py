@@ -48,3 +48,16 @@ def test_loglog_slope_tells_flat_from_linear():
     sizes = np.array([1e3, 1e4, 1e5, 1e6])
     assert stats.loglog_slope(sizes, 2e-3 * sizes) == pytest.approx(1.0)
     assert abs(stats.loglog_slope(sizes, [0.2, 0.21, 0.19, 0.2])) < 0.1
+
+
+def test_aggregates_follow_rliables_definitions():
+    from nsbench.analysis import aggregates
+
+    x = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0], [7.0, 8.0]])  # 4 runs x 2 tasks
+    assert aggregates.iqm(x) == pytest.approx(4.5)  # trimmed mean of the 8 scores' middle half
+    assert aggregates.probability_of_improvement(x + 100, x) == 1.0
+    assert aggregates.probability_of_improvement(x, x) == 0.5  # ties count a half
+    est, lo, hi = aggregates.interval(aggregates.mean, x)
+    assert est == 4.5 and lo < est < hi
+    share, lo, hi = aggregates.performance_profile(x, np.array([0.0, 4.5, 10.0]))
+    assert share.tolist() == [1.0, 0.5, 0.0] and (lo <= share).all() and (share <= hi).all()

@@ -1,0 +1,70 @@
+"""Aggregate figure (rliable's estimators, analysis/aggregates.py): IQM and mean of normalised
+final performance across tasks and seeds with stratified-bootstrap 95% intervals, and the
+performance profiles, per method, from the methods sweep."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from nsbench.analysis import aggregates, plots
+from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, final_per_run, reference_configurations
+
+SWEEPS = ["methods"]
+PAIRS = [("ns_ae", "ns_knn"), ("nsr_ae", "nsr_knn"), ("nsr_ae", "es"), ("nsr_knn", "es")]
+
+
+def scores(metrics: pd.DataFrame, final: str = "paper"):
+    """Normalised (seeds, tasks) score matrices per method, and the tasks they cover."""
+    finals = final_per_run(metrics, ["env.name", "method.name", "seed"], final)
+    start = metrics[metrics["generation"] == 0].groupby("env.name")["centre_return"].mean().to_dict()
+    ref = reference_configurations()
+    es = ref[ref["method"] == "es"].set_index("env")["best_final_mean"].to_dict()
+    return aggregates.normalised_matrices(finals, start, es)
+
+
+def tables(metrics: pd.DataFrame, final: str = "paper") -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(IQM and mean per method with intervals, P(X > Y) per pair with intervals)."""
+    mats, tasks = scores(metrics, final)
+    rows = []
+    for m, s in mats.items():
+        if s.size == 0:
+            continue
+        for name, fn in (("IQM", aggregates.iqm), ("mean", aggregates.mean)):
+            est, lo, hi = aggregates.interval(fn, s)
+            rows.append({"method": METHOD_LABEL.get(m, m), "statistic": name, "estimate": est, "ci_low": lo,
+                         "ci_high": hi, "runs": s.shape[0], "tasks": len(tasks)})
+    pairs = []
+    for x, y in PAIRS:
+        if x in mats and y in mats and mats[x].size and mats[y].size:
+            est, lo, hi = aggregates.interval(aggregates.probability_of_improvement, mats[x], mats[y])
+            pairs.append({"comparison": f"P({METHOD_LABEL[x]} > {METHOD_LABEL[y]})", "estimate": est, "ci_low": lo,
+                          "ci_high": hi})
+    return pd.DataFrame(rows), pd.DataFrame(pairs)
+
+
+def make(metrics, reference=None, final="paper"):
+    mats, tasks = scores(metrics, final)
+    agg, _ = tables(metrics, final)
+    fig, (left, right) = plots.grid(2, width=5.0)
+    iq = agg[agg["statistic"] == "IQM"].reset_index(drop=True)
+    for i, r in iq.iterrows():
+        left.errorbar(r["estimate"], i, xerr=[[r["estimate"] - r["ci_low"]], [r["ci_high"] - r["estimate"]]],
+                      fmt="o", color="k", capsize=3)
+    left.set_yticks(range(len(iq)))
+    left.set_yticklabels(iq["method"])
+    left.set_xlabel("IQM of normalised final performance (random = 0, authors' ES = 1)")
+    left.set_title("IQM, stratified-bootstrap 95% interval")
+    taus = np.linspace(-0.5, 2.0, 101)
+    for m, s in mats.items():
+        if s.size:
+            share, lo, hi = aggregates.performance_profile(s, taus)
+            right.plot(taus, share, color=METHOD_COLOR.get(m), label=METHOD_LABEL.get(m, m))
+            right.fill_between(taus, lo, hi, color=METHOD_COLOR.get(m), alpha=0.15, linewidth=0)
+    right.set_xlabel("normalised score tau")
+    right.set_ylabel("fraction of runs with score > tau")
+    right.set_title("performance profiles")
+    right.legend(fontsize=7)
+    fig.suptitle(f"Aggregates over {len(tasks)} tasks ({', '.join(tasks)}); rliable's estimators", fontsize=9)
+    fig.tight_layout()
+    return fig, agg
