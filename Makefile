@@ -61,7 +61,7 @@ fig5: sweep-seq_length sweep-archive_size
 	$(DRAW) $@
 # claim 6 of the report: the bench's novelty timings (make bench writes them too)
 $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
-	$(PYTHON) -m nsbench.bench --parts novelty --novelty-sizes 1000,10000,100000 --out $(RESULTS)/bench
+	$(PYTHON) -m nsbench.bench --parts novelty --out $(RESULTS)/bench
 report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size $(RESULTS)/bench/novelty.json
 	$(DRAW) report
 figures: fig1 fig2 fig3 fig4 fig5 fig-aggregate report
