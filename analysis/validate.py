@@ -63,13 +63,12 @@ def make(metrics, reference=None):
             if (task, method, source) not in curves:
                 continue
             gens, runs = curves[(task, method, source)]
-            keep = gens <= max(last, 1)
+            keep = gens <= max(last, 1) + (source == "logs")  # our last generation is 299 for their 300
             gens, runs = gens[keep], runs[:, keep]
             ax.plot(gens, runs.mean(0), color=color, linestyle=style, label=f"{label} (n={len(runs)})")
             ax.fill_between(gens, runs.min(0), runs.max(0), color=color, alpha=0.15, linewidth=0)
             for c in CHECKPOINTS[task]:
-                at = int(np.searchsorted(gens, min(c, gens.max())))
-                at = min(at, len(gens) - 1)
+                at = min(int(np.searchsorted(gens, min(c, gens.max()))), len(gens) - 1)
                 rows.append({"env": task, "method": method, "source": source, "checkpoint": c,
                              "generation": int(gens[at]), "n_runs": len(runs), "mean": runs[:, at].mean(),
                              "min": runs[:, at].min(), "max": runs[:, at].max()})
