@@ -22,6 +22,8 @@ hydra:
       _target_: nsbench.folders.FolderCheck
     sweep_summary:
       _target_: nsbench.sweep_summary.SweepSummary
+    sweep_progress:
+      _target_: nsbench.sweep_summary.SweepProgress
   run:
     dir: results/runs/${now:%Y-%m-%d_%H-%M-%S}_${env.name}_${method.name}_seed${seed}
   sweep:

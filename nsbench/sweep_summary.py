@@ -12,7 +12,9 @@ running (its folder's lock is held by a live process, e.g. another launch), inco
 from __future__ import annotations
 
 import itertools
+import json
 import logging
+import time
 from pathlib import Path
 
 import pandas as pd
@@ -76,3 +78,48 @@ class SweepSummary(Callback):
             pass
         counts = ", ".join(f"{n} {s}" for s, n in df["status"].value_counts().items())
         log.info(f"sweep summary: {len(df)} grid points ({counts}): {out / 'summary.csv'}")
+
+
+PROGRESS_FILE = ".progress.json"
+FINISHED = ("complete", "failed")
+
+
+def _finished(sweep_dir: Path, names) -> int:
+    done = 0
+    for name in names:
+        try:
+            info = results.read_run_json(sweep_dir / name)
+        except ValueError:
+            info = None
+        done += bool(info and info.get("status") in FINISHED)
+    return done
+
+
+class SweepProgress(Callback):
+    """One line per finished grid point: done/total and an ETA from this launch's pace. The
+    sweep's grid is written when it starts (<sweep dir>/.progress.json); each job, in whatever
+    process a launcher runs it, counts the finished run folders on disk."""
+
+    def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
+        sweep_dir = Path(config.hydra.sweep.dir)
+        od = config.hydra.job.config.override_dirname
+        names = [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]
+        sweep_dir.mkdir(parents=True, exist_ok=True)
+        state = {"names": names, "started": time.time(), "done_at_start": _finished(sweep_dir, names)}
+        (sweep_dir / PROGRESS_FILE).write_text(json.dumps(state))
+
+    def on_job_end(self, config: DictConfig, job_return, **kwargs) -> None:
+        sweep_dir = Path(config.hydra.sweep.dir)
+        try:
+            state = json.loads((sweep_dir / PROGRESS_FILE).read_text())
+        except (OSError, ValueError):
+            return  # a lone run, or a sweep started by an older nsbench
+        names, total = state["names"], len(state["names"])
+        done = _finished(sweep_dir, names)
+        ran = done - state["done_at_start"]
+        left = total - done
+        eta = ""
+        if ran > 0 and left > 0:
+            seconds = (time.time() - state["started"]) / ran * left
+            eta = f", ETA {seconds / 60:.0f} min" if seconds >= 60 else f", ETA {seconds:.0f} s"
+        log.info(f"sweep: {done}/{total} grid points done{eta}")

@@ -65,4 +65,5 @@ def test_relaunched_sweep_reruns_only_the_deleted_point(tmp_path):
     text = out.stdout + out.stderr
     assert text.count("already complete") == 3
     assert text.count("complete: final performance") == 1 and str(victim) in text
+    assert "sweep: 4/4 grid points done" in text  # the progress line, here at the relaunch's end
     assert (victim / "run.json").exists()
