@@ -33,6 +33,8 @@ from nsbench.config.checks import (
 )
 from nsbench.envs.backends import BACKENDS
 from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS
+from nsbench.es import UPDATES
+from nsbench.novelty.autoencoder import MASKS
 from nsbench.novelty.knn import METRICS as KNN_METRICS
 from nsbench.optim import OPTIMIZERS
 from nsbench.viz import RERUN_MODES
@@ -79,7 +81,7 @@ class ES:
     optimizer: str = key("sgd", Choice(tuple(OPTIMIZERS)), "sgd (the paper) or adam")
     weight_decay: float = key(0.0, Num(0), "L2 pull of theta towards 0, per generation")
     obs_norm: bool = key(False, Bool(), "normalise observations by running mean/std")
-    update: str = key("full", Choice(("full", "one_layer", "authors")),
+    update: str = key("full", Choice(UPDATES),
                       "full: all of theta (the paper); one_layer: one random layer perturbed and updated; authors: "
                       "one layer perturbed, every layer drawn so far stepped again with its last gradient (their "
                       "SGD never zeroes .grad: a defect)", added="0.2")
@@ -103,13 +105,13 @@ class Env:  # options: conf/env/*.yaml
                                    "(the authors' InvertedPendulum: 5000)", added="0.2")
 
 
-@dataclass
-class Method:  # options: conf/method/*.yaml, each composed of a novelty kind and a pressure rule
-    name: str = key(MISSING, Choice(("es", "ns_ae", "ns_knn", "nsr_ae", "nsr_knn")), "the method's name")
-
-
 # The novelty kind each method scores with (None: reward only).
 METHOD_NOVELTY = {"es": None, "ns_knn": "knn", "nsr_knn": "knn", "ns_ae": "ae", "nsr_ae": "ae"}
+
+
+@dataclass
+class Method:  # options: conf/method/*.yaml, each composed of a novelty kind and a pressure rule
+    name: str = key(MISSING, Choice(tuple(sorted(METHOD_NOVELTY))), "the method's name")
 
 
 @dataclass
@@ -142,7 +144,7 @@ class AENovelty:  # group novelty=ae
                            "epochs_per_generation)", added="0.2")
     loss: str = key("sse", Choice(("sse", "mse")), "sse: squared error summed over the BC (the paper); mse: "
                     "mean over the BC and the batch (the authors' code)", added="0.2")
-    mask: str = key("topk", Choice(("topk", "authors")),
+    mask: str = key("topk", Choice(MASKS),
                     "topk: the ceil(sparsity Z) largest code units per sample; authors: the floor(sparsity Z) "
                     "smallest, and on a batch the union of every row's (a defect)", added="0.2")
     archive_policy: str = key("fifo", Choice(("fifo", "first")),

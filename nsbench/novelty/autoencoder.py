@@ -23,13 +23,16 @@ from torch import nn
 from nsbench.novelty.archive import FIFOArchive, FirstArchive
 
 
+MASKS = ("topk", "authors")
+
+
 class KSparseAutoencoder(nn.Module):
     def __init__(self, dim: int, hidden: tuple[int, ...], sparsity: float, mask: str = "topk"):
         super().__init__()
         if not 0.0 < sparsity <= 1.0:
             raise ValueError(f"sparsity={sparsity}: must be in (0, 1]")
-        if mask not in ("topk", "authors"):
-            raise ValueError(f"mask={mask!r}: allowed are topk, authors")
+        if mask not in MASKS:
+            raise ValueError(f"mask={mask!r}: allowed are {', '.join(MASKS)}")
         sizes = [dim, *hidden]
         self.encoder = nn.ModuleList(nn.Linear(sizes[i], sizes[i + 1]) for i in range(len(hidden)))
         back = sizes[::-1]
@@ -88,7 +91,7 @@ class AENovelty:
         self.steps_per_generation = int(steps_per_generation)
         self.epochs_per_generation = epochs_per_generation
         self.reset_optimizer, self.reset_per_pass = reset_optimizer, reset_per_pass
-        self.batch_order, self.loss, self.union = batch_order, loss, mask == "authors"
+        self.batch_order, self.loss = batch_order, loss
         self.generator = torch.Generator().manual_seed(int(seed))
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(int(seed))
@@ -135,7 +138,7 @@ class AENovelty:
             if self.reset_per_pass:
                 self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
             for idx in batches:
-                loss = self._error(data[idx], batch_union=self.union).mean()
+                loss = self._error(data[idx], batch_union=self.model.mask == "authors").mean()
                 self.optimizer.zero_grad(set_to_none=True)
                 loss.backward()
                 self.optimizer.step()
