@@ -7,7 +7,7 @@
 defaults:
   - nsbench_defaults
   - _self_
-  - env: inverted_pendulum
+  - env: half_cheetah         # the default job: a quick HalfCheetah run visibly learns in about 2 min
   - method: nsr_ae
   - variant: paper            # paper (the text) | authors (the reference code, defects included)
   - optional variant_task: ${variant}_${env}

@@ -97,7 +97,8 @@ def make_trainer(cfg: dict, evaluator=None, callbacks=()) -> Trainer:
 
 
 def make_recorder(cfg: dict, run_dir: Path, evaluator):
-    """The Rerun recorder (None for rerun=off, which never imports rerun). Application id from
+    """The Rerun recorder (None for rerun=off, which never imports rerun), with the task's scene for
+    the 3-D replay and the labels of its plots. Application id from
     the sweep (or 'runs'), recording id from the run folder's name, so recordings of one sweep
     open side by side in one viewer."""
     if cfg["rerun"]["mode"] == "off":
@@ -107,6 +108,10 @@ def make_recorder(cfg: dict, run_dir: Path, evaluator):
     run_dir = Path(run_dir)
     parts = run_dir.resolve().parts
     group = "_".join(parts[parts.index("sweeps") + 1: -1]) if "sweeps" in parts else "runs"
+    opts = cfg["rerun"]
     return RerunRecorder(run_dir=run_dir, application_id=sanitize(f"nsbench_{group}"),
                          recording_id=sanitize(run_dir.name), bc_dim=evaluator.bc_dim,
-                         behavior_length=evaluator.length, **cfg["rerun"])
+                         behavior_length=evaluator.length, **opts,
+                         scene=evaluator.scene(), generations=int(cfg["generations"]),
+                         sample_times=evaluator.sample_times, bc_labels=evaluator.bc_labels,
+                         trace_labels=evaluator.trace_labels)

@@ -20,9 +20,10 @@ class Rollouts:
     obs_sum: np.ndarray      # (m, obs_dim) per-member sum of observations seen (obs normalisation)
     obs_sumsq: np.ndarray    # (m, obs_dim)
     obs_count: np.ndarray    # (m,)
+    qpos: np.ndarray | None = None  # (m, horizon + 1, nq) every step's joint positions, when asked for
 
     def take(self, idx) -> "Rollouts":
-        return Rollouts(*(getattr(self, f.name)[idx] for f in fields(self)))
+        return Rollouts(*(_rows(getattr(self, f.name), idx) for f in fields(self)))
 
     def split(self, n: int) -> tuple["Rollouts", "Rollouts"]:
         """(the first n rows: the population, the row after them: the centre)."""
@@ -30,7 +31,15 @@ class Rollouts:
 
     @staticmethod
     def concat(parts: list["Rollouts"]) -> "Rollouts":
-        return Rollouts(*(np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(Rollouts)))
+        return Rollouts(*(_joined([getattr(p, f.name) for p in parts]) for f in fields(Rollouts)))
+
+
+def _rows(value, idx):
+    return None if value is None else value[idx]
+
+
+def _joined(values):
+    return None if any(v is None for v in values) else np.concatenate(values)
 
 
 @dataclass

@@ -88,10 +88,16 @@ class Trainer:
             if self.centre_action == "mean":
                 noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
         stats = self.normalizer.stats()
+        extra = {"keep_qpos": True} if self._wants_qpos(g) else {}
         t = time.perf_counter()
         out = self.evaluate(params, reset_seeds, noise_seeds=noise_seeds, obs_norm=stats,
-                            track_obs=self.normalizer.enabled, generation=g)
+                            track_obs=self.normalizer.enabled, generation=g, **extra)
         return out, time.perf_counter() - t
+
+    def _wants_qpos(self, g: int) -> bool:
+        """A callback with wants_qpos(g) true (the recorder's 3-D replay) gets every member's
+        joint positions at every step of generation g in record.population.qpos."""
+        return any(getattr(cb, "wants_qpos", None) and cb.wants_qpos(g) for cb in self.callbacks)
 
     def run(self) -> list[dict]:
         for g in range(len(self.history), self.generations):

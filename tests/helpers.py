@@ -38,3 +38,21 @@ def entity_rows(rrd: Path) -> Counter:
         if "Blueprint" not in m.group(3) and "SeriesLines" not in m.group(3):
             rows[m.group(2)] += int(m.group(1))
     return rows
+
+
+def entity_columns(rrd: Path, entity: str) -> dict:
+    """{column name: numpy array over rows} of every chunk logged at `entity` in a recording, rows
+    of all its chunks in order (rerun's own RRD reader)."""
+    import numpy as np
+    import rerun.chunk
+
+    out: dict = {}
+    for chunk in rerun.chunk.RrdReader(str(rrd)).store().stream():
+        if chunk.entity_path != entity:
+            continue
+        batch = chunk.to_record_batch()
+        for name in batch.schema.names:
+            values = [np.asarray(v) for v in batch.column(name).to_pylist()] if "controls" not in name else None
+            if values is not None:
+                out.setdefault(name, []).extend(values)
+    return {k: np.asarray(v) for k, v in out.items()}

@@ -15,8 +15,9 @@ FLOORS = [
      "nsbench.stopping"],
     ["nsbench.es", "nsbench.novelty", "nsbench.envs.behaviors", "nsbench.envs.tasks"],
     ["nsbench.envs"],  # the backends and the evaluators
-    ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.progress", "nsbench.viz.curve",
-     "nsbench.viz.rerun_recorder", "nsbench.config"],
+    ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.behavior_log", "nsbench.progress",
+     "nsbench.viz.curve",
+     "nsbench.viz.rerun_recorder", "nsbench.viz.bodies", "nsbench.viz.plots", "nsbench.config"],
     ["nsbench.build"],
     ["nsbench.runner"],
     ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.folders", "nsbench.bench"],

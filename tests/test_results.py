@@ -51,7 +51,7 @@ def test_load_names_each_runs_sweep_and_identity(tmp_path):
     run_cli("-m", "+sweep=methods", "budget=smoke", "rerun=off", "quiet=true", "env=inverted_pendulum",
             "method=es", "seed=0", f"hydra.sweep.dir={sweep}")
     lone = tmp_path / "lone"
-    run_cli("budget=smoke", "rerun=off", "method=es", f"hydra.run.dir={lone}")
+    run_cli("budget=smoke", "rerun=off", "method=es", "env=inverted_pendulum", f"hydra.run.dir={lone}")
     runs = results.load(tmp_path, per="run").set_index("run_dir")
     assert runs.loc[str(lone), "sweep"] is None
     (swept,) = [d for d in runs.index if d != str(lone)]

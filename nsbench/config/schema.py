@@ -171,13 +171,17 @@ PRESSURE_RULES = {"reward": Pressure(initial=1.0, adapt=False),      # ES: w = 1
 @dataclass
 class Rerun:  # groups rerun=off | save | spawn | connect | serve
     mode: str = key("off", Choice(RERUN_MODES), "off, save (recording.rrd), spawn, connect or serve")
-    every: int = key(1, Int(1), "log every k-th generation")
-    max_paths: int = key(50, Int(0), "at most this many population paths per logged generation")
-    archive_points: int = key(500, Int(0), "at most this many archived behaviours drawn")
+    every: object = key("auto", AutoOrInt(1, "must be auto (about 100 logged generations per run) or an integer >= 1"),
+                        "draw the paths and behaviours of every k-th generation (the scalars: every generation)")
+    max_paths: int = key(30, Int(0), "at most this many population paths per logged generation")
+    archive_points: int = key(100, Int(0), "at most this many archived behaviours drawn (the most recent)")
     address: str = key(None, Optional(Text()), "connect: address of a running viewer (default: the local one)")
     web_port: int = key(9090, Int(1, 65535), "serve: the web viewer's port")
     grpc_port: int = key(9876, Int(1, 65535), "the viewer's gRPC port")
     bind: str = key("127.0.0.1", Text(), "serve: the address the servers listen on")
+    bodies: int = key(8, Int(0), "generations whose centre and best member are replayed in 3-D, spread over the "
+                      "run, first and last included (0: none)", added="0.3")
+    bodies_stride: int = key(2, Int(1), "control steps between the 3-D poses of a replayed episode", added="0.3")
 
 
 @dataclass
@@ -206,6 +210,8 @@ class Run:
                           "evaluation processes (results identical for any count)", identity=False)
     backend: str = key("auto", Choice(BACKENDS), "auto (fast MuJoCo where supported), mujoco or gym")
     checkpoint_every: int = key(10, Int(0), "generations between checkpoints (0: never)", identity=False)
+    save_behaviors: bool = key(False, Bool(), "write behaviors.npz: where each member's episode ended (its last BC "
+                               "point) and its return, every generation (the maze figure)", identity=False, added="0.3")
     behavior: Behavior = key(Behavior(), None, "the behaviour characteristic")
     policy: Policy = key(Policy(), None, "the policy network")
     es: ES = key(ES(), None, "the searcher")

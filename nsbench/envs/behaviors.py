@@ -23,8 +23,10 @@ TRACE_FUNCTIONS: dict[str, Callable] = {}
 
 
 class BehaviorFn:
-    def __init__(self, fn: Callable, dim: Callable, start: Callable | None = None, kinematic: bool = False):
+    def __init__(self, fn: Callable, dim: Callable, start: Callable | None = None, kinematic: bool = False,
+                 labels: Callable | None = None):
         self.fn, self.dim, self.kinematic = fn, dim, kinematic
+        self._labels = labels
         self._start = start or (lambda qpos, *kin: None)
 
     def start(self, qpos, kin=None):
@@ -33,31 +35,55 @@ class BehaviorFn:
     def at(self, qpos, start, kin=None):
         return self.fn(qpos, start, kin) if self.kinematic else self.fn(qpos, start)
 
+    def labels(self, model) -> list[str]:
+        """What each BC dimension is, for plots (one label per dimension)."""
+        d = self.dim(model)
+        named = list(self._labels(model)) if self._labels else []
+        return (named + [f"BC dim {i}" for i in range(len(named), d)])[:d]
 
-def register_bc(name: str, dim: Callable, start: Callable | None = None, kinematic: bool = False):
-    """dim: the MuJoCo model -> BC dimension per sample."""
+
+def register_bc(name: str, dim: Callable, start: Callable | None = None, kinematic: bool = False,
+                labels: Callable | None = None):
+    """dim: the MuJoCo model -> BC dimension per sample; labels: the model -> what each dimension is."""
     def deco(fn):
-        BC_FUNCTIONS[name] = BehaviorFn(fn, dim, start, kinematic)
+        BC_FUNCTIONS[name] = BehaviorFn(fn, dim, start, kinematic, labels)
         return fn
     return deco
 
 
-def register_trace(name: str):
+TRACE_LABELS: dict[str, tuple] = {}
+
+
+def register_trace(name: str, labels: tuple = ("x", "z")):
+    """labels: what the trace's two coordinates are, for plots."""
     def deco(fn):
         TRACE_FUNCTIONS[name] = fn
+        TRACE_LABELS[name] = labels
         return fn
     return deco
+
+
+def _joint_labels(model) -> list[str]:
+    import mujoco
+
+    names = []
+    for j in range(model.njnt):  # pendulums: one slide (the cart) and hinges, one qpos each
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint {j}"
+        slide = model.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE
+        names.append(f"{name} position (m)" if slide else f"{name} angle (rad)")
+    return names
 
 
 # --- behaviour characteristics -------------------------------------------------------------
 
-@register_bc("joint_positions", dim=lambda model: model.nq)
+@register_bc("joint_positions", dim=lambda model: model.nq, labels=_joint_labels)
 def joint_positions(qpos, start):
     """Pendulums: cart position and pole hinge angles, the paper's 'cart and pole positions'."""
     return qpos.copy()
 
 
-@register_bc("forward_offset_xz", dim=lambda model: 2, start=lambda qpos: qpos[:, :2].copy())
+@register_bc("forward_offset_xz", dim=lambda model: 2, start=lambda qpos: qpos[:, :2].copy(),
+             labels=lambda model: ("forward progress (m)", "height change (m)"))
 def forward_offset_xz(qpos, start):
     """Planar locomotion: torso (x, z) relative to its position after reset, x clipped at 0 so
     running backwards is not novel. qpos[0:2] are the rootx/rootz slide joints of the gymnasium
@@ -67,14 +93,23 @@ def forward_offset_xz(qpos, start):
     return off
 
 
+@register_bc("position_xy", dim=lambda model: 2, labels=lambda model: ("x (m)", "y (m)"))
+def position_xy(qpos, start):
+    """The maze: where the point mass is (qpos[0:2], its x and y slide joints), in the maze's
+    own coordinates, so a BC's last point is where the episode ended."""
+    return qpos[:, :2].copy()
+
+
 # --- the authors' BCs (their counterparts of the two above) ---------------------------------
 
-AUTHORS_BC = {"forward_offset_xz": "authors_com_offset_sq", "joint_positions": "authors_body_origins_xy"}
+AUTHORS_BC = {"forward_offset_xz": "authors_com_offset_sq", "joint_positions": "authors_body_origins_xy",
+              "position_xy": "position_xy"}  # the maze is not theirs: its BC is the same under both
 PENDULUM_BODIES = ("cart", "pole", "pole2")
 
 
 @register_bc("authors_com_offset_sq", dim=lambda model: 2, kinematic=True,
-             start=lambda qpos, kin: kin.centre_of_mass(qpos)[:, :2])
+             start=lambda qpos, kin: kin.centre_of_mass(qpos)[:, :2],
+             labels=lambda model: ("(centre of mass dx)^2 (m^2)", "(centre of mass dy)^2 (m^2)"))
 def authors_com_offset_sq(qpos, start, kin):
     """The authors' locomotion BC: the squared offset of the mass-weighted centre of mass (x, y)
     from its position after reset, x clipped at the start first (get_behavoir_characteristic,
@@ -90,7 +125,8 @@ def _pendulum_bodies(model):
     return [b for b in PENDULUM_BODIES if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0]
 
 
-@register_bc("authors_body_origins_xy", dim=lambda model: 2 * len(_pendulum_bodies(model)), kinematic=True)
+@register_bc("authors_body_origins_xy", dim=lambda model: 2 * len(_pendulum_bodies(model)), kinematic=True,
+             labels=lambda model: [f"{b} origin {c} (m)" for b in _pendulum_bodies(model) for c in "xy"])
 def authors_body_origins_xy(qpos, start, kin):
     """The authors' pendulum BC: (x, y) of the cart's and each pole's body origin
     (get_body_com). A pole's origin is its hinge, so InvertedPendulum's BC is the cart's x (and
@@ -100,13 +136,19 @@ def authors_body_origins_xy(qpos, start, kin):
 
 # --- display traces (2-D points for the Rerun view; never used for novelty) ------------------
 
-@register_trace("root_xz")
+@register_trace("root_xz", labels=("torso x (m)", "torso height z (m)"))
 def root_xz(qpos):
     """Torso x-z in world coordinates: shows hops, falls and backward runs."""
     return qpos[:, :2].copy()
 
 
-@register_trace("pole_tip_xz")
+@register_trace("root_xy", labels=("x (m)", "y (m)"))
+def root_xy(qpos):
+    """A planar point mass: its x-y position (the maze seen from above)."""
+    return qpos[:, :2].copy()
+
+
+@register_trace("pole_tip_xz", labels=("pole tip x (m)", "pole tip height (m)"))
 def pole_tip_xz(qpos, pole_lengths=(0.6,)):
     """Tip of the last pole in world x-z, from the cart position qpos[0] and the hinge angles
     qpos[1:] of a chain of poles of the given lengths (0.6 m each in the gymnasium models)."""

@@ -13,6 +13,7 @@ from nsbench.envs.behaviors import (
     AUTHORS_BC,
     BC_FUNCTIONS,
     TRACE_FUNCTIONS,
+    TRACE_LABELS,
     episode_sample_steps,
     sample_steps,
 )
@@ -39,6 +40,7 @@ class PopulationEvaluator:
             from nsbench.envs.kinematics import Kinematics
             self.kin = Kinematics(self.vec.model)
         self.sampling, self.early_stop_return = sampling, early_stop_return
+        self.task_trace = task.trace
         self.trace_fn = TRACE_FUNCTIONS.get(task.trace) if task.trace else None
         self.trace_args = dict(task.trace_args or {})
         self.bc_dim = self.bc.dim(self.vec.model)
@@ -53,6 +55,25 @@ class PopulationEvaluator:
     def behavior_dim(self) -> int:
         return self.length * self.bc_dim
 
+    def scene(self):
+        """The task's geoms and body frames for a 3-D view (envs/scene.py)."""
+        from nsbench.envs.scene import Scene
+
+        return Scene(self.vec.model, self.vec.dt)
+
+    @property
+    def bc_labels(self) -> list[str]:
+        return self.bc.labels(self.vec.model)
+
+    @property
+    def trace_labels(self) -> tuple | None:
+        return TRACE_LABELS.get(self.task_trace) if self.trace_fn else None
+
+    @property
+    def sample_times(self) -> np.ndarray:
+        """Seconds into the episode of the L samples of a BC and a trace (sampling=horizon)."""
+        return self.samples * self.vec.dt
+
     def _record(self, bcs, traces, idx, starts, first, last):
         """Write the current positions of members idx into sample slots [first, last[j])."""
         q = self.vec.qpos(idx)
@@ -64,12 +85,13 @@ class PopulationEvaluator:
                 traces[i, first:last[j]] = trace[j]
 
     def run(self, params: np.ndarray, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False,
-            on_step=None, generation=None) -> Rollouts:
+            on_step=None, generation=None, keep_qpos=False) -> Rollouts:
         """One episode per row of `params`. noise_seeds: per-member seeds for the stochastic
         policy's action noise (a negative seed, or None: the mean action); obs_norm: (mean, std);
         track_obs: also return per-member observation sums (for observation normalisation);
         on_step(t, members, actions): told the clipped actions applied at each control step (the
-        bench replays them through the bare physics); generation: for messages only."""
+        bench replays them through the bare physics); generation: for messages only; keep_qpos:
+        also return every member's joint positions at every step (Rollouts.qpos, for a 3-D replay)."""
         params = np.atleast_2d(params)
         m = len(params)
         if self.vec.members < m:
@@ -77,7 +99,10 @@ class PopulationEvaluator:
         layers = self.policy.unflatten(params)
         obs = self.vec.reset(reset_seeds)
         starts = self.bc.start(self.vec.qpos(np.arange(m)), self.kin)
-        qlog = np.zeros((self.horizon + 1, m, self.vec.model.nq)) if self.sampling == "episode" else None
+        qlog = None  # every step's qpos: for the authors' sampling, or when asked for
+        if keep_qpos or self.sampling == "episode":
+            qlog = np.zeros((self.horizon + 1, m, self.vec.model.nq))
+            qlog[0] = self.vec.qpos(np.arange(m))
         noise_table = None  # each member's action noise for the whole horizon, from its own stream
         if self.policy.stochastic and noise_seeds is not None:
             noise_table = np.zeros((m, self.horizon, self.policy.act_dim))
@@ -111,9 +136,9 @@ class PopulationEvaluator:
             obs[rows] = o
             if self.early_stop_return is not None:
                 term = term | (returns[rows] >= self.early_stop_return)
-            if qlog is not None:  # the authors' sampling: every step kept, sampled at the end
+            if qlog is not None:
                 qlog[t, rows] = self.vec.qpos(alive)
-            else:
+            if self.sampling != "episode":  # (the authors' sampling picks its points at the end)
                 slot = int(self.slot_of_step[t])
                 rec = term | (slot >= 0)
                 if rec.any():
@@ -129,9 +154,14 @@ class PopulationEvaluator:
                 obs_sum[alive] += o
                 obs_sumsq[alive] += o**2
                 obs_count[alive] += 1
-        if qlog is not None:
+        if self.sampling == "episode":
             self._sample_episodes(qlog, steps, starts, bcs, traces)
-        return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count)
+        qpos = None
+        if keep_qpos:  # (m, horizon + 1, nq), a finished member holding its last position
+            for i, t_i in enumerate(steps):
+                qlog[t_i + 1:, i] = qlog[t_i, i]
+            qpos = np.ascontiguousarray(qlog.transpose(1, 0, 2))
+        return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count, qpos)
 
     def _sample_episodes(self, qlog, steps, starts, bcs, traces):
         """BCs (and display paths) at the authors' L points of each member's episode; a member

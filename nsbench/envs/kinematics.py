@@ -1,5 +1,6 @@
 """Body positions for rows of qpos, through MuJoCo's own forward kinematics (mj_kinematics):
-what a BC needs beyond the joint positions (centres of mass, body origins)."""
+what a BC needs beyond the joint positions (centres of mass, body origins), and the body frames
+a 3-D view poses the agent with."""
 
 from __future__ import annotations
 
@@ -31,3 +32,13 @@ class Kinematics:
         """(m, 3) mass-weighted mean of the bodies' centres of mass (xipos), the world included."""
         xipos = self._poses(qpos, "xipos")
         return (self.mass[None, :, None] * xipos).sum(axis=1) / self.mass.sum()
+
+    def frames(self, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """((m, nbody, 3) xpos, (m, nbody, 4) xquat as MuJoCo's w, x, y, z): every body's frame."""
+        rows = np.atleast_2d(qpos)
+        xpos, xquat = np.empty((len(rows), self.model.nbody, 3)), np.empty((len(rows), self.model.nbody, 4))
+        for i, row in enumerate(rows):
+            self.data.qpos[:] = row
+            mujoco.mj_kinematics(self.model, self.data)
+            xpos[i], xquat[i] = self.data.xpos, self.data.xquat
+        return xpos, xquat

@@ -87,15 +87,30 @@ class ParallelEvaluator:
     def behavior_dim(self) -> int:
         return self.local.behavior_dim
 
+    def scene(self):
+        return self.local.scene()
+
+    @property
+    def sample_times(self):
+        return self.local.sample_times
+
+    @property
+    def bc_labels(self):
+        return self.local.bc_labels
+
+    @property
+    def trace_labels(self):
+        return self.local.trace_labels
+
     def run(self, params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False,
-            generation=None) -> Rollouts:
+            generation=None, keep_qpos=False) -> Rollouts:
         params = np.atleast_2d(params)
         parts = [s for s in np.array_split(np.arange(len(params)), len(self.conns)) if len(s)]
         jobs = {}
         for w, idx in enumerate(parts):
             ns = None if noise_seeds is None else np.asarray(noise_seeds)[idx]
             jobs[w] = ((params[idx], np.asarray(reset_seeds)[idx]), {"noise_seeds": ns, "obs_norm": obs_norm,
-                                                                     "track_obs": track_obs})
+                                                                     "track_obs": track_obs, "keep_qpos": keep_qpos})
             self._send(w, jobs[w])
         results, deaths = {}, 0
         while len(results) < len(jobs):

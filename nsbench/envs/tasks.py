@@ -8,6 +8,10 @@ import gymnasium as gym
 
 from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS
 
+# The project's own task (a string entry point: registering imports neither MuJoCo nor the module)
+if "NSBenchPointMaze-v0" not in gym.registry:
+    gym.register("NSBenchPointMaze-v0", entry_point="nsbench.envs.point_maze:PointMazeEnv")
+
 
 @dataclass(frozen=True)
 class TaskSpec:

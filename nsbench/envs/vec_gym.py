@@ -15,6 +15,7 @@ class GymVecEnv:
         self.envs = [task.make()]
         first = self.envs[0]
         self.model = first.model
+        self.dt = float(first.dt)
         self.obs_dim = first.observation_space.shape[0]
         self.act_low = first.action_space.low.astype(np.float64)
         self.act_high = first.action_space.high.astype(np.float64)

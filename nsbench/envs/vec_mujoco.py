@@ -15,6 +15,8 @@ import numpy as np
 from gymnasium.utils import seeding as gym_seeding
 from mujoco import batch as mujoco_batch
 
+from nsbench.envs import point_maze
+
 
 class Kernel:
     """Defaults shared by the kernels; each subclass states one gymnasium v5 task."""
@@ -93,8 +95,19 @@ class HopperV5(Kernel):
         return reward, (~healthy if self.terminate else np.zeros(len(q), dtype=bool))
 
 
+class PointMazeV0(Kernel):
+    """nsbench's own maze (envs/point_maze.py states it; this restates it over a batch)."""
+    noise_scale = point_maze.RESET_NOISE
+
+    def observe(self, q, v, ex):
+        return np.concatenate([q, v], axis=1)
+
+    def outcome(self, q, v, ex, x_before, actions, dt, obs):
+        return point_maze.outcome(q)
+
+
 KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5": InvertedDoublePendulumV5,
-           "HalfCheetah-v5": HalfCheetahV5, "Hopper-v5": HopperV5}
+           "HalfCheetah-v5": HalfCheetahV5, "Hopper-v5": HopperV5, "NSBenchPointMaze-v0": PointMazeV0}
 
 
 def supports(task) -> bool:

@@ -1,13 +1,15 @@
-"""The only module that imports rerun. The trainer hands it plain arrays each generation.
+"""The trainer's Rerun callback. The trainer hands it plain arrays each generation.
 
-rerun-sdk changes its API almost every minor release; this adapter is written against 0.41
-(pinned in pyproject). Entity layout:
-  /paths/population      the population's display paths (torso x-z, or pole tip x-z), coloured
-                         by novelty (by return for ES), labelled with the member index
-  /paths/centre          the centre policy's path, highlighted
-  /behavior/population   the same generation's behaviour characteristics (first two BC dims)
-  /behavior/archive      faded points: the last BC point of each archived behaviour
-  /metrics/<name>        scalars: returns, novelty, reward pressure w, AE loss
+rerun-sdk changes its API almost every minor release; this adapter, viz/bodies.py and
+viz/plots.py (the only modules that import rerun) are written against 0.41 (pinned in
+pyproject). Entity layout:
+  /bodies/<gen>_<who>/...   the agent in 3-D: recorded generations' centre and best member,
+                            side by side, on the `episode_step` and `generation` timelines
+  /paths/<trace>/...        the population's display path (torso or pole tip) against time,
+                            coloured by novelty (by return for ES), the centre highlighted
+  /behavior/<dim>/...       each BC dimension against time: the centre and the archive, in the
+                            coordinates novelty compares
+  /metrics/<name>           scalars: returns, novelty, reward pressure w, AE loss
 """
 
 from __future__ import annotations
@@ -28,9 +30,13 @@ import rerun.blueprint as rrb
 from matplotlib import colormaps
 
 from nsbench.metrics import PANELS
+from nsbench.viz.bodies import BodiesLogger
+from nsbench.viz.plots import MapPlot, TimePlot
 
 log = logging.getLogger("nsbench")
 RECORDING_FILE = "recording.rrd"
+LOGGED_GENERATIONS = 100  # every=auto
+MAX_BC_PANELS = 3  # BC dimensions drawn against time (InvertedDoublePendulum's three)
 
 
 def sanitize(text: str) -> str:
@@ -42,16 +48,37 @@ def has_display() -> bool:
     return sys.platform in ("darwin", "win32") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def blueprint() -> rrb.Blueprint:
+def slug(title: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "_", title.lower()).strip("_")
+
+
+def blueprint(plots=(), eye=None) -> rrb.Blueprint:
+    """The 3-D view first (when there are bodies: eye is its camera), the against-time plots
+    under it, the scalars on the right."""
+    panels = [rrb.Spatial2DView(origin=path, name=title) for path, title in plots]
+    left = []
+    if eye is not None:
+        left.append(rrb.Spatial3DView(origin="/bodies", eye_controls=eye,
+                                      name="the agent: each recorded generation's centre, its best member in blue "
+                                           "(timeline episode_step plays them)"))
+    if panels:
+        left.append(rrb.Grid(*panels))
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(rrb.Spatial2DView(origin="/paths", name="population paths"),
-                         rrb.Spatial2DView(origin="/behavior", name="behaviour space + archive")),
+            rrb.Vertical(*left, row_shares=[3, 2][: len(left)]) if left else rrb.Spatial2DView(origin="/paths"),
             rrb.Vertical(rrb.TimeSeriesView(origin="/metrics/returns", name="returns"),
                          rrb.TimeSeriesView(origin="/metrics/novelty", name="novelty"),
                          rrb.TimeSeriesView(origin="/metrics/pressure", name="reward pressure w / AE loss")),
             column_shares=[3, 2]),
+        rrb.TimePanel(timeline="generation", state="collapsed", play_state="following"),
         collapse_panels=True)
+
+
+def replay_generations(generations: int | None, count: int) -> list[int]:
+    """`count` generations spread evenly over the run, the first and the last included."""
+    if not count or not generations:
+        return []
+    return sorted({int(round(g)) for g in np.linspace(0, generations - 1, min(count, generations))})
 
 
 def _wait_for_port(host: str, port: int, timeout: float = 20.0) -> bool:
@@ -73,17 +100,37 @@ def _colors(values: np.ndarray) -> np.ndarray:
 
 
 class RerunRecorder:
-    """A trainer callback that logs to one Rerun recording (and always to recording.rrd)."""
+    """A trainer callback that logs to one Rerun recording (and always to recording.rrd).
+
+    scene (envs/scene.py), generations and bodies: replay `bodies` generations' episodes in 3-D
+    (none without a scene); sample_times: seconds of the L samples; bc_labels, trace_labels:
+    what each BC and trace coordinate is."""
 
     def __init__(self, mode: str, run_dir: Path, *, application_id: str, recording_id: str, bc_dim: int,
-                 behavior_length: int, every: int = 1, max_paths: int = 50, archive_points: int = 500,
-                 address: str | None = None, web_port: int = 9090, grpc_port: int = 9876, bind: str = "127.0.0.1"):
-        self.mode, self.every, self.max_paths, self.archive_points = mode, every, max_paths, archive_points
+                 behavior_length: int, every: int | str = 1, max_paths: int = 30, archive_points: int = 100,
+                 address: str | None = None, web_port: int = 9090, grpc_port: int = 9876, bind: str = "127.0.0.1",
+                 bodies: int = 8, bodies_stride: int = 2, scene=None, generations: int | None = None,
+                 sample_times=None, bc_labels=None, trace_labels=None):
+        if every == "auto":  # about LOGGED_GENERATIONS generations drawn, whatever the run's length
+            every = max(1, -(-int(generations or 1) // LOGGED_GENERATIONS))
+        self.mode, self.every, self.max_paths, self.archive_points = mode, int(every), max_paths, archive_points
         self.bc_dim, self.length = bc_dim, behavior_length
         self.path = Path(run_dir) / RECORDING_FILE
         self.server = None
-        self.rec = rr.RecordingStream(application_id, recording_id=recording_id)
-        bp = blueprint()
+        # rows of ~2 s go into one chunk: a chunk per row per generation would be mostly overhead
+        self.rec = rr.RecordingStream(application_id, recording_id=recording_id, batcher_config=rr.ChunkBatcherConfig(
+            flush_tick=2.0, flush_num_bytes=8 << 20, flush_num_rows=100_000))
+        times = np.arange(1, behavior_length + 1, dtype=np.float64) if sample_times is None else sample_times
+        bc_labels = list(bc_labels or [f"BC dim {i}" for i in range(bc_dim)])[:MAX_BC_PANELS]
+        self.traces = [TimePlot(self.rec, f"/paths/{slug(t)}", t, times) for t in (trace_labels or ())]
+        walls = scene.walls if scene is not None and trace_labels else []
+        self.map = MapPlot(self.rec, "/paths/map", walls) if walls else None  # a maze: x-y over its walls
+        self.behaviors = [TimePlot(self.rec, f"/behavior/{slug(t)}", f"BC {t}", times) for t in bc_labels]
+        replays = replay_generations(generations, bodies) if scene is not None else []
+        self.bodies = BodiesLogger(self.rec, scene, replays, bodies_stride) if replays else None
+        maps = [(self.map.path, "paths over the maze (from above)")] if self.map else []
+        bp = blueprint(maps + [(p.path, p.title) for p in self.traces + self.behaviors],
+                       eye=self.bodies.eye() if self.bodies else None)
         sinks = [rr.sinks.FileSink(str(self.path))]
         if mode == "spawn":
             if has_display():
@@ -100,6 +147,10 @@ class RerunRecorder:
             log.info(f"rerun web viewer: http://{bind}:{web_port}/?url=rerun%2Bhttp%3A%2F%2F{bind}%3A{grpc_port}%2Fproxy")
         self.rec.set_sinks(*sinks, default_blueprint=bp)
         self._static()
+        if self.bodies:
+            self.bodies.start()
+        if self.map:
+            self.map.start()
 
     @staticmethod
     def _start_server(bind: str, grpc_port: int, web_port: int):
@@ -119,6 +170,10 @@ class RerunRecorder:
             for k in names:
                 self.rec.log(f"/metrics/{panel}/{k}", rr.SeriesLines(names=[k]), static=True)
 
+    def wants_qpos(self, g: int) -> bool:
+        """Asked by the trainer: generation g's episodes are replayed in 3-D."""
+        return self.bodies is not None and self.bodies.wanted(g)
+
     def on_generation(self, record) -> None:
         m = record.metrics
         g = record.generation
@@ -127,26 +182,41 @@ class RerunRecorder:
             for k in names:
                 if np.isfinite(m[k]):
                     self.rec.log(f"/metrics/{panel}/{k}", rr.Scalars(m[k]))
+        if self.bodies is not None and record.population.qpos is not None and self.bodies.wanted(g):
+            self._replay(record)
         if g % self.every:
             return
         pop = record.population
         colour_by = record.novelty if np.isfinite(m["novelty_mean"]) else pop.returns
         idx = np.arange(len(pop.returns))[: self.max_paths]
         colors = _colors(np.asarray(colour_by)[idx])
-        labels = [str(i) for i in idx]
-        if np.isfinite(pop.traces).all():
-            self.rec.log("/paths/population", rr.LineStrips2D(pop.traces[idx], colors=colors, labels=labels,
-                                                               radii=rr.Radius.ui_points(1.0)))
-            self.rec.log("/paths/centre", rr.LineStrips2D(record.centre.traces[:1], colors=[255, 80, 80],
-                                                           radii=rr.Radius.ui_points(3.0), labels=["centre"]))
-        bcs = pop.behaviors[idx].reshape(len(idx), self.length, self.bc_dim)[:, :, :2]
-        if self.bc_dim >= 2:
-            self.rec.log("/behavior/population", rr.LineStrips2D(bcs, colors=colors, labels=labels,
-                                                                 radii=rr.Radius.ui_points(1.0)))
-            if record.archive is not None and len(record.archive):
-                arch = record.archive[-self.archive_points:].reshape(-1, self.length, self.bc_dim)[:, -1, :2]
-                self.rec.log("/behavior/archive", rr.Points2D(arch, colors=[160, 160, 160, 90],
-                                                              radii=rr.Radius.ui_points(2.0)))
+        traced = bool(self.traces) and np.isfinite(pop.traces).all()
+        if traced:
+            for d, plot in enumerate(self.traces):
+                plot.log(pop.traces[idx, :, d], colors, record.centre.traces[0, :, d])
+        if traced and self.map is not None:
+            ends = None
+            if record.archive is not None and len(record.archive) and self.archive_points:
+                ends = record.archive[-self.archive_points:].reshape(-1, self.length, self.bc_dim)[:, -1, :2]
+            self.map.log(pop.traces[idx], colors, record.centre.traces[0], ends)
+        # BC panels: the centre and the archive (which holds this generation's members); the
+        # members' own lines only where no trace panel shows them
+        bcs = None if traced else pop.behaviors[idx].reshape(len(idx), self.length, self.bc_dim)
+        centre = record.centre.behaviors[0].reshape(self.length, self.bc_dim)
+        arch = None
+        if record.archive is not None and len(record.archive) and self.archive_points:
+            arch = record.archive[-self.archive_points:].reshape(-1, self.length, self.bc_dim)
+        for d, plot in enumerate(self.behaviors):
+            plot.log(None if bcs is None else bcs[:, :, d], colors, centre[:, d], None if arch is None else arch[:, :, d])
+        self.rec.set_time("generation", sequence=g)
+
+    def _replay(self, record) -> None:
+        """The centre's episode and the best member's, as bodies in 3-D."""
+        g, pop, centre = record.generation, record.population, record.centre
+        best = int(np.nanargmax(pop.returns))
+        self.bodies.log_episode(g, "centre", centre.qpos[0], int(centre.steps[0]),
+                                f"gen {g}: {centre.returns[0]:.0f} (best {pop.returns[best]:.0f})")
+        self.bodies.log_episode(g, "best", pop.qpos[best], int(pop.steps[best]))
 
     def close(self) -> None:
         self.rec.flush()

@@ -46,3 +46,26 @@ def test_repeated_deaths_stop_with_one_line_naming_worker_signal_and_generation(
         assert str(err.value) == f"worker 0 (pid {pid}) died: signal 9 (SIGKILL), 3 worker deaths in generation 181"
     finally:
         ev.close()
+
+
+def test_kept_joint_positions_are_the_episode_the_bc_was_sampled_from():
+    """keep_qpos returns every step's qpos, a finished member holding its last position; the BC
+    at each sample step is read from those same positions; any worker split gives the same."""
+    task = TaskSpec("ip", "InvertedPendulum-v5", 40, "joint_positions", "pole_tip_xz", {"pole_lengths": [0.6]})
+    local = PopulationEvaluator(task, behavior_length=5)
+    rng = np.random.default_rng(0)
+    params = rng.normal(scale=0.5, size=(5, local.policy.n_params))
+    seeds = np.arange(5)
+    out = local.run(params, seeds, keep_qpos=True)
+    assert out.qpos.shape == (5, 41, local.vec.model.nq)
+    assert (out.steps < 40).any(), "some member should fall early (the hold-last case)"
+    for i, t in enumerate(out.steps):
+        np.testing.assert_array_equal(out.qpos[i, t:], np.repeat(out.qpos[i, t : t + 1], 41 - t, axis=0))
+        at = np.minimum(local.samples, t)  # a fallen member's later samples are its last position
+        np.testing.assert_array_equal(out.behaviors[i].reshape(5, -1), out.qpos[i, at])
+    assert local.run(params, seeds).qpos is None  # nothing kept unless asked for
+    par = ParallelEvaluator(task, workers=2, behavior_length=5)
+    try:
+        np.testing.assert_array_equal(par.run(params, seeds, keep_qpos=True).qpos, out.qpos)
+    finally:
+        par.close()

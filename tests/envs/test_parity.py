@@ -13,6 +13,7 @@ TASKS = {
     "InvertedDoublePendulum-v5": ("joint_positions", "pole_tip_xz", {"pole_lengths": [0.6, 0.6]}),
     "HalfCheetah-v5": ("forward_offset_xz", "root_xz", {}),
     "Hopper-v5": ("forward_offset_xz", "root_xz", {}),
+    "NSBenchPointMaze-v0": ("position_xy", "root_xy", {}),
 }
 
 

@@ -13,7 +13,11 @@ def test_smoke_run_with_save_writes_recording(tmp_path):
     rrd = d / "recording.rrd"
     assert rrd.stat().st_size > 0
     rows = entity_rows(rrd)
-    assert rows["/metrics/returns/centre_return"] == 3 and rows["/paths/population"] == 3
+    assert rows["/metrics/returns/centre_return"] == 3 and rows["/paths/torso_x_m/population"] == 3
+    # the 3-D replay of the last generation: the floor once, the other geoms of Hopper's model
+    geoms = [p for p in rows if p.startswith("/bodies/g00002_centre/") and p.count("/") == 4]
+    assert len(geoms) + len([p for p in rows if p.startswith("/bodies/floor/")]) == 5
+    assert rows["/bodies/g00002_best/torso"] > 1  # poses over the episode_step timeline
 
 
 def test_rerun_off_writes_nothing_and_never_imports_rerun(tmp_path):

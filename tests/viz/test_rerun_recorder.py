@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from nsbench.records import GenerationRecord, Rollouts
-from tests.helpers import RERUN, entity_rows
+from tests.helpers import RERUN, entity_columns, entity_rows
 
 
 def fake_record(g, m=6, length=5):
@@ -33,8 +33,90 @@ def test_adapter_logs_expected_entities_per_generation(tmp_path):
     for k in ("centre_return", "pop_return_mean", "pop_return_max"):
         assert rows[f"/metrics/returns/{k}"] == 6
     assert rows["/metrics/pressure/w"] == 6
-    for path in ("/paths/population", "/paths/centre", "/behavior/population", "/behavior/archive"):
+    for path in ("/behavior/bc_dim_0/population", "/behavior/bc_dim_0/centre", "/behavior/bc_dim_1/archive"):
         assert rows[path] == 3, path  # every=2: generations 0, 2, 4
+    assert not any(p.startswith("/paths") or p.startswith("/bodies/g") for p in rows)  # no trace, no scene
+
+
+def test_paths_are_plotted_against_time_with_labelled_axes(tmp_path):
+    """A HalfCheetah path spans ~30 m in x and ~0.1 m in z: plotted against time over each
+    panel's own range, both coordinates fill their panels (the old x-z view was a flat line)."""
+    from nsbench.viz.plots import HEIGHT, WIDTH
+    from nsbench.viz.rerun_recorder import RerunRecorder
+
+    rec = RerunRecorder("save", tmp_path, application_id="nsbench_test", recording_id="p", bc_dim=2,
+                        behavior_length=5, trace_labels=("torso x (m)", "torso height z (m)"),
+                        sample_times=np.linspace(10, 50, 5))
+    record = fake_record(0)
+    record.population.traces[..., 0] *= 30.0
+    record.population.traces[..., 1] *= 0.1
+    rec.on_generation(record)
+    rec.close()
+    for panel in ("torso_x_m", "torso_height_z_m"):
+        strips = entity_columns(tmp_path / "recording.rrd", f"/paths/{panel}/population")["LineStrips2D:strips"][0]
+        pts = np.concatenate([np.asarray(list(s)) for s in strips])
+        assert np.ptp(pts[:, 0]) == pytest.approx(WIDTH * 40 / 50)
+        assert np.ptp(pts[:, 1]) >= 0.6 * HEIGHT, panel  # the values fill most of the panel (margins: 1/6 each)
+        ticks = entity_columns(tmp_path / "recording.rrd", f"/paths/{panel}/ticks")["Points2D:labels"][0]
+        assert "50 s" in list(ticks)
+
+
+def _episode(scene_model, steps=30, seed=0):
+    """A plausible joint trajectory: the initial qpos plus a smooth random walk."""
+    rng = np.random.default_rng(seed)
+    walk = np.cumsum(rng.normal(scale=0.02, size=(steps + 1, scene_model.nq)), axis=0)
+    return scene_model.qpos0[None, :] + walk
+
+
+@pytest.mark.parametrize("env", ["hopper", "inverted_double_pendulum", "point_maze"])
+def test_bodies_hold_every_geom_posed_by_mujoco_kinematics(tmp_path, env):
+    """Every geom of the task's model is in the recording (the floor and a maze's walls and goal
+    once, the rest per replayed episode), and a body's logged pose at a recorded step is MuJoCo's
+    xpos/xquat for that qpos."""
+    import mujoco
+
+    from nsbench.build import make_evaluator
+    from nsbench.viz.rerun_recorder import RerunRecorder
+    from tests.helpers import smoke_config
+
+    ev = make_evaluator(smoke_config(env=env))
+    scene = ev.scene()
+    model = scene.model
+    rec = RerunRecorder("save", tmp_path, application_id="nsbench_test", recording_id="b", bc_dim=ev.bc_dim,
+                        behavior_length=ev.length, scene=scene, generations=3, bodies=2, bodies_stride=3)
+    assert [g for g in range(3) if rec.wants_qpos(g)] == [0, 2]
+    record = fake_record(2, length=ev.length)
+    record.population.behaviors = np.zeros((6, ev.behavior_dim))
+    record.centre.behaviors = np.zeros((1, ev.behavior_dim))
+    record.archive = np.zeros((4, ev.behavior_dim))
+    qpos = _episode(model)
+    record.population.qpos = np.stack([qpos] * 6)
+    record.centre.qpos = qpos[None]
+    record.population.steps[:] = 30
+    record.centre.steps[:] = 25  # the centre's episode ended earlier: poses up to its last step
+    rec.on_generation(record)
+    rec.close()
+    rrd = tmp_path / "recording.rrd"
+    rows = entity_rows(rrd)
+    geoms = {p for p in rows if p.startswith("/bodies/g00002_centre/") and p.count("/") == 4}
+    floors = {p for p in rows if p.startswith("/bodies/floor/")}
+    shared = {p for p in rows if p.startswith("/bodies/walls/")}
+    assert len(geoms) + len(floors) + len(shared) == model.ngeom
+    assert bool(shared) == (env == "point_maze")
+    assert {p for p in rows if p.startswith("/bodies/g00002_best/") and p.count("/") == 4} == \
+        {p.replace("centre", "best") for p in geoms}
+    data = mujoco.MjData(model)
+    for b in range(1, model.nbody):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b)
+        cols = entity_columns(rrd, f"/bodies/g00002_centre/{name}")
+        steps = cols["episode_step"]
+        assert list(steps) == [0, 3, 6, 9, 12, 15, 18, 21, 24, 25]
+        for row, t in enumerate(steps):
+            data.qpos[:] = qpos[t]
+            mujoco.mj_kinematics(model, data)
+            np.testing.assert_allclose(cols["Transform3D:translation"][row].ravel(), data.xpos[b], atol=1e-5)
+            w, x, y, z = data.xquat[b]
+            np.testing.assert_allclose(cols["Transform3D:quaternion"][row].ravel(), [x, y, z, w], atol=1e-5)
 
 
 def test_sanitized_ids():
