@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-validate report browse browse-web clean-venv
+.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
@@ -59,6 +59,8 @@ fig3 fig4: sweep-sparsity
 	$(DRAW) $@
 fig5: sweep-seq_length sweep-archive_size
 	$(DRAW) $@
+fig-maze: sweep-maze              ## the deceptive maze: 5 methods x 5 seeds, minutes on 2 cores
+	$(DRAW) fig_maze
 # claim 6 of the report: the bench's novelty timings (make bench writes them too)
 $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 	$(PYTHON) -m nsbench.bench --parts novelty --out $(RESULTS)/bench

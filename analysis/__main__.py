@@ -1,4 +1,4 @@
-"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,validate,report} [--results DIR ...] [--budget B] [--out DIR]
+"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,fig_aggregate,fig_maze,validate,report} [--results DIR ...] [--budget B] [--out DIR]
                     [--variant paper|authors] [--final paper|authors]
 
 Draws from existing results only (make figN runs the missing sweep points first). --variant
@@ -17,7 +17,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 from nsbench.analysis import data, fig_aggregate, report
 
-FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate"]
+FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze"]
 
 
 def sweep_dirs(sweeps, budget, root="results"):

@@ -10,6 +10,7 @@ import logging
 from pathlib import Path
 
 from nsbench import build, results
+from nsbench.behavior_log import BehaviorLog
 from nsbench.checkpoint import CheckpointWriter
 from nsbench.config import config_hash, upgrade, validate
 from nsbench.lock import RunLock
@@ -49,6 +50,11 @@ def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
         writer.rewrite(trainer.history)
     recorder = build.make_recorder(cfg, run_dir, evaluator)
     callbacks = [writer, checkpoints] + ([recorder] if recorder else [])
+    behaviors = None
+    if cfg.get("save_behaviors"):
+        behaviors = BehaviorLog(run_dir, evaluator.bc_dim, int(cfg["checkpoint_every"]),
+                                start=len(trainer.history) if resumed else 0)
+        callbacks.append(behaviors)
     if not cfg["quiet"]:
         callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
     stop = StopOnSignal(checkpoints.save_now, label)
@@ -67,6 +73,8 @@ def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
         writer.fail(f"{type(exc).__name__}: {exc}")
         raise
     finally:
+        if behaviors is not None:
+            behaviors.save()
         if recorder is not None:
             recorder.close()
         evaluator.close()
