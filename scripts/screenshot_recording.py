@@ -68,6 +68,9 @@ async def shoot(chromium: str, url: str, size: str, wait: float) -> bytes:
                         if msg.get("id") == i:
                             return msg.get("result", {})
 
+                width, height = (int(v) for v in size.split(","))
+                await call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1,
+                           mobile=False)  # the page exactly this size (the window's frame takes some)
                 await call("Page.navigate", url=url)
                 await asyncio.sleep(wait)
                 shot = await call("Page.captureScreenshot", format="png")

@@ -1,15 +1,12 @@
 """The Rerun adapter, read back through the `rerun` CLI that ships with the wheel."""
 
-import os
-import signal
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from nsbench.records import GenerationRecord, Rollouts
-from tests.helpers import RERUN, entity_columns, entity_rows
+from tests.helpers import entity_columns, entity_rows
 
 
 def fake_record(g, m=6, length=5):
@@ -126,46 +123,42 @@ def test_sanitized_ids():
         "env_hopper_method_ns_ae_novelty.hidden_100_50_seed_0"
 
 
-def _free_port():
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.mark.skipif(not Path("/usr/bin/chromium").exists(), reason="Debian's chromium is not installed")
 def test_web_viewer_serves_a_recording_and_headless_chromium_renders_it(tmp_path):
-    import time
+    """scripts/screenshot_recording.py as the README uses it: the viewer has loaded the recording
+    (its light panels, not the dark 'Loading' page) when the picture is taken."""
+    pytest.importorskip("websockets")
+    import importlib.util
 
     from matplotlib import image
 
-    from nsbench.viz.rerun_recorder import RerunRecorder, _wait_for_port
+    from nsbench.viz.rerun_recorder import RerunRecorder
 
     rec = RerunRecorder("save", tmp_path, application_id="nsbench_test", recording_id="web", bc_dim=2,
                         behavior_length=5)
     for g in range(5):
         rec.on_generation(fake_record(g))
     rec.close()
-    grpc, web = _free_port(), _free_port()
-    env = dict(os.environ, RERUN_ANALYTICS="0")
-    server = subprocess.Popen([RERUN, "--serve-web", "--bind", "127.0.0.1", "--port", str(grpc), "--web-viewer-port",
-                               str(web), str(tmp_path / "recording.rrd")], env=env,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        assert _wait_for_port("127.0.0.1", web, 30)
-        shot = tmp_path / "shot.png"
-        url = f"http://127.0.0.1:{web}/?url=rerun%2Bhttp%3A%2F%2F127.0.0.1%3A{grpc}%2Fproxy"
-        subprocess.run(["/usr/bin/chromium", "--headless", "--no-sandbox", "--use-angle=swiftshader",
-                        "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
-                        "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                        f"--user-data-dir={tmp_path / 'chrome'}", "--window-size=1280,800",
-                        "--virtual-time-budget=20000", f"--screenshot={shot}", url],
-                       capture_output=True, timeout=180)
-        pixels = image.imread(shot)
-        assert pixels.shape[:2] == (800, 1280) and pixels[..., :3].std() > 0.02  # a drawn page, not blank
-    finally:
-        # the `rerun` entry point runs the viewer binary as a child: end the whole group
-        os.killpg(server.pid, signal.SIGKILL)
-        server.wait()
-        time.sleep(0.2)
+    spec = importlib.util.spec_from_file_location("screenshot", Path(__file__).parents[2] / "scripts" /
+                                                  "screenshot_recording.py")
+    shot_tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(shot_tool)
+    shot = tmp_path / "shot.png"
+    assert shot_tool.main([str(tmp_path / "recording.rrd"), str(shot), "--wait", "20", "--size", "1280,800"]) == 0
+    pixels = image.imread(shot)[..., :3]
+    assert pixels.shape[:2] == (800, 1280)
+    assert pixels.mean() > 0.6 and pixels.std() > 0.02  # a drawn viewer; the loading page is near black
+
+
+
+
+@pytest.mark.parametrize("generations,every", [(3, 1), (100, 1), (300, 3), (3000, 30)])
+def test_every_auto_draws_about_a_hundred_generations_whatever_the_run_length(tmp_path, generations, every):
+    from nsbench.viz.rerun_recorder import RerunRecorder, replay_generations
+
+    rec = RerunRecorder("save", tmp_path, application_id="nsbench_test", recording_id="a", bc_dim=2,
+                        behavior_length=5, every="auto", generations=generations)
+    rec.close()
+    assert rec.every == every
+    replays = replay_generations(generations, 8)
+    assert replays[0] == 0 and replays[-1] == generations - 1 and len(replays) == min(8, generations)
