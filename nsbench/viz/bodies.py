@@ -65,7 +65,9 @@ class BodiesLogger:
 
     def __init__(self, rec, scene, generations, stride: int):
         self.rec, self.scene, self.stride = rec, scene, max(1, int(stride))
-        self.shared = scene.walls  # drawn once; with walls, every replay runs in the one maze
+        # a model with walls is a maze: its world geoms (walls, goal) are drawn once and every
+        # replay runs in the one maze; otherwise each row carries its own (a pendulum's rail)
+        self.shared = [g for g in scene.geoms if g.body == 0 and g.kind != "plane"] if scene.walls else []
         self.rows = rows_of(sorted(generations), 0.0 if self.shared else ROW_SPACING)
         self.floors = [g for g in scene.geoms if g.kind == "plane"]
         self.x_range = [np.inf, -np.inf]
@@ -76,23 +78,20 @@ class BodiesLogger:
         for geom in self.shared:
             self.rec.log(f"/bodies/walls/{geom.name}", primitive(geom), static=True)
         for geom in self.floors if self.shared else ():  # a maze's floor: as large as it is declared
-            box = dataclasses.replace(geom, kind="box", size=(geom.size[0], geom.size[1], 0.005),
-                                      pos=(geom.pos[0], geom.pos[1], geom.pos[2] - 0.005), rgba=FLOOR_RGBA)
-            self.rec.log(f"/bodies/floor/{geom.name}", primitive(box), static=True)
-        for geom in self.scene.geoms:  # a world geom that is no wall nor floor: a marker (the maze's goal)
-            if self.shared and geom.body == 0 and geom.kind not in ("box", "plane"):
-                self.rec.log(f"/bodies/walls/{geom.name}", primitive(geom), static=True)
+            self._floor_box(geom, geom.pos[:2], geom.size[:2], static=True)
+
+    def _floor_box(self, geom, centre, half, static=False) -> None:
+        box = dataclasses.replace(geom, kind="box", size=(half[0], half[1], 0.005),
+                                  pos=(centre[0], centre[1], geom.pos[2] - 0.005), rgba=FLOOR_RGBA)
+        self.rec.log(f"/bodies/floor/{geom.name}", primitive(box), static=static)
 
     def _floor(self, xpos: np.ndarray, y: float) -> None:
         """MuJoCo's floors are planes of 40 m or more with a checker texture: drawn here as a flat
         box over the ground the episodes covered, in one plain colour."""
         self.x_range = [min(self.x_range[0], float(xpos[..., 0].min())), max(self.x_range[1], float(xpos[..., 0].max()))]
-        ys = [0.0, y]
+        (x0, x1), (y0, y1) = self.x_range, (min(0.0, y) - 1.0, max(0.0, y) + 1.0)
         for geom in self.floors:
-            (x0, x1), (y0, y1) = self.x_range, (min(ys) - 1.0, max(ys) + 1.0)
-            box = dataclasses.replace(geom, kind="box", size=((x1 - x0) / 2 + 1.5, (y1 - y0) / 2, 0.005),
-                                      pos=((x0 + x1) / 2, (y0 + y1) / 2, geom.pos[2] - 0.005), rgba=FLOOR_RGBA)
-            self.rec.log(f"/bodies/floor/{geom.name}", primitive(box))
+            self._floor_box(geom, ((x0 + x1) / 2, (y0 + y1) / 2), ((x1 - x0) / 2 + 1.5, (y1 - y0) / 2))
 
     def eye(self) -> rrb.EyeControls3D:
         """A camera above and behind the line-up's start that follows the last replayed centre."""
@@ -122,7 +121,7 @@ class BodiesLogger:
                                                        radii=rr.Radius.ui_points(0.1), show_labels=True))
         tint = (90, 140, 255) if who == "best" else None
         for geom in self.scene.geoms:
-            if geom.kind != "plane" and not (self.shared and geom.body == 0):
+            if geom.kind != "plane" and geom not in self.shared:
                 self.rec.log(f"{path}/{self.scene.bodies[geom.body]}/{geom.name}", primitive(geom, tint))
         self.rec.disable_timeline("episode_step")
         times = [rr.TimeColumn("episode_step", sequence=at), rr.TimeColumn("generation", sequence=np.full(len(at), g))]

@@ -48,10 +48,6 @@ def has_display() -> bool:
     return sys.platform in ("darwin", "win32") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def slug(title: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "_", title.lower()).strip("_")
-
-
 def blueprint(plots=(), eye=None) -> rrb.Blueprint:
     """The 3-D view first (when there are bodies: eye is its camera), the against-time plots
     under it, the scalars on the right."""
@@ -122,10 +118,10 @@ class RerunRecorder:
             flush_tick=2.0, flush_num_bytes=8 << 20, flush_num_rows=100_000))
         times = np.arange(1, behavior_length + 1, dtype=np.float64) if sample_times is None else sample_times
         bc_labels = list(bc_labels or [f"BC dim {i}" for i in range(bc_dim)])[:MAX_BC_PANELS]
-        self.traces = [TimePlot(self.rec, f"/paths/{slug(t)}", t, times) for t in (trace_labels or ())]
+        self.traces = [TimePlot(self.rec, f"/paths/{sanitize(t.lower())}", t, times) for t in (trace_labels or ())]
         walls = scene.walls if scene is not None and trace_labels else []
         self.map = MapPlot(self.rec, "/paths/map", walls) if walls else None  # a maze: x-y over its walls
-        self.behaviors = [TimePlot(self.rec, f"/behavior/{slug(t)}", f"BC {t}", times) for t in bc_labels]
+        self.behaviors = [TimePlot(self.rec, f"/behavior/{sanitize(t.lower())}", f"BC {t}", times) for t in bc_labels]
         replays = replay_generations(generations, bodies) if scene is not None else []
         self.bodies = BodiesLogger(self.rec, scene, replays, bodies_stride) if replays else None
         maps = [(self.map.path, "paths over the maze (from above)")] if self.map else []
@@ -194,21 +190,17 @@ class RerunRecorder:
         if traced:
             for d, plot in enumerate(self.traces):
                 plot.log(pop.traces[idx, :, d], colors, record.centre.traces[0, :, d])
+        arch = None  # the most recent archived behaviours, (k, L, d)
+        if record.archive is not None and len(record.archive) and self.archive_points:
+            arch = record.archive[-self.archive_points:].reshape(-1, self.length, self.bc_dim)
         if traced and self.map is not None:
-            ends = None
-            if record.archive is not None and len(record.archive) and self.archive_points:
-                ends = record.archive[-self.archive_points:].reshape(-1, self.length, self.bc_dim)[:, -1, :2]
-            self.map.log(pop.traces[idx], colors, record.centre.traces[0], ends)
+            self.map.log(pop.traces[idx], colors, record.centre.traces[0], None if arch is None else arch[:, -1, :2])
         # BC panels: the centre and the archive (which holds this generation's members); the
         # members' own lines only where no trace panel shows them
         bcs = None if traced else pop.behaviors[idx].reshape(len(idx), self.length, self.bc_dim)
         centre = record.centre.behaviors[0].reshape(self.length, self.bc_dim)
-        arch = None
-        if record.archive is not None and len(record.archive) and self.archive_points:
-            arch = record.archive[-self.archive_points:].reshape(-1, self.length, self.bc_dim)
         for d, plot in enumerate(self.behaviors):
             plot.log(None if bcs is None else bcs[:, :, d], colors, centre[:, d], None if arch is None else arch[:, :, d])
-        self.rec.set_time("generation", sequence=g)
 
     def _replay(self, record) -> None:
         """The centre's episode and the best member's, as bodies in 3-D."""
