@@ -15,7 +15,7 @@ $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m pip install -q --upgrade pip
 	# The CPU build of torch first, so the unpinned range in pyproject does not pull CUDA.
 	$(PYTHON) -m pip install -q "$(TORCH)"
-	$(PYTHON) -m pip install -q -e ".[test,local,slurm]"
+	$(PYTHON) -m pip install -q -e ".[test,local,slurm,gpu]"
 	touch $@
 
 run: $(BIN)/.installed          ## the default job: a small real run that learns

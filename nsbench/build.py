@@ -33,6 +33,8 @@ def resolve_workers(cfg: dict) -> int:
     allocation, not the whole node), so a lone run uses every core it was given and no more;
     one process when a generation is too small to pay for workers (the smoke budget)."""
     workers = cfg.get("workers", 1)
+    if cfg.get("backend") == "mjx":  # one process drives the device
+        return 1
     if workers != "auto":
         return int(workers)
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
@@ -49,6 +51,9 @@ def make_evaluator(cfg: dict):
                   hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"],
                   backend=cfg["backend"], characteristic=b["characteristic"], sampling=b["sampling"],
                   early_stop_return=cfg["env"]["early_stop_return"])
+    if cfg["backend"] == "mjx":
+        from nsbench.envs.vec_mjx import MJXEvaluator
+        return MJXEvaluator(task, **kwargs)
     workers = resolve_workers(cfg)
     if workers > 1:
         from nsbench.envs.parallel import ParallelEvaluator

@@ -208,7 +208,8 @@ class Run:
     progress_every: int = key(10, Int(1), "a progress line every N generations", identity=False)
     workers: object = key("auto", AutoOrInt(1, "must be auto (every CPU this process may use) or an integer >= 1"),
                           "evaluation processes (results identical for any count)", identity=False)
-    backend: str = key("auto", Choice(BACKENDS), "auto (fast MuJoCo where supported), mujoco or gym")
+    backend: str = key("auto", Choice(BACKENDS), "auto (fast MuJoCo where supported), mujoco, gym or mjx (JAX, the gpu "
+                       "extra)")
     checkpoint_every: int = key(10, Int(0), "generations between checkpoints (0: never)", identity=False)
     save_behaviors: bool = key(False, Bool(), "write behaviors.npz: where each member's episode ended (its last BC "
                                "point) and its return, every generation (the maze figure)", identity=False, added="0.3")

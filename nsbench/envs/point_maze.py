@@ -39,9 +39,9 @@ def walls() -> list[tuple[str, float, float, float, float]]:
     return out
 
 
-def outcome(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(reward, reached) for rows of qpos (x, y) after a control step."""
-    d = np.linalg.norm(q[:, :2] - GOAL, axis=1)
+def outcome(q: np.ndarray, xp=np) -> tuple[np.ndarray, np.ndarray]:
+    """(reward, reached) for rows of qpos (x, y) after a control step (xp: numpy or jax.numpy)."""
+    d = xp.sqrt(xp.sum(xp.square(q[:, :2] - GOAL), axis=1))
     reached = d < GOAL_RADIUS
     return -DISTANCE_SCALE * d + REACH_BONUS * reached, reached
 

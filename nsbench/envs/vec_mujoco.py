@@ -19,7 +19,9 @@ from nsbench.envs import point_maze
 
 
 class Kernel:
-    """Defaults shared by the kernels; each subclass states one gymnasium v5 task."""
+    """Defaults shared by the kernels; each subclass states one gymnasium v5 task. observe and
+    outcome take the array module (numpy here, jax.numpy in the MJX backend, envs/vec_mjx.py),
+    so both backends run the same statement of each task."""
     noise_scale: float
     accepted_kwargs: tuple = ()  # gymnasium env kwargs this kernel restates
     qvel_gaussian = False  # reset: qvel noise N(0, scale) instead of U(-scale, scale)
@@ -38,12 +40,12 @@ class Kernel:
 class InvertedPendulumV5(Kernel):
     noise_scale = 0.01
 
-    def observe(self, q, v, ex):
-        return np.concatenate([q, v], axis=1)
+    def observe(self, q, v, ex, xp=np):
+        return xp.concatenate([q, v], axis=1)
 
-    def outcome(self, q, v, ex, x_before, actions, dt, obs):
-        term = ~np.isfinite(obs).all(axis=1) | (np.abs(obs[:, 1]) > 0.2)
-        return (~term).astype(np.float64), term
+    def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
+        term = ~xp.isfinite(obs).all(axis=1) | (xp.abs(obs[:, 1]) > 0.2)
+        return xp.where(term, 0.0, 1.0), term
 
 
 class InvertedDoublePendulumV5(Kernel):
@@ -51,29 +53,29 @@ class InvertedDoublePendulumV5(Kernel):
     qvel_gaussian = True
     extras = True  # ex[:, 0:3] = site_xpos[0], ex[:, 3] = qfrc_constraint[0]
 
-    def observe(self, q, v, ex):
-        return np.concatenate([q[:, :1], np.sin(q[:, 1:]), np.cos(q[:, 1:]), np.clip(v, -10, 10),
-                               np.clip(ex[:, 3:4], -10, 10)], axis=1)
+    def observe(self, q, v, ex, xp=np):
+        return xp.concatenate([q[:, :1], xp.sin(q[:, 1:]), xp.cos(q[:, 1:]), xp.clip(v, -10, 10),
+                               xp.clip(ex[:, 3:4], -10, 10)], axis=1)
 
-    def outcome(self, q, v, ex, x_before, actions, dt, obs):
+    def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
         x, y = ex[:, 0], ex[:, 2]
         term = y <= 1
         v1, v2 = v[:, 1], v[:, 2]
         dist_penalty = 0.01 * x**2 + (y - 2) ** 2
         vel_penalty = 1e-3 * v1**2 + 5e-3 * v2**2
-        return 10.0 * (~term) - dist_penalty - vel_penalty, term
+        return xp.where(term, 0.0, 10.0) - dist_penalty - vel_penalty, term
 
 
 class HalfCheetahV5(Kernel):
     noise_scale = 0.1
     qvel_gaussian = True
 
-    def observe(self, q, v, ex):
-        return np.concatenate([q[:, 1:], v], axis=1)
+    def observe(self, q, v, ex, xp=np):
+        return xp.concatenate([q[:, 1:], v], axis=1)
 
-    def outcome(self, q, v, ex, x_before, actions, dt, obs):
-        reward = (q[:, 0] - x_before) / dt - 0.1 * np.sum(np.square(actions), axis=1)
-        return reward, np.zeros(len(q), dtype=bool)
+    def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
+        reward = (q[:, 0] - x_before) / dt - 0.1 * xp.sum(xp.square(actions), axis=1)
+        return reward, xp.zeros(q.shape[0], dtype=bool)
 
 
 class HopperV5(Kernel):
@@ -83,27 +85,27 @@ class HopperV5(Kernel):
     def __init__(self, terminate_when_unhealthy: bool = True):
         self.terminate = terminate_when_unhealthy
 
-    def observe(self, q, v, ex):
-        return np.concatenate([q[:, 1:], np.clip(v, -10, 10)], axis=1)
+    def observe(self, q, v, ex, xp=np):
+        return xp.concatenate([q[:, 1:], xp.clip(v, -10, 10)], axis=1)
 
-    def outcome(self, q, v, ex, x_before, actions, dt, obs):
+    def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
         z, angle = q[:, 1], q[:, 2]
-        state = np.concatenate([q, v], axis=1)[:, 2:]
-        healthy = (np.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < np.inf)
+        state = xp.concatenate([q, v], axis=1)[:, 2:]
+        healthy = (xp.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < xp.inf)
                    & (-0.2 < angle) & (angle < 0.2))
-        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * np.sum(np.square(actions), axis=1)
-        return reward, (~healthy if self.terminate else np.zeros(len(q), dtype=bool))
+        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)
+        return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
 
 
 class PointMazeV0(Kernel):
     """nsbench's own maze (envs/point_maze.py states it; this restates it over a batch)."""
     noise_scale = point_maze.RESET_NOISE
 
-    def observe(self, q, v, ex):
-        return np.concatenate([q, v], axis=1)
+    def observe(self, q, v, ex, xp=np):
+        return xp.concatenate([q, v], axis=1)
 
-    def outcome(self, q, v, ex, x_before, actions, dt, obs):
-        return point_maze.outcome(q)
+    def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
+        return point_maze.outcome(q, xp)
 
 
 KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5": InvertedDoublePendulumV5,
