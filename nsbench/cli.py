@@ -11,6 +11,7 @@ from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
+from hydra.core.plugins import Plugins
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
@@ -20,6 +21,12 @@ from nsbench.envs.parallel import WorkerLost
 from nsbench.lock import RunLocked
 from nsbench.runner import run
 from nsbench.stopping import Interrupted
+
+# launcher=fleet: registered here because Hydra's plugin scan does not see packages of an
+# editable install under the hydra_plugins namespace (a wheel's it sees; registering twice is a no-op)
+from hydra_plugins.nsbench_fleet_launcher.fleet_launcher import FleetLauncher  # noqa: E402
+
+Plugins.instance().register(FleetLauncher)
 
 log = logging.getLogger("nsbench")
 TASK_STARTED = False  # set once Hydra hands us a config: errors before that are config errors

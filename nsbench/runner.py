@@ -33,58 +33,95 @@ def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
 
 
 def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
-    digest = config_hash(cfg)
-    info = results.read_run_json(run_dir)
-    if info and info.get("status") == "complete" and info.get("config_hash") == digest:
-        log.info(f"{label}already complete: {run_dir}")
-        return info
-
-    evaluator = build.make_evaluator(cfg)
-    trainer = build.make_trainer(cfg, evaluator)
-    checkpoints = CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]), digest)
-    resumed = bool(info and info.get("config_hash") == digest) and checkpoints.resume()
-    if resumed:
-        log.info(f"{label}resuming {run_dir} at generation {len(trainer.history)}")
-    writer = results.RunWriter(run_dir, trainer.generations, digest)
-    if resumed:
-        writer.rewrite(trainer.history)
-    recorder = build.make_recorder(cfg, run_dir, evaluator)
-    callbacks = [writer, checkpoints] + ([recorder] if recorder else [])
-    behaviors = None
-    if cfg.get("save_behaviors"):
-        behaviors = BehaviorLog(run_dir, evaluator.bc_dim, int(cfg["checkpoint_every"]),
-                                start=len(trainer.history) if resumed else 0)
-        callbacks.append(behaviors)
-    if not cfg["quiet"]:
-        callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
-    stop = StopOnSignal(checkpoints.save_now, label)
-    trainer.callbacks = callbacks + list(extra_callbacks) + [stop]
+    done = completed(cfg, run_dir, label)
+    if done is not None:
+        return done
+    session = RunSession(cfg, run_dir, label, build.make_evaluator(cfg), owns_evaluator=True)
+    stop = StopOnSignal(session.checkpoints.save_now, label)
+    session.trainer.callbacks += list(extra_callbacks) + [stop]
     try:
         with stop:
-            trainer.run()
-    except Interrupted as exc:
-        writer.fail(str(exc), status="interrupted")
-        raise
-    except KeyboardInterrupt:
-        writer.fail("stopped at once (a second Ctrl-C); the same command resumes from the last checkpoint",
-                    status="interrupted")
-        raise
+            session.trainer.run()
     except BaseException as exc:
-        writer.fail(f"{type(exc).__name__}: {exc}")
+        session.abort(exc)
         raise
-    finally:
-        if behaviors is not None:
-            behaviors.save()
-        if recorder is not None:
-            recorder.close()
-        evaluator.close()
-    info = writer.finish(trainer.history)
-    checkpoints.discard()
-    if cfg.get("plot", True):
-        from nsbench.viz.curve import plot_run
+    return session.complete()
 
-        plot_run(run_dir, f"{cfg['env']['name']} / {cfg['method']['name']} / seed {cfg['seed']} "
-                          f"({cfg['generations']} generations)")
-    log.info(f"{label}complete: final performance {info['final_performance']:.1f} "
-             f"({results.FINAL_DEFINITION}); results in {run_dir}")
-    return info
+
+def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
+    """run.json if the folder already holds this config's complete result (a relaunch trains nothing)."""
+    info = results.read_run_json(run_dir)
+    if info and info.get("status") == "complete" and info.get("config_hash") == config_hash(cfg):
+        log.info(f"{label}already complete: {run_dir}")
+        return info
+    return None
+
+
+class RunSession:
+    """One run's trainer and the writers around it, resumed from its checkpoint if it has one:
+    metrics.csv and run.json, checkpoints, the recorder, the behaviour log, the progress line.
+    A lone run (run() above) and a fleet (fleet.py, many runs stepped together) both drive one;
+    the caller steps the trainer, then calls complete() or abort()."""
+
+    def __init__(self, cfg: dict, run_dir: Path, label: str, evaluator, owns_evaluator: bool):
+        self.cfg, self.run_dir, self.label = cfg, Path(run_dir), label
+        self.evaluator, self.owns_evaluator = evaluator, owns_evaluator
+        digest = config_hash(cfg)
+        info = results.read_run_json(run_dir)
+        self.trainer = trainer = build.make_trainer(cfg, evaluator)
+        self.checkpoints = CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]), digest)
+        resumed = bool(info and info.get("config_hash") == digest) and self.checkpoints.resume()
+        if resumed:
+            log.info(f"{label}resuming {run_dir} at generation {len(trainer.history)}")
+        self.writer = results.RunWriter(run_dir, trainer.generations, digest)
+        if resumed:
+            self.writer.rewrite(trainer.history)
+        self.recorder = build.make_recorder(cfg, run_dir, evaluator)
+        callbacks = [self.writer, self.checkpoints] + ([self.recorder] if self.recorder else [])
+        self.behaviors = None
+        if cfg.get("save_behaviors"):
+            self.behaviors = BehaviorLog(run_dir, evaluator.bc_dim, int(cfg["checkpoint_every"]),
+                                         start=len(trainer.history) if resumed else 0)
+            callbacks.append(self.behaviors)
+        if not cfg["quiet"]:
+            callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
+        trainer.callbacks = callbacks
+
+    @property
+    def done(self) -> bool:
+        return len(self.trainer.history) >= self.trainer.generations
+
+    def _close(self) -> None:
+        if self.behaviors is not None:
+            self.behaviors.save()
+        if self.recorder is not None:
+            self.recorder.close()
+        if self.owns_evaluator:
+            self.evaluator.close()
+
+    def abort(self, exc: BaseException) -> None:
+        """run.json says why the run stopped (interrupted runs resume from their checkpoint)."""
+        try:
+            if isinstance(exc, Interrupted):
+                self.writer.fail(str(exc), status="interrupted")
+            elif isinstance(exc, KeyboardInterrupt):
+                self.writer.fail("stopped at once (a second Ctrl-C); the same command resumes from the last "
+                                 "checkpoint", status="interrupted")
+            else:
+                self.writer.fail(f"{type(exc).__name__}: {exc}")
+        finally:
+            self._close()
+
+    def complete(self) -> dict:
+        self._close()
+        cfg, run_dir = self.cfg, self.run_dir
+        info = self.writer.finish(self.trainer.history)
+        self.checkpoints.discard()
+        if cfg.get("plot", True):
+            from nsbench.viz.curve import plot_run
+
+            plot_run(run_dir, f"{cfg['env']['name']} / {cfg['method']['name']} / seed {cfg['seed']} "
+                              f"({cfg['generations']} generations)")
+        log.info(f"{self.label}complete: final performance {info['final_performance']:.1f} "
+                 f"({results.FINAL_DEFINITION}); results in {run_dir}")
+        return info

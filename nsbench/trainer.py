@@ -39,6 +39,16 @@ def _finite(g: int, what: str, value):
 
 
 @dataclass
+class Pending:
+    """A generation between ask and tell: the evaluator's arguments and what tell needs back."""
+    generation: int
+    t0: float
+    eps: np.ndarray
+    args: tuple      # (params (m, P), reset_seeds (m,))
+    kwargs: dict     # noise_seeds, obs_norm, track_obs, generation, keep_qpos
+
+
+@dataclass
 class Trainer:
     es: ES
     evaluate: Callable[..., Rollouts]  # evaluator.run
@@ -55,9 +65,32 @@ class Trainer:
     history: list = field(default_factory=list)
 
     def step(self, g: int) -> dict:
+        pending = self.ask(g)
+        t = time.perf_counter()
+        out = self.evaluate(*pending.args, **pending.kwargs)
+        return self.tell(pending, out, time.perf_counter() - t)
+
+    def ask(self, g: int) -> "Pending":
+        """Generation g's episodes to run: every member's (theta + sigma eps_i) and the centre's
+        (the last row), each with its own seeds. A fleet (fleet.py) runs many runs' episodes in
+        one evaluator call between ask and tell."""
         t0 = time.perf_counter()
         eps = self.es.ask(g)                                        # eps_i ~ N(0, I), mirrored
-        out, t_eval = self._roll_out(g, eps)                        # episodes of theta + sigma eps_i, and theta
+        n = self.es.population
+        params = np.vstack([self.es.candidates(eps), self.es.theta[None, :]])
+        reset_seeds = seeding.member_seeds(self.seed, g, n, seeding.ENV_RESET)
+        noise_seeds = None
+        if self.stochastic:
+            noise_seeds = seeding.member_seeds(self.seed, g, n, seeding.ACTION_NOISE)
+            if self.centre_action == "mean":
+                noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
+        kwargs = dict(noise_seeds=noise_seeds, obs_norm=self.normalizer.stats(), track_obs=self.normalizer.enabled,
+                      generation=g, **({"keep_qpos": True} if self._wants_qpos(g) else {}))
+        return Pending(g, t0, eps, (params, reset_seeds), kwargs)
+
+    def tell(self, pending: "Pending", out: Rollouts, t_eval: float) -> dict:
+        """The rest of generation g, given its episodes."""
+        g, eps = pending.generation, pending.eps
         pop, centre = out.split(self.es.population)
         centre_return = _finite(g, "centre return", float(centre.returns[0]))
         novelty = self.scorer.score(pop.behaviors)                  # N_i against the archive
@@ -70,29 +103,12 @@ class Trainer:
         self.pressure.update(centre_return)                         # adapt w
         self.env_steps += int(out.steps.sum())
         metrics = summarize(g, self.env_steps, centre, pop.returns, novelty if self.scorer.enabled else None,
-                            bad, w, loss, self.pressure.best, t_eval, time.perf_counter() - t0)
+                            bad, w, loss, self.pressure.best, t_eval, time.perf_counter() - pending.t0)
         self.history.append(metrics)
         record = GenerationRecord(g, metrics, pop, centre, novelty, self.scorer.archive_data())
         for cb in self.callbacks:
             cb.on_generation(record)
         return metrics
-
-    def _roll_out(self, g: int, eps: np.ndarray) -> tuple[Rollouts, float]:
-        """Every member's episode and the centre's (the last row), each with its own seeds."""
-        n = self.es.population
-        params = np.vstack([self.es.candidates(eps), self.es.theta[None, :]])
-        reset_seeds = seeding.member_seeds(self.seed, g, n, seeding.ENV_RESET)
-        noise_seeds = None
-        if self.stochastic:
-            noise_seeds = seeding.member_seeds(self.seed, g, n, seeding.ACTION_NOISE)
-            if self.centre_action == "mean":
-                noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
-        stats = self.normalizer.stats()
-        extra = {"keep_qpos": True} if self._wants_qpos(g) else {}
-        t = time.perf_counter()
-        out = self.evaluate(params, reset_seeds, noise_seeds=noise_seeds, obs_norm=stats,
-                            track_obs=self.normalizer.enabled, generation=g, **extra)
-        return out, time.perf_counter() - t
 
     def _wants_qpos(self, g: int) -> bool:
         """A callback with wants_qpos(g) true (the recorder's 3-D replay) gets every member's

@@ -109,7 +109,10 @@ class ParallelEvaluator:
         jobs = {}
         for w, idx in enumerate(parts):
             ns = None if noise_seeds is None else np.asarray(noise_seeds)[idx]
-            jobs[w] = ((params[idx], np.asarray(reset_seeds)[idx]), {"noise_seeds": ns, "obs_norm": obs_norm,
+            norm = obs_norm
+            if norm is not None and np.ndim(norm[0]) == 2:  # per-member statistics (a fleet's runs)
+                norm = (norm[0][idx], norm[1][idx])
+            jobs[w] = ((params[idx], np.asarray(reset_seeds)[idx]), {"noise_seeds": ns, "obs_norm": norm,
                                                                      "track_obs": track_obs, "keep_qpos": keep_qpos})
             self._send(w, jobs[w])
         results, deaths = {}, 0

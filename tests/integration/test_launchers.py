@@ -1,13 +1,18 @@
 """The same smoke sweep through Hydra's launchers gives the same metrics as a sequential run."""
 
 import importlib.util
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import pandas as pd
 import pytest
 
 from nsbench import results
 from nsbench.metrics import TIMING
-from tests.helpers import run_cli
+from tests.helpers import ROOT, run_cli
 
 
 def sweep(tmp_path, launcher):
@@ -23,6 +28,7 @@ def sweep(tmp_path, launcher):
     ("local", "hydra_plugins.hydra_joblib_launcher"),
     ("submitit_local", "hydra_plugins.hydra_submitit_launcher"),
     ("ray", "hydra_plugins.hydra_ray_launcher"),
+    ("fleet", "hydra_plugins.nsbench_fleet_launcher"),
 ])
 def test_launcher_matches_sequential(tmp_path, launcher, module):
     if importlib.util.find_spec(module.split(".")[0]) is None or importlib.util.find_spec(module) is None:
@@ -33,3 +39,32 @@ def test_launcher_matches_sequential(tmp_path, launcher, module):
     how = ["hydra.launcher", "workers"]  # how the jobs ran (a launcher pins one worker per job), not what
     pd.testing.assert_frame_equal(base.drop(columns=how, errors="ignore"), other.drop(columns=how, errors="ignore"),
                                   check_like=True)
+
+
+FLEET = ["-m", "env=half_cheetah", "method=es,nsr_knn", "seed=0", "budget=smoke", "rerun=off", "quiet=true",
+         "generations=10", "checkpoint_every=2", "es.population=20"]
+
+
+def test_fleet_sweep_killed_then_relaunched_resumes_every_run_and_matches_basic(tmp_path):
+    """launcher=fleet: one process for the sweep; SIGKILL mid-way; the same command resumes every
+    run from its checkpoint and ends where the basic launcher's sweep ends; a third launch trains nothing."""
+    run_cli(*FLEET, "launcher=basic", f"hydra.sweep.dir={tmp_path / 'basic'}")
+    d = tmp_path / "fleet"
+    args = [sys.executable, "-m", "nsbench", *FLEET, "launcher=fleet", f"hydra.sweep.dir={d}"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 180
+    while time.time() < deadline and len(list(d.glob("*/checkpoint.pt"))) < 2:
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert len(list(d.glob("*/checkpoint.pt"))) == 2, "no checkpoints before the kill; make the runs longer"
+    again = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
+    assert again.stdout.count("resuming") + again.stderr.count("resuming") == 2
+    a, b = (results.load(p).drop(columns=list(TIMING) + ["hydra.launcher"], errors="ignore") for p in (tmp_path / "basic", d))
+    for df in (a, b):
+        df["run_dir"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
+    assert b["status"].eq("complete").all() and len(b) == 2 * 10
+    pd.testing.assert_frame_equal(a.sort_values(["run_dir", "generation"]).reset_index(drop=True),
+                                  b.sort_values(["run_dir", "generation"]).reset_index(drop=True), check_like=True)
+    third = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
+    assert (third.stdout + third.stderr).count("already complete") == 2

@@ -1,0 +1,206 @@
+"""Many runs of one task stepped together: each generation, every run's episodes go to one
+evaluator call (one batch of worlds), then each run takes its own episodes back.
+
+Why: one run's 51 episodes cannot fill a GPU, a sweep's grid points can (backend=mjx). On the
+CPU backends a fleet is one process with one set of workers instead of a process per run.
+Each run keeps its own ES, reward pressure, novelty scorer, RNG streams and run folder (a
+runner.RunSession, as a lone run has), so its numbers are those of the same run alone: every
+member's episode depends only on its own row (tests/test_fleet.py checks it bit for bit on CPU).
+
+Runs are grouped by what the evaluator is built from (task, backend, policy shape, BC); runs of
+one group may be at different generations (resumed from different checkpoints) and finish at
+different times. `launcher=fleet` (hydra_plugins/nsbench_fleet_launcher) calls run_fleet.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from nsbench import build
+from nsbench.config import complete, upgrade, validate
+from nsbench.lock import RunLock, RunLocked
+from nsbench.records import Rollouts
+from nsbench.runner import RunSession, completed
+from nsbench.stopping import Interrupted, StopOnSignal
+
+log = logging.getLogger("nsbench")
+
+
+@dataclass
+class FleetJob:
+    cfg: dict
+    run_dir: Path
+    label: str = ""
+    result: object = None        # run.json (a dict), or the exception the run ended with
+    session: RunSession | None = field(default=None, repr=False)
+    lock: RunLock | None = field(default=None, repr=False)
+
+
+def evaluator_key(cfg: dict) -> str:
+    """What the evaluator of a run is built from: runs with the same key share one."""
+    keep = {k: cfg[k] for k in ("env", "backend", "policy", "behavior", "workers")}
+    keep["obs_norm"] = cfg["es"]["obs_norm"]  # a run without normalisation must not be clipped as one with it
+    return json.dumps(keep, sort_keys=True, default=str)
+
+
+def prepare(jobs: list[FleetJob]) -> list[FleetJob]:
+    """Upgrade and validate every config first: a bad grid point stops the fleet before anything
+    runs (ConfigError), as it stops a lone run."""
+    for job in jobs:
+        cfg, notices = upgrade(job.cfg)
+        for notice in notices:
+            log.warning(f"{job.label}{notice}")
+        validate(cfg)
+        job.cfg = complete(cfg)
+    return jobs
+
+
+def run_fleet(jobs: list[FleetJob], on_done=None) -> list[FleetJob]:
+    """Run every job (skip the complete ones, resume the checkpointed ones); on_done(job) as each
+    one ends. A run that fails is marked failed in its folder and the others go on; a signal
+    stops every run after the generation in progress, each with its checkpoint written."""
+    groups: dict[str, list[FleetJob]] = {}
+    for job in prepare(jobs):
+        groups.setdefault(evaluator_key(job.cfg), []).append(job)
+    for group in groups.values():
+        _run_group(group, on_done or (lambda job: None))
+    return jobs
+
+
+def _run_group(group: list[FleetJob], on_done) -> None:
+    active, evaluator = [], None
+    try:
+        for job in group:
+            try:
+                job.lock = RunLock(job.run_dir).acquire()
+            except RunLocked as exc:  # another launch runs this point: skip it, run the rest
+                log.warning(f"{job.label}skipped: {exc}")
+                job.result = exc
+                on_done(job)
+                continue
+            job.result = completed(job.cfg, job.run_dir, job.label)
+            if job.result is not None:
+                _release(job, on_done)
+                continue
+            evaluator = evaluator or build.make_evaluator(job.cfg)  # a failure here stops the fleet
+            try:
+                job.session = RunSession(job.cfg, job.run_dir, job.label, evaluator, owns_evaluator=False)
+            except Exception as exc:
+                _fail(job, exc, on_done)
+                continue
+            active.append(job)
+        if active:
+            log.info(f"fleet: {len(active)} runs of {active[0].cfg['env']['name']} stepped together "
+                     f"(backend={active[0].cfg['backend']})")
+        _step_all(active, evaluator, on_done)
+    except BaseException as exc:
+        for job in group:
+            if job.result is None and job.session is not None:
+                job.session.abort(exc)
+            if job.result is None:
+                job.result = exc
+            if job.lock is not None:
+                _release(job, on_done)
+        raise
+    finally:
+        if evaluator is not None:
+            evaluator.close()
+
+
+def _step_all(active: list[FleetJob], evaluator, on_done) -> None:
+    stop = StopOnSignal(lambda: None, "fleet: ")  # only its flag: the checkpoints are written below
+    with stop:
+        while active:
+            for job in active:
+                if job.session.done:
+                    _finish(job, on_done)
+            active = [job for job in active if job.result is None]
+            if active and stop.signum is not None:
+                _interrupt(active, stop.signum, on_done)
+                raise Interrupted(stop.signum, len(active[0].session.trainer.history) - 1)
+            if active:
+                active = _generation(active, evaluator, on_done)
+
+
+def _generation(active: list[FleetJob], evaluator, on_done) -> list[FleetJob]:
+    """One generation of every active run through one evaluator call; returns the runs that go on."""
+    pending = [job.session.trainer.ask(len(job.session.trainer.history)) for job in active]
+    sizes = [len(p.args[0]) for p in pending]
+    t = time.perf_counter()
+    out = evaluator.run(*_joined_args(pending), **_joined_kwargs(pending, sizes))
+    t_eval = time.perf_counter() - t
+    bounds = np.cumsum([0] + sizes)
+    going = []
+    for job, p, lo, hi in zip(active, pending, bounds[:-1], bounds[1:]):
+        part = out.take(slice(lo, hi))
+        if not p.kwargs.get("keep_qpos"):
+            part.qpos = None  # kept for another run's replay: not this run's to log
+        try:
+            job.session.trainer.tell(p, part, t_eval)
+        except Exception as exc:  # this run fails (a NaN, say); the fleet goes on
+            _fail(job, exc, on_done)
+            continue
+        going.append(job)
+    return going
+
+
+def _joined_args(pending):
+    return np.vstack([p.args[0] for p in pending]), np.concatenate([p.args[1] for p in pending])
+
+
+def _joined_kwargs(pending, sizes) -> dict:
+    """Per-member arguments joined row by row; a run's observation statistics repeated over its rows."""
+    kw = [p.kwargs for p in pending]
+    noise = None
+    if any(k["noise_seeds"] is not None for k in kw):
+        noise = np.concatenate([k["noise_seeds"] if k["noise_seeds"] is not None else np.full(n, -1)
+                                for k, n in zip(kw, sizes)])
+    norm = None
+    if kw[0]["obs_norm"] is not None:  # the group shares es.obs_norm, so all or none have statistics
+        norm = tuple(np.concatenate([np.broadcast_to(k["obs_norm"][i], (n, len(k["obs_norm"][i])))
+                                     for k, n in zip(kw, sizes)]) for i in (0, 1))
+    return dict(noise_seeds=noise, obs_norm=norm, track_obs=any(k["track_obs"] for k in kw),
+                keep_qpos=any(k.get("keep_qpos") for k in kw), generation=kw[0]["generation"])
+
+
+def _finish(job: FleetJob, on_done) -> None:
+    try:
+        job.result = job.session.complete()
+    except Exception as exc:
+        job.result = exc
+        log.error(f"{job.label}FAILED {job.run_dir}: {type(exc).__name__}: {exc}")
+    _release(job, on_done)
+
+
+def _fail(job: FleetJob, exc: Exception, on_done) -> None:
+    log.error(f"{job.label}FAILED {job.run_dir}: {type(exc).__name__}: {exc}")
+    if job.session is not None:
+        job.session.abort(exc)
+    else:  # as a lone run's: the traceback beside whatever the folder already holds
+        Path(job.run_dir, "error.txt").write_text("".join(traceback.format_exception(exc)))
+    job.result = exc
+    _release(job, on_done)
+
+
+def _interrupt(active: list[FleetJob], signum: int, on_done) -> None:
+    for job in active:
+        trainer = job.session.trainer
+        job.session.checkpoints.save_now()
+        exc = Interrupted(signum, len(trainer.history) - 1)
+        job.session.abort(exc)
+        job.result = exc
+        _release(job, on_done)
+
+
+def _release(job: FleetJob, on_done) -> None:
+    if job.lock is not None:
+        job.lock.release()
+        job.lock = None
+    on_done(job)
