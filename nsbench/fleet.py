@@ -62,19 +62,21 @@ def prepare(jobs: list[FleetJob]) -> list[FleetJob]:
     return jobs
 
 
-def run_fleet(jobs: list[FleetJob], on_done=None) -> list[FleetJob]:
+def run_fleet(jobs: list[FleetJob], on_done=None, timings: list | None = None) -> list[FleetJob]:
     """Run every job (skip the complete ones, resume the checkpointed ones); on_done(job) as each
     one ends. A run that fails is marked failed in its folder and the others go on; a signal
-    stops every run after the generation in progress, each with its checkpoint written."""
+    stops every run after the generation in progress, each with its checkpoint written.
+    timings: gets (runs, seconds of the fleet generation, seconds of its evaluator call) per
+    fleet generation (the bench's share outside the physics)."""
     groups: dict[str, list[FleetJob]] = {}
     for job in prepare(jobs):
         groups.setdefault(evaluator_key(job.cfg), []).append(job)
     for group in groups.values():
-        _run_group(group, on_done or (lambda job: None))
+        _run_group(group, on_done or (lambda job: None), timings)
     return jobs
 
 
-def _run_group(group: list[FleetJob], on_done) -> None:
+def _run_group(group: list[FleetJob], on_done, timings) -> None:
     active, evaluator = [], None
     try:
         for job in group:
@@ -99,7 +101,7 @@ def _run_group(group: list[FleetJob], on_done) -> None:
         if active:
             log.info(f"fleet: {len(active)} runs of {active[0].cfg['env']['name']} stepped together "
                      f"(backend={active[0].cfg['backend']})")
-        _step_all(active, evaluator, on_done)
+        _step_all(active, evaluator, on_done, timings)
     except BaseException as exc:
         for job in group:
             if job.result is None and job.session is not None:
@@ -114,7 +116,7 @@ def _run_group(group: list[FleetJob], on_done) -> None:
             evaluator.close()
 
 
-def _step_all(active: list[FleetJob], evaluator, on_done) -> None:
+def _step_all(active: list[FleetJob], evaluator, on_done, timings) -> None:
     stop = StopOnSignal(lambda: None, "fleet: ")  # only its flag: the checkpoints are written below
     with stop:
         while active:
@@ -126,11 +128,15 @@ def _step_all(active: list[FleetJob], evaluator, on_done) -> None:
                 _interrupt(active, stop.signum, on_done)
                 raise Interrupted(stop.signum, len(active[0].session.trainer.history) - 1)
             if active:
-                active = _generation(active, evaluator, on_done)
+                t, runs = time.perf_counter(), len(active)
+                active, t_eval = _generation(active, evaluator, on_done)
+                if timings is not None:
+                    timings.append((runs, time.perf_counter() - t, t_eval))
 
 
-def _generation(active: list[FleetJob], evaluator, on_done) -> list[FleetJob]:
-    """One generation of every active run through one evaluator call; returns the runs that go on."""
+def _generation(active: list[FleetJob], evaluator, on_done) -> tuple[list[FleetJob], float]:
+    """One generation of every active run through one evaluator call; returns the runs that go
+    on and the seconds of the call."""
     pending = [job.session.trainer.ask(len(job.session.trainer.history)) for job in active]
     sizes = [len(p.args[0]) for p in pending]
     t = time.perf_counter()
@@ -148,7 +154,7 @@ def _generation(active: list[FleetJob], evaluator, on_done) -> list[FleetJob]:
             _fail(job, exc, on_done)
             continue
         going.append(job)
-    return going
+    return going, t_eval
 
 
 def _joined_args(pending):

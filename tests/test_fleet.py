@@ -81,3 +81,15 @@ def test_a_bad_grid_point_stops_the_fleet_before_anything_runs(tmp_path):
     with pytest.raises(ConfigError, match="generations"):
         run_fleet([FleetJob(good, tmp_path / "good"), FleetJob(bad, tmp_path / "bad")])
     assert not (tmp_path / "good").exists()
+
+
+def test_on_mjx_a_run_in_a_fleet_matches_the_same_run_alone_on_mjx(tmp_path):
+    pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
+    cfgs = [_config("env=inverted_pendulum", "backend=mjx", f"method={m}", f"seed={s}")
+            for s, m in enumerate(["es", "nsr_knn"])]
+    for i, cfg in enumerate(cfgs):
+        runner.run(cfg, tmp_path / f"alone{i}")
+    run_fleet([FleetJob(cfg, tmp_path / f"fleet{i}") for i, cfg in enumerate(cfgs)])
+    for i in range(len(cfgs)):
+        a, b = _metrics(tmp_path / f"alone{i}"), _metrics(tmp_path / f"fleet{i}")
+        pd.testing.assert_frame_equal(b, a, check_exact=True)

@@ -13,12 +13,14 @@ from pathlib import Path
 
 import nsbench.bench as bench
 from nsbench.bench.evaluation import bench_evaluation
+from nsbench.bench.fleet import bench_fleet
 from nsbench.bench.generation import bench_generation
 from nsbench.bench.novelty import bench_novelty
 from nsbench.bench.peers import evotorch, stop_ray
 
 TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
-PARTS = ("generation", "evaluation", "novelty")
+PARTS = ("generation", "evaluation", "novelty", "fleet", "mjx")
+DEFAULT_PARTS = ("generation", "evaluation", "novelty", "fleet")  # mjx: make bench-gpu (the gpu extra)
 
 
 def write_json(out: Path, part: str, rows, args) -> Path:
@@ -75,12 +77,56 @@ def run_novelty(args) -> list[dict]:
     return rows
 
 
+def run_fleet_part(args) -> list[dict]:
+    row = bench_fleet(workers=args.workers)
+    print(f"\n# launcher=fleet vs launcher=basic, backend=mujoco: {row['runs']} HalfCheetah runs x "
+          f"{row['generations']} generations, workers={row['workers']}, median of 3 alternated")
+    print(f"basic {row['basic_s']:.1f}s, fleet {row['fleet_s']:.1f}s: fleet/basic {row['fleet_over_basic']:.3f} "
+          "(target <= 1.05)")
+    print(json.dumps(row))
+    return [row]
+
+
+def run_mjx(args) -> list[dict]:
+    from nsbench.bench import mjx
+
+    info = mjx.device_info()
+    on_cpu = info["jax_backend"] == "cpu"
+    fleets = [int(k) for k in (args.fleets or ("1,2" if on_cpu else "1,10,100")).split(",")]
+    horizon = args.horizon or (100 if on_cpu else 1000)
+    print(f"\n# backend=mjx on {info['device']} (JAX {info['jax']}, {info['jax_backend']}): n={mjx.POPULATION}, "
+          f"{horizon}-step episodes, k runs = k x {mjx.POPULATION + 1} worlds, median of {args.repeats}"
+          + ("; JAX on the CPU: sizes for a 2-core machine, nothing here measures a GPU" if on_cpu else ""))
+    print(f"{'task':<14}{'runs':>6}{'worlds':>8}{'s/gen':>9}{'member steps/s':>16}{'compile':>9}{'peak dev MiB':>14}")
+    rows = []
+    for name in args.tasks.split(","):
+        for r in mjx.bench_worlds(name, *TASKS[name], fleets, horizon, args.repeats):
+            r.update(info)
+            peak = "-" if r["peak_device_mib"] is None else f"{r['peak_device_mib']:.0f}"
+            print(f"{name:<14}{r['runs']:>6}{r['worlds']:>8}{r['s_per_gen']:>8.2f}s{r['member_steps_per_s']:>16,.0f}"
+                  f"{r['compile_s']:>8.0f}s{peak:>14}")
+            rows.append(r)
+    share = mjx.fleet_share("hopper", fleets[-1], horizon)
+    print(f"# a real fleet of {share['runs']} Hopper NSR-AE runs: {share['fleet_generation_s']:.2f}s per generation, "
+          f"{100 * share['outside_physics_share']:.1f}% outside the physics (ES, novelty, AE, logging; target <= 20%)")
+    proj = mjx.project(rows, share["outside_physics_share"])
+    print(f"# projected at the paper's budget on this device: make fig5 {proj['fig5_paper_h']:.1f} h, Figs 1-2 "
+          f"{proj['figs1_2_paper_h']:.1f} h (1000-step episodes throughout: an upper bound; the pendulums at "
+          "Hopper's cost)")
+    summary = {"fleet_share": share, "projection_h": proj, **info}
+    for r in rows + [summary]:
+        print(json.dumps(r))
+    return rows + [summary]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m nsbench.bench", description=bench.__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=7, help="floor/nsbench pairs per task (the naive loop: half)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--tasks", default="half_cheetah,hopper")
-    ap.add_argument("--parts", default=",".join(PARTS), help=f"comma-separated subset of: {', '.join(PARTS)}")
+    ap.add_argument("--parts", default=",".join(DEFAULT_PARTS), help=f"comma-separated subset of: {', '.join(PARTS)}")
+    ap.add_argument("--fleets", help="mjx: runs per fleet, e.g. 1,10,100 (default; 1,2 on JAX's CPU backend)")
+    ap.add_argument("--horizon", type=int, help="mjx: episode steps (default 1000; 100 on JAX's CPU backend)")
     ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
     ap.add_argument("--profile", metavar="PATH", help="write a pyinstrument profile of the whole-generation run")
     ap.add_argument("--out", default="results/bench", help="folder for <part>.json (default: results/bench)")
@@ -98,6 +144,10 @@ def main(argv=None):
         write_json(out, "evaluation", run_evaluation(args), args)
     if "novelty" in parts:
         print(f"# written to {write_json(out, 'novelty', run_novelty(args), args)}")
+    if "fleet" in parts:
+        write_json(out, "fleet", run_fleet_part(args), args)
+    if "mjx" in parts:
+        print(f"# written to {write_json(out, 'mjx', run_mjx(args), args)}")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\n# peak RSS of the bench process: {rss:.0f} MiB")
 
