@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report browse browse-web clean-venv
+.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
@@ -84,3 +84,5 @@ $(BIN)/.bench-installed: $(BIN)/.installed
 
 bench: $(BIN)/.bench-installed  ## speed and memory: ratios measured side by side (README, "Performance")
 	$(PYTHON) -m nsbench.bench --out $(RESULTS)/bench $(ARGS)
+bench-gpu: $(BIN)/.installed    ## backend=mjx at fleets of 1, 10, 100 runs and the paper-budget projection
+	$(PYTHON) -m nsbench.bench --parts mjx --out $(RESULTS)/bench $(ARGS)

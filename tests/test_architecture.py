@@ -19,7 +19,7 @@ FLOORS = [
      "nsbench.viz.curve",
      "nsbench.viz.rerun_recorder", "nsbench.viz.bodies", "nsbench.viz.plots", "nsbench.config"],
     ["nsbench.build"],
-    ["nsbench.runner"],
+    ["nsbench.runner", "nsbench.fleet"],  # one run in one folder; many runs of one task stepped together
     ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.folders", "nsbench.bench"],
     ["nsbench.analysis"],
 ]

@@ -101,7 +101,9 @@ def project(rows: list[dict], share: float) -> dict:
         w = np.array([r["worlds"] for r in measured], float)
         s = np.array([r["s_per_gen"] * 1000 / r["horizon"] for r in measured])  # to 1000-step episodes
         worlds = runs * (POPULATION + 1)
-        if worlds > w.max() and len(w) > 1:  # extend the last segment
+        if len(w) == 1:  # one size measured: proportional to the worlds
+            return float(s[0] * worlds / w[0]) / (1 - share)
+        if worlds > w.max():  # extend the last segment
             slope = (s[-1] - s[-2]) / (w[-1] - w[-2])
             return float(s[-1] + slope * (worlds - w[-1])) / (1 - share)
         return float(np.interp(worlds, w, s)) / (1 - share)

@@ -62,3 +62,18 @@ def test_novelty_part_writes_the_json_the_report_reads(tmp_path):
 def test_a_bad_part_is_one_line_naming_it():
     proc = subprocess.run([sys.executable, "-m", "nsbench.bench", "--parts", "speed"], capture_output=True, text=True)
     assert proc.returncode == 2 and "'speed'" in proc.stderr and "generation, evaluation, novelty" in proc.stderr
+
+
+def test_mjx_projection_adds_up_the_paper_sweeps_from_seconds_per_generation():
+    """make bench-gpu's projection: seconds per 1000-step generation against worlds, interpolated
+    (and extended past the largest fleet measured), times each sweep's fleets and generations."""
+    from nsbench.bench import mjx
+
+    per_world = 1e-3  # a machine whose generation costs 1 ms per world, at any size
+    rows = [{"task": t, "worlds": k * 51, "horizon": 500, "s_per_gen": per_world * k * 51 / 2}
+            for t in ("hopper", "half_cheetah") for k in (1, 10)]
+    proj = mjx.project(rows, share=0.5)
+    fig5 = (3 * 3000 * 20 * 51 + 3000 * 60 * 51) * per_world / 0.5 / 3600  # 60 runs: past the measured 10
+    figs12 = (1000 + 2000 + 2000 + 3000) * 25 * 51 * per_world / 0.5 / 3600
+    assert proj["fig5_paper_h"] == pytest.approx(fig5)
+    assert proj["figs1_2_paper_h"] == pytest.approx(figs12)
