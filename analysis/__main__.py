@@ -20,6 +20,9 @@ from nsbench.analysis import data, fig_aggregate, report
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze"]
 
 
+REPORT_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")
+
+
 def sweep_dirs(sweeps, budget, root="results"):
     return [Path(root) / "sweeps" / s / budget for s in sweeps]
 
@@ -71,7 +74,7 @@ def main(argv=None) -> None:
         draw(args.what, dirs, out, args.variant, args.final)
         return
     every, by_variant = {}, {}
-    for sweep in ("methods", "sparsity", "seq_length", "archive_size"):
+    for sweep in REPORT_SWEEPS:
         d = root / "sweeps" / sweep / args.budget
         every[sweep] = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
     for v in ("paper", "authors"):
@@ -88,7 +91,8 @@ def main(argv=None) -> None:
     grid = report.grid_selection(parts["sparsity"], args.final) if len(parts["sparsity"]) else None
     aggregate = fig_aggregate.tables(parts["methods"], args.final) if len(parts["methods"]) else None
     text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings), args.final, args.variant,
-                         bias=report.selection_bias(data.reference_configurations()), grid=grid, aggregate=aggregate, both=both)
+                         bias=report.selection_bias(data.reference_configurations()), grid=grid, aggregate=aggregate, both=both,
+                         coverage=data.sweep_coverage(root, args.budget, REPORT_SWEEPS))
     root.mkdir(parents=True, exist_ok=True)
     path = root / ("REPORT.md" if args.variant == "paper" else f"REPORT_{args.variant}.md")
     path.write_text(text)

@@ -59,3 +59,32 @@ def final_per_run(metrics: pd.DataFrame, keys: list[str], final: str = "paper") 
 def tasks_in(df: pd.DataFrame) -> list[str]:
     present = set(df["env.name"]) if len(df) else set()
     return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
+
+
+def sweep_coverage(root: Path, budget: str, sweeps) -> pd.DataFrame:
+    """Per sweep: its grid points (from the grid the sweep wrote when it started, else its
+    summary), how many hold a complete result, and so whether a report drawn from it is whole."""
+    import json
+
+    rows = []
+    for sweep in sweeps:
+        d = Path(root) / "sweeps" / sweep / budget
+        names = None
+        if (d / ".progress.json").exists():
+            names = json.loads((d / ".progress.json").read_text())["names"]
+        elif (d / "summary.csv").exists():
+            names = list(pd.read_csv(d / "summary.csv")["grid_point"])
+        folders = [d / n for n in names] if names else sorted(p.parent for p in d.glob("*/run.json"))
+        complete = 0
+        for f in folders:
+            try:
+                info = results.read_run_json(f)
+            except ValueError:
+                info = None
+            complete += bool(info and info.get("status") == "complete")
+        total = len(names) if names else None
+        status = ("not run" if not d.exists() or (not complete and not total) else
+                  "complete" if total and complete == total else "partial")
+        rows.append({"sweep": sweep, "folder": str(d), "grid_points": total if total else "?",
+                     "complete_runs": complete, "status": status})
+    return pd.DataFrame(rows)

@@ -177,7 +177,7 @@ def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
 def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None,
            cost_source: str = "results/bench/novelty.json", final: str = "paper", variant: str = "paper",
            bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
-           both: pd.DataFrame | None = None) -> str:
+           both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}. Differences "
              "are of means over seeds, with 95% Welch t intervals (their coverage holds at few seeds; "
@@ -186,6 +186,14 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              f"contains 0; with fewer than {stats.MIN_SEEDS} runs in an arm it gets *too few seeds*, whatever the "
              "interval. `seeds_needed`: runs per arm at which the interval would exclude 0 if the difference "
              "and spread are what was measured here.", ""]
+    if coverage is not None and len(coverage):
+        lines += ["## The results this report read", "", _md(coverage), ""]
+        short = coverage[coverage["status"] != "complete"]
+        if len(short):
+            lines += [f"**Partial report**: {', '.join(short['sweep'])} "
+                      f"{'is' if len(short) == 1 else 'are'} not complete, so the claims drawn from "
+                      f"{'it' if len(short) == 1 else 'them'} are missing or rest on fewer runs than the sweep "
+                      "defines. Re-running the same `make report` runs only what is missing.", ""]
     for text, table in claim_tables:
         lines += [f"## {text}", "", _md(table), ""]
     if cost is None:

@@ -71,3 +71,27 @@ def test_both_variants_side_by_side():
     both = report.side_by_side({"paper": [("1. AE beats kNN.", t)], "authors": [("1. AE beats kNN.", u)]})
     assert both.iloc[0][["paper", "authors"]].tolist() == ["holds", "inconclusive"]
     assert "side by side" in report.render("smoke", [], None, None, both=both)
+
+
+def test_a_report_from_unfinished_sweeps_says_which_and_is_marked_partial(tmp_path):
+    from nsbench.analysis import data
+
+    def sweep(name, points, done):
+        d = tmp_path / "sweeps" / name / "quick"
+        d.mkdir(parents=True)
+        (d / ".progress.json").write_text(json.dumps({"names": points, "started": 0, "done_at_start": 0}))
+        for p in points:
+            (d / p).mkdir()
+            status = "complete" if p in done else "running"
+            (d / p / "run.json").write_text(json.dumps({"status": status}))
+
+    sweep("methods", ["a", "b"], {"a", "b"})
+    sweep("seq_length", ["a", "b", "c"], {"a"})
+    cov = data.sweep_coverage(tmp_path, "quick", ["methods", "seq_length", "sparsity"]).set_index("sweep")
+    assert cov.loc["methods", ["grid_points", "complete_runs", "status"]].tolist() == [2, 2, "complete"]
+    assert cov.loc["seq_length", ["grid_points", "complete_runs", "status"]].tolist() == [3, 1, "partial"]
+    assert cov.loc["sparsity", "status"] == "not run"
+    text = report.render("quick", [], None, None, coverage=cov.reset_index())
+    assert "**Partial report**: seq_length, sparsity are not complete" in text
+    whole = report.render("quick", [], None, None, coverage=cov.reset_index().iloc[:1])
+    assert "Partial report" not in whole
