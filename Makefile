@@ -44,9 +44,11 @@ RESULTS ?= results
 VARIANT ?= paper
 # FINAL: the definition of final performance, paper | authors (their box plots' value)
 FINAL ?= paper
+# BACKEND: empty (the config's auto) | mujoco | gym | mjx, e.g. make fig5 BUDGET=paper LAUNCHER=fleet BACKEND=mjx
+BACKEND ?=
 # variant=paper is the default and is not passed, so the folders of paper runs keep their names
 SWEEP = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true \
-	$(if $(filter-out paper,$(VARIANT)),variant=$(VARIANT))
+	$(if $(filter-out paper,$(VARIANT)),variant=$(VARIANT)) $(if $(BACKEND),backend=$(BACKEND))
 DRAW = $(PYTHON) -m nsbench.analysis --budget $(BUDGET) --root $(RESULTS) --variant $(VARIANT) --final $(FINAL)
 sweep-%: $(BIN)/.installed
 	$(SWEEP) +sweep=$* hydra.sweep.dir=$(RESULTS)/sweeps/$*/$(BUDGET)
