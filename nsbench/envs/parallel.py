@@ -14,9 +14,11 @@ numpy kernels run serially between the parallel physics steps (measured slower; 
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import multiprocessing as mp
 import signal
+import threading
 from multiprocessing.connection import wait
 
 import numpy as np
@@ -60,6 +62,21 @@ def _death(proc) -> str:
     return f"exit code {code}"
 
 
+@contextlib.contextmanager
+def _forkserver_ignores_stop_signals():
+    """The forkserver (started with the first worker) inherits SIGINT and SIGTERM ignored: a
+    SIGTERM to the whole process group (kill -TERM -PGID, SLURM) must not kill it, because then
+    every worker's sentinel reads as dead, and replacing one fails. The run itself decides when
+    to stop (stopping.py); the workers ignore both signals anyway."""
+    main = threading.current_thread() is threading.main_thread()
+    saved = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
+    try:
+        yield
+    finally:
+        for s, handler in saved.items():
+            signal.signal(s, handler)
+
+
 class ParallelEvaluator:
     def __init__(self, task, workers: int, **kwargs):
         from nsbench.envs.evaluator import PopulationEvaluator
@@ -69,8 +86,9 @@ class ParallelEvaluator:
         self.task, self.kwargs = task, kwargs
         self.ctx = mp.get_context("forkserver")
         self.conns, self.procs = [None] * workers, [None] * workers
-        for w in range(workers):
-            self._start(w, wait_ready=False)
+        with _forkserver_ignores_stop_signals():
+            for w in range(workers):
+                self._start(w, wait_ready=False)
         for c in self.conns:
             c.recv()
 

@@ -3,6 +3,7 @@ members recomputed."""
 
 import os
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -32,6 +33,26 @@ def test_a_killed_worker_is_replaced_and_its_members_recomputed(caplog):
         np.testing.assert_array_equal(out.returns, alone.returns)
         np.testing.assert_array_equal(out.behaviors, alone.behaviors)
         assert ev.procs[1].pid != dead and ev.procs[1].is_alive()
+    finally:
+        ev.close()
+
+
+def test_a_sigterm_to_the_process_group_leaves_the_forkserver_and_the_workers_running():
+    """kill -TERM -PGID (SLURM, the tests' Ctrl-C) reaches the forkserver too; if it died, every
+    worker would read as dead and replacing one would fail mid-generation."""
+    from multiprocessing import forkserver
+
+    params = np.random.default_rng(0).normal(scale=0.3, size=(6, PopulationEvaluator(TASK, 5).policy.n_params))
+    alone = PopulationEvaluator(TASK, 5).run(params, np.arange(6))
+    ev = ParallelEvaluator(TASK, workers=2, behavior_length=5)
+    try:
+        server = forkserver._forkserver._forkserver_pid
+        os.kill(server, signal.SIGTERM)
+        time.sleep(0.3)
+        os.kill(server, 0)  # still there (raises ProcessLookupError if not)
+        out = ev.run(params, np.arange(6))
+        np.testing.assert_array_equal(out.returns, alone.returns)
+        assert all(p.is_alive() for p in ev.procs)
     finally:
         ev.close()
 
