@@ -92,7 +92,7 @@ def main(argv=None) -> None:
     aggregate = fig_aggregate.tables(parts["methods"], args.final) if len(parts["methods"]) else None
     text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings), args.final, args.variant,
                          bias=report.selection_bias(data.reference_configurations()), grid=grid, aggregate=aggregate, both=both,
-                         coverage=data.sweep_coverage(root, args.budget, REPORT_SWEEPS))
+                         coverage=data.sweep_coverage(root, args.budget, REPORT_SWEEPS, args.variant))
     root.mkdir(parents=True, exist_ok=True)
     path = root / ("REPORT.md" if args.variant == "paper" else f"REPORT_{args.variant}.md")
     path.write_text(text)

@@ -61,30 +61,24 @@ def tasks_in(df: pd.DataFrame) -> list[str]:
     return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
 
 
-def sweep_coverage(root: Path, budget: str, sweeps) -> pd.DataFrame:
-    """Per sweep: its grid points (from the grid the sweep wrote when it started, else its
-    summary), how many hold a complete result, and so whether a report drawn from it is whole."""
-    import json
+def sweep_coverage(root: Path, budget: str, sweeps, variant: str = "paper") -> pd.DataFrame:
+    """Per sweep: its whole grid at this budget (composed from its config, so a launch of a subset
+    cannot pass for the whole), how many of those points hold a complete result, and so whether a
+    report drawn from it is whole."""
+    from nsbench.sweep_summary import expected_points
 
     rows = []
     for sweep in sweeps:
         d = Path(root) / "sweeps" / sweep / budget
-        names = None
-        if (d / ".progress.json").exists():
-            names = json.loads((d / ".progress.json").read_text())["names"]
-        elif (d / "summary.csv").exists():
-            names = list(pd.read_csv(d / "summary.csv")["grid_point"])
-        folders = [d / n for n in names] if names else sorted(p.parent for p in d.glob("*/run.json"))
+        names = expected_points(sweep, budget, [] if variant == "paper" else [f"variant={variant}"])
         complete = 0
-        for f in folders:
+        for name in names:
             try:
-                info = results.read_run_json(f)
+                info = results.read_run_json(d / name)
             except ValueError:
                 info = None
             complete += bool(info and info.get("status") == "complete")
-        total = len(names) if names else None
-        status = ("not run" if not d.exists() or (not complete and not total) else
-                  "complete" if total and complete == total else "partial")
-        rows.append({"sweep": sweep, "folder": str(d), "grid_points": total if total else "?",
-                     "complete_runs": complete, "status": status})
+        status = "complete" if complete == len(names) else "partial" if complete else "not run"
+        rows.append({"sweep": sweep, "folder": str(d), "grid_points": len(names), "complete_runs": complete,
+                     "status": status})
     return pd.DataFrame(rows)

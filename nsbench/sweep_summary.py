@@ -46,6 +46,21 @@ def dirname(point: list[str], exclude_keys, item_sep: str = ",", kv_sep: str = "
     return item_sep.join(lines).replace("=", kv_sep)
 
 
+def expected_points(sweep: str, budget: str, overrides=()) -> list[str]:
+    """The run folder names of a sweep's whole grid at a budget, composed from its config as
+    `python -m nsbench +sweep=SWEEP budget=BUDGET OVERRIDES` would launch it (whatever subset
+    an earlier launch ran)."""
+    from hydra import compose, initialize_config_dir
+
+    from nsbench.config.store import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        config = compose(config_name="config", overrides=[f"+sweep={sweep}", f"budget={budget}", *overrides],
+                         return_hydra_config=True)
+    od = config.hydra.job.config.override_dirname
+    return [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]
+
+
 def summarize(config: DictConfig) -> pd.DataFrame:
     sweep_dir = Path(config.hydra.sweep.dir)
     od = config.hydra.job.config.override_dirname

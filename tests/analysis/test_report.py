@@ -74,24 +74,27 @@ def test_both_variants_side_by_side():
 
 
 def test_a_report_from_unfinished_sweeps_says_which_and_is_marked_partial(tmp_path):
+    """The grid comes from the sweep's config, so a launch of only some points (or one that has not
+    written its summary yet) cannot pass for the whole sweep."""
     from nsbench.analysis import data
+    from nsbench.sweep_summary import expected_points
 
-    def sweep(name, points, done):
-        d = tmp_path / "sweeps" / name / "quick"
-        d.mkdir(parents=True)
-        (d / ".progress.json").write_text(json.dumps({"names": points, "started": 0, "done_at_start": 0}))
-        for p in points:
-            (d / p).mkdir()
-            status = "complete" if p in done else "running"
-            (d / p / "run.json").write_text(json.dumps({"status": status}))
+    seq = expected_points("seq_length", "smoke")
+    assert len(seq) == 4 * 3 * 1  # methods x L x the smoke budget's one seed
 
-    sweep("methods", ["a", "b"], {"a", "b"})
-    sweep("seq_length", ["a", "b", "c"], {"a"})
-    cov = data.sweep_coverage(tmp_path, "quick", ["methods", "seq_length", "sparsity"]).set_index("sweep")
-    assert cov.loc["methods", ["grid_points", "complete_runs", "status"]].tolist() == [2, 2, "complete"]
-    assert cov.loc["seq_length", ["grid_points", "complete_runs", "status"]].tolist() == [3, 1, "partial"]
+    def done(sweep, names):
+        for name in names:
+            (tmp_path / "sweeps" / sweep / "smoke" / name).mkdir(parents=True)
+            (tmp_path / "sweeps" / sweep / "smoke" / name / "run.json").write_text(json.dumps({"status": "complete"}))
+
+    done("archive_size", expected_points("archive_size", "smoke"))
+    done("seq_length", seq[:5])
+    (tmp_path / "sweeps" / "seq_length" / "smoke" / seq[5]).mkdir()  # started, never finished
+    cov = data.sweep_coverage(tmp_path, "smoke", ["archive_size", "seq_length", "sparsity"]).set_index("sweep")
+    assert cov.loc["archive_size", ["grid_points", "complete_runs", "status"]].tolist() == [12, 12, "complete"]
+    assert cov.loc["seq_length", ["grid_points", "complete_runs", "status"]].tolist() == [12, 5, "partial"]
     assert cov.loc["sparsity", "status"] == "not run"
-    text = report.render("quick", [], None, None, coverage=cov.reset_index())
+    text = report.render("smoke", [], None, None, coverage=cov.reset_index())
     assert "**Partial report**: seq_length, sparsity are not complete" in text
-    whole = report.render("quick", [], None, None, coverage=cov.reset_index().iloc[:1])
+    whole = report.render("smoke", [], None, None, coverage=cov.reset_index().iloc[:1])
     assert "Partial report" not in whole
