@@ -76,16 +76,19 @@ def welch_diff_ci(a, b, confidence: float = CONFIDENCE) -> tuple[float, float, f
 
 
 def seeds_needed(a, b, effect: float, confidence: float = CONFIDENCE, most: int = 1000) -> int | None:
-    """Runs per arm at which the interval's half-width, with the spread measured here, falls
-    below |effect|; None if not even `most` would do (or the spread is unknown)."""
+    """Runs per arm at which the Welch interval's half-width, with the spread measured here, falls
+    below |effect| (Welch-Satterthwaite degrees of freedom at n per arm, so at the measured n it
+    agrees with the interval reported); None if not even `most` would do (or the spread is unknown)."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if a.size < 2 or b.size < 2 or not np.isfinite(effect) or effect == 0:
         return None
-    spread = a.var(ddof=1) + b.var(ddof=1)
+    va, vb = a.var(ddof=1), b.var(ddof=1)
+    spread = va + vb
     if spread == 0:
         return 2
     for n in range(2, most + 1):
-        if stats.t.ppf(0.5 + confidence / 2, 2 * n - 2) * np.sqrt(spread / n) < abs(effect):
+        df = (n - 1) * spread**2 / (va**2 + vb**2)
+        if stats.t.ppf(0.5 + confidence / 2, df) * np.sqrt(spread / n) < abs(effect):
             return n
     return None
 

@@ -61,3 +61,14 @@ def test_aggregates_follow_rliables_definitions():
     assert est == 4.5 and lo < est < hi
     share, lo, hi = aggregates.performance_profile(x, np.array([0.0, 4.5, 10.0]))
     assert share.tolist() == [1.0, 0.5, 0.0] and (lo <= share).all() and (share <= hi).all()
+
+
+def test_seeds_needed_agrees_with_the_welch_interval_at_the_measured_n():
+    """At the n measured, 'n seeds would do' exactly when the reported interval already excludes 0,
+    also for arms of unequal spread (Welch's degrees of freedom, not the pooled 2n - 2)."""
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        a, b = rng.normal(1.0, 0.5, 5), rng.normal(0.0, 3.0, 5)
+        diff, lo, hi = stats.welch_diff_ci(a, b)
+        n = stats.seeds_needed(a, b, diff)
+        assert (n is not None and n <= 5) == (lo > 0 or hi < 0), (n, lo, hi)
