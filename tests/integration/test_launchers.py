@@ -1,6 +1,7 @@
 """The same smoke sweep through Hydra's launchers gives the same metrics as a sequential run."""
 
 import importlib.util
+import json
 import os
 import signal
 import subprocess
@@ -68,3 +69,24 @@ def test_fleet_sweep_killed_then_relaunched_resumes_every_run_and_matches_basic(
                                   b.sort_values(["run_dir", "generation"]).reset_index(drop=True), check_like=True)
     third = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
     assert (third.stdout + third.stderr).count("already complete") == 2
+
+
+def test_fleet_sweep_stopped_by_sigterm_checkpoints_every_run_and_resumes(tmp_path):
+    """SIGTERM to the fleet's process group (SLURM, kill -TERM -PGID): every run stops after the
+    generation in progress with its checkpoint written and run.json 'interrupted'; exit 143."""
+    d = tmp_path / "fleet"
+    args = [sys.executable, "-m", "nsbench", *FLEET, "launcher=fleet", f"hydra.sweep.dir={d}"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    deadline = time.time() + 180
+    while time.time() < deadline and len(list(d.glob("*/checkpoint.pt"))) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err[-2000:]
+    assert "nsbench: interrupted: SIGTERM; every run's checkpoint written" in err
+    infos = [json.loads(p.read_text()) for p in d.glob("*/run.json")]
+    assert [i["status"] for i in infos] == ["interrupted", "interrupted"], infos
+    again = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
+    assert (again.stdout + again.stderr).count("resuming") == 2
+    assert results.load(d)["status"].eq("complete").all()
