@@ -26,7 +26,6 @@ import numpy as np
 from nsbench import build
 from nsbench.config import complete, upgrade, validate
 from nsbench.lock import RunLock, RunLocked
-from nsbench.records import Rollouts
 from nsbench.runner import RunSession, completed
 from nsbench.stopping import Interrupted, StopOnSignal
 

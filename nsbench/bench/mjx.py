@@ -24,25 +24,15 @@ COSTLIEST = {"inverted_pendulum": "hopper", "inverted_double_pendulum": "hopper"
 
 
 def device_info() -> dict:
-    import jax
+    from nsbench.envs.vec_mjx import device_info as info
 
-    dev = jax.devices()[0]
-    return {"jax_backend": jax.default_backend(), "device": getattr(dev, "device_kind", str(dev)),
-            "jax": jax.__version__}
-
-
-def _peak_device_mib():
-    import jax
-
-    stats = jax.devices()[0].memory_stats() or {}  # None on the CPU backend
-    peak = stats.get("peak_bytes_in_use")
-    return None if peak is None else peak / 2**20
+    return info()
 
 
 def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int, repeats: int) -> list[dict]:
     """One generation's episodes of k runs (k x 51 worlds, every episode `horizon` steps long)."""
     from nsbench.envs.tasks import TaskSpec
-    from nsbench.envs.vec_mjx import MJXEvaluator
+    from nsbench.envs.vec_mjx import MJXEvaluator, peak_device_mib
 
     bc = "forward_offset_xz"
     task = TaskSpec(task_name, gym_id, horizon, bc, "root_xz", {}, kwargs)
@@ -65,7 +55,7 @@ def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int
         steps = int(out.steps.sum())
         rows.append({"task": task_name, "runs": k, "worlds": worlds, "horizon": horizon, "s_per_gen": s,
                      "member_steps_per_s": steps / s, "compile_s": max(first - s, 0.0),
-                     "peak_device_mib": _peak_device_mib(), "rss_mib": tree_rss_mib()})
+                     "peak_device_mib": peak_device_mib(), "rss_mib": tree_rss_mib()})
     return rows
 
 

@@ -41,6 +41,21 @@ def import_jax():
     return jax, jnp, mjx
 
 
+def device_info() -> dict:
+    """The JAX device the episodes run on (the bench names it beside its figures)."""
+    jax, _, _ = import_jax()
+    dev = jax.devices()[0]
+    return {"jax_backend": jax.default_backend(), "device": getattr(dev, "device_kind", str(dev)),
+            "jax": jax.__version__}
+
+
+def peak_device_mib() -> float | None:
+    """Peak device memory in use so far (None on JAX's CPU backend, which does not count it)."""
+    jax, _, _ = import_jax()
+    peak = (jax.devices()[0].memory_stats() or {}).get("peak_bytes_in_use")
+    return None if peak is None else peak / 2**20
+
+
 class MJXVecEnv:
     """The population as a batch of MJX worlds, with the vector-env interface of MuJoCoVecEnv
     (reset, step, qpos): a control step per call. The evaluator does not step it from Python;
