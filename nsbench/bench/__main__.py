@@ -110,8 +110,10 @@ def run_mjx(args) -> list[dict]:
     print(f"# a real fleet of {share['runs']} Hopper NSR-AE runs: {share['fleet_generation_s']:.2f}s per generation, "
           f"{100 * share['outside_physics_share']:.1f}% outside the physics (ES, novelty, AE, logging; target <= 20%)")
     proj = mjx.project(rows, share["outside_physics_share"])
-    print(f"# projected at the paper's budget on this device: make fig5 {proj['fig5_paper_h']:.1f} h, Figs 1-2 "
-          f"{proj['figs1_2_paper_h']:.1f} h (1000-step episodes throughout: an upper bound; the pendulums at "
+    hours = {k: "n/a (needs --tasks with hopper and half_cheetah)" if v is None else f"{v:.1f} h"
+             for k, v in proj.items()}
+    print(f"# projected at the paper's budget on this device: make fig5 {hours['fig5_paper_h']}, Figs 1-2 "
+          f"{hours['figs1_2_paper_h']} (1000-step episodes throughout: an upper bound; the pendulums at "
           "Hopper's cost)")
     summary = {"fleet_share": share, "projection_h": proj, **info}
     for r in rows + [summary]:

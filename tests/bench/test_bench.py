@@ -77,3 +77,11 @@ def test_mjx_projection_adds_up_the_paper_sweeps_from_seconds_per_generation():
     figs12 = (1000 + 2000 + 2000 + 3000) * 25 * 51 * per_world / 0.5 / 3600
     assert proj["fig5_paper_h"] == pytest.approx(fig5)
     assert proj["figs1_2_paper_h"] == pytest.approx(figs12)
+
+
+def test_mjx_projection_without_a_task_measured_is_none_not_a_guess():
+    from nsbench.bench import mjx
+
+    rows = [{"task": "half_cheetah", "worlds": 51, "horizon": 100, "s_per_gen": 1.0}]
+    proj = mjx.project(rows, share=0.0)
+    assert proj["fig5_paper_h"] is None and proj["figs1_2_paper_h"] is None  # Hopper was not measured
