@@ -65,19 +65,13 @@ def sweep_coverage(root: Path, budget: str, sweeps, variant: str = "paper") -> p
     """Per sweep: its whole grid at this budget (composed from its config, so a launch of a subset
     cannot pass for the whole), how many of those points hold a complete result, and so whether a
     report drawn from it is whole."""
-    from nsbench.sweep_summary import expected_points
+    from nsbench.sweep_summary import count_with_status, expected_points
 
     rows = []
     for sweep in sweeps:
         d = Path(root) / "sweeps" / sweep / budget
         names = expected_points(sweep, budget, [] if variant == "paper" else [f"variant={variant}"])
-        complete = 0
-        for name in names:
-            try:
-                info = results.read_run_json(d / name)
-            except ValueError:
-                info = None
-            complete += bool(info and info.get("status") == "complete")
+        complete = count_with_status(d, names, ("complete",))
         status = "complete" if complete == len(names) else "partial" if complete else "not run"
         rows.append({"sweep": sweep, "folder": str(d), "grid_points": len(names), "complete_runs": complete,
                      "status": status})

@@ -99,14 +99,15 @@ PROGRESS_FILE = ".progress.json"
 FINISHED = ("complete", "failed")
 
 
-def _finished(sweep_dir: Path, names) -> int:
+def count_with_status(sweep_dir: Path, names, statuses=FINISHED) -> int:
+    """How many of the named run folders have a run.json whose status is one of `statuses`."""
     done = 0
     for name in names:
         try:
-            info = results.read_run_json(sweep_dir / name)
+            info = results.read_run_json(Path(sweep_dir) / name)
         except ValueError:
             info = None
-        done += bool(info and info.get("status") in FINISHED)
+        done += bool(info and info.get("status") in statuses)
     return done
 
 
@@ -120,7 +121,7 @@ class SweepProgress(Callback):
         od = config.hydra.job.config.override_dirname
         names = [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]
         sweep_dir.mkdir(parents=True, exist_ok=True)
-        state = {"names": names, "started": time.time(), "done_at_start": _finished(sweep_dir, names)}
+        state = {"names": names, "started": time.time(), "done_at_start": count_with_status(sweep_dir, names)}
         (sweep_dir / PROGRESS_FILE).write_text(json.dumps(state))
 
     def on_job_end(self, config: DictConfig, job_return, **kwargs) -> None:
@@ -130,7 +131,7 @@ class SweepProgress(Callback):
         except (OSError, ValueError):
             return  # a lone run, or a sweep started by an older nsbench
         names, total = state["names"], len(state["names"])
-        done = _finished(sweep_dir, names)
+        done = count_with_status(sweep_dir, names)
         ran = done - state["done_at_start"]
         left = total - done
         eta = ""
