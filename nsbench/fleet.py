@@ -40,6 +40,7 @@ class FleetJob:
     result: object = None        # run.json (a dict), or the exception the run ended with
     session: RunSession | None = field(default=None, repr=False)
     lock: RunLock | None = field(default=None, repr=False)
+    hydra: object = field(default=None, repr=False)  # what a launcher needs back (its job's config)
 
 
 def evaluator_key(cfg: dict) -> str:

@@ -22,6 +22,22 @@ from nsbench.policy import MLPPolicy
 from nsbench.records import Rollouts
 
 
+def noise_table(noise_seeds, horizon: int, act_dim: int) -> np.ndarray:
+    """(m, horizon, act_dim): each member's action noise from its own seed, one draw per step in
+    order (the same numbers as drawing step by step); zeros for a negative seed (the mean action)."""
+    table = np.zeros((len(noise_seeds), horizon, act_dim))
+    for i, s in enumerate(noise_seeds):
+        if s >= 0:
+            table[i] = np.random.default_rng(int(s)).standard_normal((horizon, act_dim))
+    return table
+
+
+def hold_last(qlog: np.ndarray, steps) -> None:
+    """qlog (horizon + 1, m, nq) in place: after its last step, each member holds its position."""
+    for i, t_i in enumerate(steps):
+        qlog[t_i + 1:, i] = qlog[t_i, i]
+
+
 class PopulationEvaluator:
     """characteristic: "paper" (the task's BC) or "authors" (its AUTHORS_BC counterpart);
     sampling: "horizon" (L points over the full horizon, recorded as the episode runs) or
@@ -103,12 +119,9 @@ class PopulationEvaluator:
         if keep_qpos or self.sampling == "episode":
             qlog = np.zeros((self.horizon + 1, m, self.vec.model.nq))
             qlog[0] = self.vec.qpos(np.arange(m))
-        noise_table = None  # each member's action noise for the whole horizon, from its own stream
+        noise = None  # each member's action noise for the whole horizon, from its own stream
         if self.policy.stochastic and noise_seeds is not None:
-            noise_table = np.zeros((m, self.horizon, self.policy.act_dim))
-            for i, s in enumerate(noise_seeds):
-                if s >= 0:  # a draw per step, in order: the same numbers as drawing step by step
-                    noise_table[i] = np.random.default_rng(int(s)).standard_normal((self.horizon, self.policy.act_dim))
+            noise = noise_table(noise_seeds, self.horizon, self.policy.act_dim)
         returns = np.zeros(m)
         steps = np.zeros(m, dtype=np.int64)
         bcs = np.zeros((m, self.length, self.bc_dim))
@@ -123,10 +136,10 @@ class PopulationEvaluator:
             # The forward pass runs for all m members (finished ones on their last observation):
             # cheaper than gathering the live members' weights every step.
             x = obs if obs_norm is None else np.clip((obs - obs_norm[0]) / obs_norm[1], -5.0, 5.0)
-            noise = noise_table[:, t - 1] if noise_table is not None else None
+            step_noise = noise[:, t - 1] if noise is not None else None
             everyone = len(alive) == m  # no fancy indexing while nobody has finished
             rows = slice(None) if everyone else alive
-            actions = self.policy.act(layers, x, noise)
+            actions = self.policy.act(layers, x, step_noise)
             applied = actions if everyone else actions[alive]
             if on_step is not None:
                 on_step(t, alive, applied)
@@ -158,8 +171,7 @@ class PopulationEvaluator:
             self._sample_episodes(qlog, steps, starts, bcs, traces)
         qpos = None
         if keep_qpos:  # (m, horizon + 1, nq), a finished member holding its last position
-            for i, t_i in enumerate(steps):
-                qlog[t_i + 1:, i] = qlog[t_i, i]
+            hold_last(qlog, steps)
             qpos = np.ascontiguousarray(qlog.transpose(1, 0, 2))
         return Rollouts(returns, bcs.reshape(m, -1), traces, steps, obs_sum, obs_sumsq, obs_count, qpos)
 

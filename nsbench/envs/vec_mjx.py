@@ -20,7 +20,7 @@ import os
 
 import numpy as np
 
-from nsbench.envs.evaluator import PopulationEvaluator
+from nsbench.envs.evaluator import PopulationEvaluator, hold_last, noise_table
 from nsbench.envs.vec_mujoco import MuJoCoVecEnv
 from nsbench.records import Rollouts
 
@@ -77,6 +77,7 @@ class MJXVecEnv:
         self.members = members
         self._reset_fn = self.jax.jit(self.jax.vmap(self._reset_world))
         self._step_fn = self.jax.jit(self.control_step)
+        self._observe_fn = self.jax.jit(self.observe)
         self.data = None
 
     def resize(self, members: int) -> None:
@@ -113,13 +114,8 @@ class MJXVecEnv:
 
     # --- the vector-env interface ----------------------------------------------------------
     def reset_states(self, seeds) -> tuple[np.ndarray, np.ndarray]:
-        """(qpos, qvel) rows after the task's reset noise, from gymnasium's seeded RNG per member:
-        the very numbers the mujoco and gym backends start from."""
-        from gymnasium.utils import seeding as gym_seeding
-
-        rows = [self.kernel.reset_noise(gym_seeding.np_random(int(s))[0], self.host.init_qpos, self.host.init_qvel)
-                for s in seeds]
-        return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+        """The very reset states the mujoco and gym backends start from (MuJoCoVecEnv's)."""
+        return self.host.reset_states(seeds)
 
     def reset_data(self, qpos: np.ndarray, qvel: np.ndarray):
         dtype = self.jnp.float32 if not self.jax.config.jax_enable_x64 else self.jnp.float64
@@ -128,7 +124,7 @@ class MJXVecEnv:
     def reset(self, seeds) -> np.ndarray:
         self.members = len(seeds)
         self.data = self.reset_data(*self.reset_states(seeds))
-        return np.asarray(self.jax.jit(self.observe)(self.data), dtype=np.float64)
+        return np.asarray(self._observe_fn(self.data), dtype=np.float64)
 
     def step(self, idx, actions):
         """Steps every world (the parity tests step all of them) and returns rows idx."""
@@ -165,11 +161,8 @@ class MJXEvaluator(PopulationEvaluator):
         data = self.vec.reset_data(q0, v0)
         starts = self.bc.start(q0, self.kin)
         stochastic = self.policy.stochastic and noise_seeds is not None
-        noise = np.zeros((m, self.horizon if stochastic else 1, self.policy.act_dim), np.float32)
-        if stochastic:  # the same per-member streams as the CPU evaluator draws
-            for i, s in enumerate(noise_seeds):
-                if s >= 0:
-                    noise[i] = np.random.default_rng(int(s)).standard_normal((self.horizon, self.policy.act_dim))
+        noise = (noise_table(noise_seeds, self.horizon, self.policy.act_dim) if stochastic  # the CPU evaluator's
+                 else np.zeros((m, 1, self.policy.act_dim))).astype(np.float32)
         mean, std = (np.zeros(self.vec.obs_dim), np.ones(self.vec.obs_dim)) if obs_norm is None else obs_norm
         keep = bool(keep_qpos or self.sampling == "episode")
         key = (keep, stochastic, obs_norm is not None, bool(track_obs))
@@ -189,8 +182,7 @@ class MJXEvaluator(PopulationEvaluator):
         if keep:
             qlog = out["qlog"].astype(np.float64)
             qlog[0] = q0
-            for i, t_i in enumerate(steps):  # a finished member holds its last position
-                qlog[t_i + 1:, i] = qlog[t_i, i]
+            hold_last(qlog, steps)
         if self.sampling == "episode":
             self._sample_episodes(qlog, steps, starts, bcs, traces)
         else:  # slot j: qpos at step min(sample step j, the member's last step)

@@ -165,11 +165,15 @@ class MuJoCoVecEnv:
             self.resize(n)
         ids = None if n == self.members else np.arange(n)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
-        for i, s in enumerate(seeds):
-            rng, _ = gym_seeding.np_random(int(s))
-            self._qpos[i], self._qvel[i] = self.kernel.reset_noise(rng, self.init_qpos, self.init_qvel)
+        self._qpos[:n], self._qvel[:n] = self.reset_states(seeds)
         self.batch.forward(ids)
         return self.kernel.observe(self._qpos[:n], self._qvel[:n], self._extras(slice(0, n)))
+
+    def reset_states(self, seeds) -> tuple[np.ndarray, np.ndarray]:
+        """(qpos, qvel) rows after the task's reset noise, from gymnasium's seeded RNG per member."""
+        rows = [self.kernel.reset_noise(gym_seeding.np_random(int(s))[0], self.init_qpos, self.init_qvel)
+                for s in seeds]
+        return np.array([q for q, _ in rows]), np.array([v for _, v in rows])
 
     def step(self, idx: np.ndarray, actions: np.ndarray):
         """One control step for members idx (sorted): ctrl in, frame_skip substeps in C, then
