@@ -26,6 +26,40 @@ from nsbench.novelty.archive import FIFOArchive, FirstArchive
 MASKS = ("topk", "authors")
 
 
+def _stacked_state(params: list[torch.Tensor], optimizers: list[torch.optim.Adam]) -> dict:
+    """R optimisers' Adam state (moments per element, one step count: batch_key keeps it one)
+    as the state of one Adam over the stacked parameters."""
+    per_model = [[opt.state.get(p) for p in opt.param_groups[0]["params"]] for opt in optimizers]
+    state = {}
+    for stacked, states in zip(params, zip(*per_model)):
+        if states[0]:
+            state[stacked] = {k: torch.stack([st[k] for st in states]) if v.dim() else v.clone()
+                              for k, v in states[0].items()}
+    return state
+
+
+def _layer(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
+    """x (..., b, in) through weight (..., out, in) and bias (..., out): one model's layer, or
+    the same layer of R stacked models (a leading R on all three). Either way each row's
+    arithmetic is the same, so a model stacked with others computes what it computes alone."""
+    return torch.matmul(x, weight.transpose(-1, -2)) + bias.unsqueeze(-2)
+
+
+def sparse_code(h: torch.Tensor, active: int, mask: str, batch_union: bool = False) -> torch.Tensor:
+    """Zero all but `active` code units of each row (the last axis): its largest (topk), or its
+    smallest (mask="authors"; with batch_union, the union over the batch's rows, the second-to-last axis)."""
+    if mask == "authors":
+        smallest = torch.argsort(h, dim=-1)[..., :active]
+        keep = torch.zeros_like(h).scatter_(-1, smallest, 1.0)
+        if batch_union:
+            keep = keep.amax(dim=-2, keepdim=True).expand_as(h)
+        return h * keep
+    if active < h.shape[-1]:
+        top = torch.topk(h, active, dim=-1).indices
+        h = h * torch.zeros_like(h).scatter_(-1, top, 1.0)
+    return h
+
+
 class KSparseAutoencoder(nn.Module):
     def __init__(self, dim: int, hidden: tuple[int, ...], sparsity: float, mask: str = "topk"):
         super().__init__()
@@ -40,33 +74,31 @@ class KSparseAutoencoder(nn.Module):
         self.code_size, self.mask = hidden[-1], mask
         self.active = math.ceil(sparsity * self.code_size) if mask == "topk" else int(self.code_size * sparsity)
 
-    def encode(self, x: torch.Tensor, batch_union: bool = False) -> torch.Tensor:
-        """batch_union (mask="authors" in training): the union of every row's kept units."""
-        for layer in self.encoder:
-            x = torch.sigmoid(layer(x))
-        if self.mask == "authors":
-            smallest = torch.argsort(x, dim=1)[:, : self.active]
-            mask = torch.zeros_like(x)
-            if batch_union:
-                mask[:, smallest] = 1.0
-            else:
-                mask.scatter_(1, smallest, 1.0)
-            return x * mask
-        if self.active < self.code_size:
-            top = torch.topk(x, self.active, dim=1).indices
-            mask = torch.zeros_like(x).scatter_(1, top, 1.0)
-            x = x * mask
-        return x
+    def encode(self, x: torch.Tensor, batch_union: bool = False, params=None) -> torch.Tensor:
+        """batch_union (mask="authors" in training): the union of every row's kept units.
+        params: the encoder's (weight, bias) pairs stacked over models (forward_stacked)."""
+        params = params or [(layer.weight, layer.bias) for layer in self.encoder]
+        for weight, bias in params:
+            x = torch.sigmoid(_layer(x, weight, bias))
+        return sparse_code(x, self.active, self.mask, batch_union)
 
-    def decode(self, h: torch.Tensor) -> torch.Tensor:
-        for i, layer in enumerate(self.decoder):
-            h = layer(h)
-            if i < len(self.decoder) - 1:
+    def decode(self, h: torch.Tensor, params=None) -> torch.Tensor:
+        params = params or [(layer.weight, layer.bias) for layer in self.decoder]
+        for i, (weight, bias) in enumerate(params):
+            h = _layer(h, weight, bias)
+            if i < len(params) - 1:
                 h = torch.sigmoid(h)
         return h
 
     def forward(self, x: torch.Tensor, batch_union: bool = False) -> torch.Tensor:
         return self.decode(self.encode(x, batch_union))
+
+    def forward_stacked(self, x: torch.Tensor, params: list[torch.Tensor], batch_union: bool = False) -> torch.Tensor:
+        """x (R, b, D) through R models of this one's shape, whose parameters are `params`:
+        each of this model's parameters (in .parameters() order) stacked over the R models."""
+        pairs = list(zip(params[0::2], params[1::2]))
+        half = len(self.encoder)
+        return self.decode(self.encode(x, batch_union, pairs[:half]), pairs[half:])
 
 
 class AENovelty:
@@ -99,15 +131,18 @@ class AENovelty:
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
         self.archive = (FIFOArchive if archive_policy == "fifo" else FirstArchive)(archive_size, self.dim)
 
-    def _error(self, x: torch.Tensor, batch_union: bool) -> torch.Tensor:
-        """Per-sample reconstruction error: summed over the BC (sse) or its mean (mse)."""
-        err = ((self.model(x, batch_union) - x) ** 2).sum(dim=1)
+    def _error(self, x: torch.Tensor, params: list[torch.Tensor], batch_union: bool) -> torch.Tensor:
+        """Per-sample reconstruction error of x (R, b, D) by R stacked models: (R, b), summed
+        over the BC (sse) or its mean (mse)."""
+        err = ((self.model.forward_stacked(x, params, batch_union) - x) ** 2).sum(dim=-1)
         return err / self.dim if self.loss == "mse" else err
 
-    @torch.no_grad()
     def score(self, behaviors: np.ndarray) -> np.ndarray:
-        x = torch.as_tensor(np.ascontiguousarray(behaviors, dtype=np.float64).reshape(-1, self.dim))
-        return self._error(x, batch_union=False).numpy()  # one at a time, as the authors scored
+        return AENovelty.score_many([self], [behaviors])[0]
+
+    def update(self) -> float | None:
+        """Train on the archive; returns the mean per-sample loss of the last minibatch."""
+        return AENovelty.update_many([self])[0]
 
     def archive_data(self) -> np.ndarray:
         return self.archive.data
@@ -126,23 +161,69 @@ class AENovelty:
             yield (torch.randint(n, (min(self.batch_size, n),), generator=self.generator)
                    for _ in range(self.steps_per_generation))
 
-    def update(self) -> float | None:
-        """Train on the archive; returns the mean per-sample loss of the last minibatch."""
-        if len(self.archive) == 0:
-            return None
-        if self.reset_optimizer:
-            self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
-        data = torch.as_tensor(self.archive.ordered() if self.batch_order == "fixed" else self.archive.data)
-        loss = torch.tensor(float("nan"))
-        for batches in self._passes(len(data)):
-            if self.reset_per_pass:
-                self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
-            for idx in batches:
-                loss = self._error(data[idx], batch_union=self.model.mask == "authors").mean()
-                self.optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                self.optimizer.step()
-        return float(loss.detach())
+    def batch_key(self, behaviors: np.ndarray | None = None):
+        """Scorers with equal keys are scored together (score_many, given the behaviours) or
+        trained together (update_many): one architecture and set of options, and for training
+        archives of one length and optimisers at one step."""
+        model = ("ae", self.dim, tuple(p.shape for p in self.model.parameters()), self.model.active,
+                 self.model.mask, self.loss)
+        if behaviors is not None:
+            return (*model, np.shape(behaviors))
+        steps = () if self.reset_optimizer else tuple({float(v["step"]) for v in self.optimizer.state.values()})
+        return (*model, self.batch_size, self.lr, self.steps_per_generation, self.epochs_per_generation,
+                self.batch_order, self.reset_optimizer, self.reset_per_pass, len(self.archive), steps)
+
+    @staticmethod
+    def _stacked_parameters(scorers: list["AENovelty"]) -> list[torch.Tensor]:
+        """Each parameter of the R models stacked (R, ...), as leaves the batched Adam steps."""
+        per_model = [list(s.model.parameters()) for s in scorers]
+        return [torch.stack([p.detach() for p in ps]).requires_grad_() for ps in zip(*per_model)]
+
+    @staticmethod
+    @torch.no_grad()
+    def score_many(scorers: list["AENovelty"], behaviors: list[np.ndarray]) -> list[np.ndarray]:
+        """Each scorer's novelty of its behaviours, every row scored alone (no batch union, as
+        the authors scored one at a time), all scorers in one batched forward pass."""
+        first = scorers[0]
+        x = torch.stack([torch.as_tensor(np.ascontiguousarray(b, dtype=np.float64).reshape(-1, first.dim))
+                         for b in behaviors])
+        return list(first._error(x, AENovelty._stacked_parameters(scorers), batch_union=False).numpy())
+
+    @staticmethod
+    def update_many(scorers: list["AENovelty"]) -> list[float | None]:
+        """Train R autoencoders of one batch_key together: one batched forward, backward and Adam
+        step per minibatch for all of them, each on its own archive with its own minibatches,
+        optimiser state and loss (the sum of the R losses: no gradient crosses models). Each
+        model's arithmetic is the one it has alone (tests/novelty/test_together.py, bit for bit)."""
+        first, n = scorers[0], len(scorers[0].archive)
+        if n == 0:
+            return [None] * len(scorers)
+        params = AENovelty._stacked_parameters(scorers)
+        optimizer = torch.optim.Adam(params, lr=first.lr)
+        if not first.reset_optimizer:
+            optimizer.state.update(_stacked_state(params, [s.optimizer for s in scorers]))
+        data = [torch.as_tensor(s.archive.ordered() if s.batch_order == "fixed" else s.archive.data) for s in scorers]
+        loss = torch.full((len(scorers),), float("nan"))
+        for passes in zip(*(s._passes(n) for s in scorers)):  # every scorer's draws from its own generator
+            if first.reset_per_pass:
+                optimizer = torch.optim.Adam(params, lr=first.lr)
+            for idx in zip(*passes):
+                x = torch.stack([rows[i] for rows, i in zip(data, idx)])  # only the minibatches are copied
+                loss = first._error(x, params, batch_union=first.model.mask == "authors").mean(dim=-1)
+                optimizer.zero_grad(set_to_none=True)
+                loss.sum().backward()
+                optimizer.step()
+        for r, s in enumerate(scorers):
+            with torch.no_grad():
+                for p, stacked in zip(s.model.parameters(), params):
+                    p.copy_(stacked[r])
+            if first.reset_optimizer or first.reset_per_pass:  # a fresh Adam, as the last one alone was
+                s.optimizer = torch.optim.Adam(s.model.parameters(), lr=s.lr)
+            s.optimizer.state.clear()
+            for p, stacked in zip(s.model.parameters(), params):
+                if stacked in optimizer.state:
+                    s.optimizer.state[p] = {k: (v[r] if v.dim() else v).clone() for k, v in optimizer.state[stacked].items()}
+        return [float(v) for v in loss.detach()]
 
     def state_dict(self) -> dict:
         """A deep copy: later training never changes a state already taken."""

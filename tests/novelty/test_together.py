@@ -1,0 +1,105 @@
+"""A fleet's runs score and train their novelty together (nsbench/novelty/together.py): every
+run's scores, losses and state must be those it has alone, bit for bit, whatever mix of kinds,
+options and archive fill the fleet holds."""
+
+import copy
+
+import numpy as np
+import pytest
+import torch
+
+from nsbench.novelty import AENovelty, KNNNovelty, NoNovelty
+from nsbench.novelty.together import score_together, update_together
+
+DIM, POP = 6, 10
+AE_OPTIONS = {
+    "paper": dict(hidden=(16,), sparsity=0.25, archive_size=60, batch_size=20),
+    "deep": dict(hidden=(16, 8), sparsity=0.5, archive_size=60, batch_size=20, reset_optimizer=True),
+    "authors": dict(hidden=(12,), sparsity=0.5, archive_size=40, batch_size=15, mask="authors", loss="mse",
+                    archive_policy="first", batch_order="fixed", epochs_per_generation=2, reset_per_pass=True),
+    "epochs": dict(hidden=(12,), sparsity=0.5, archive_size=50, batch_size=16, epochs_per_generation=2),
+}
+
+
+def _fleet():
+    """Scorers of every kind: some that batch with each other, some that cannot."""
+    scorers = [AENovelty(DIM, seed=s, **AE_OPTIONS["paper"]) for s in range(3)]
+    scorers += [AENovelty(DIM, seed=s, **AE_OPTIONS[name]) for s, name in enumerate(["deep", "deep", "authors", "authors", "epochs"])]
+    scorers += [KNNNovelty(DIM, k=3, archive_size=45) for _ in range(3)]
+    scorers += [KNNNovelty(DIM, k=3, archive_size=45, sequential=True, zero_until_k=True), NoNovelty()]
+    return scorers
+
+
+def _state(scorer):
+    return scorer.state_dict()
+
+
+def _equal(a, b) -> bool:
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return len(a) == len(b) and all(_equal(x, y) for x, y in zip(a, b))
+    if isinstance(a, torch.Tensor):
+        return torch.equal(a, b)
+    if isinstance(a, np.ndarray):
+        return np.array_equal(a, b)
+    return a == b or (a != a and b != b)
+
+
+def test_every_run_scores_and_trains_together_exactly_as_alone():
+    alone, together = _fleet(), _fleet()
+    rng = np.random.default_rng(0)
+    late = {1, 9}  # these join two generations late: their archives and Adam steps lag behind
+    for g in range(8):
+        behaviors = [rng.normal(size=(POP + 1, DIM)) * (1 + i) for i in range(len(alone))]
+        live = [i for i in range(len(alone)) if g >= 2 or i not in late]
+        nov_alone = [alone[i].score(behaviors[i][:POP]) for i in live]
+        nov_together = score_together([together[i] for i in live], [behaviors[i][:POP] for i in live])
+        for i in live:
+            alone[i].add(behaviors[i])
+            together[i].add(behaviors[i])
+        loss_alone = [alone[i].update() for i in live]
+        loss_together = update_together([together[i] for i in live])
+        assert _equal(nov_alone, nov_together), f"generation {g}: novelty differs"
+        assert _equal(loss_alone, loss_together), f"generation {g}: loss differs"
+    for i, (a, t) in enumerate(zip(alone, together)):
+        assert _equal(_state(a), _state(t)), f"scorer {i}: state differs after training together"
+
+
+def test_scorers_that_can_batch_are_batched():
+    """The grouping does batch (else the test above passes trivially): 3 paper AEs, 2 deep, 2
+    authors' and 1 epochs AE are 4 stacked groups; kNN (one matmul per run already) and ES alone."""
+    from nsbench.novelty.together import _groups
+
+    scorers = _fleet()
+    for s in scorers:
+        s.add(np.ones((POP + 1, DIM)))
+    groups = _groups(scorers, lambda s, i: s.batch_key(np.zeros((POP, DIM))))
+    assert sorted(len(idx) for cls, idx in groups if cls is not None) == [1, 2, 2, 3]
+    assert sorted(i for cls, idx in groups if cls is None for i in idx) == [8, 9, 10, 11, 12]
+
+
+def test_a_stacked_update_changes_each_model_only_by_its_own_loss():
+    """Two AEs with the same seed and archive train to the same weights together, and a third
+    with other data does not move them."""
+    twins = [AENovelty(DIM, seed=4, **AE_OPTIONS["paper"]) for _ in range(2)]
+    other = AENovelty(DIM, seed=4, **AE_OPTIONS["paper"])
+    data = np.random.default_rng(1).normal(size=(30, DIM))
+    for s in twins:
+        s.add(data)
+    other.add(data * 10 + 3)
+    solo = copy.deepcopy(twins[0])
+    solo.update()
+    update_together([twins[0], other, twins[1]])
+    for s in twins:
+        assert _equal(s.model.state_dict(), solo.model.state_dict())
+    assert not _equal(other.model.state_dict(), solo.model.state_dict())
+
+
+@pytest.mark.parametrize("kind", ["ae", "knn"])
+def test_empty_archives_score_and_train_as_alone(kind):
+    make = (lambda: AENovelty(DIM, seed=0, **AE_OPTIONS["paper"])) if kind == "ae" else (lambda: KNNNovelty(DIM, k=3))
+    scorers = [make(), make()]
+    b = [np.ones((POP, DIM)), np.zeros((POP, DIM))]
+    assert _equal(score_together(scorers, b), [make().score(x) for x in b])
+    assert update_together(scorers) == [None, None]
