@@ -5,7 +5,9 @@ Why: one run's 51 episodes cannot fill a GPU, a sweep's grid points can (backend
 CPU backends a fleet is one process with one set of workers instead of a process per run.
 Each run keeps its own ES, reward pressure, novelty scorer, RNG streams and run folder (a
 runner.RunSession, as a lone run has), so its numbers are those of the same run alone: every
-member's episode depends only on its own row (tests/test_fleet.py checks it bit for bit on CPU).
+member's episode depends only on its own row, and the runs' novelty is scored and their AEs
+trained in stacked batches whose arithmetic per run is the lone run's (novelty/together.py;
+tests/test_fleet.py checks the whole run bit for bit on CPU).
 
 Runs are grouped by what the evaluator is built from (task, backend, policy shape, BC); runs of
 one group may be at different generations (resumed from different checkpoints) and finish at
@@ -26,6 +28,7 @@ import numpy as np
 from nsbench import build
 from nsbench.config import complete, upgrade, validate
 from nsbench.lock import RunLock, RunLocked
+from nsbench.novelty.together import step_together
 from nsbench.runner import RunSession, completed
 from nsbench.stopping import Interrupted, StopOnSignal
 
@@ -143,13 +146,16 @@ def _generation(active: list[FleetJob], evaluator, on_done) -> tuple[list[FleetJ
     out = evaluator.run(*_joined_args(pending), **_joined_kwargs(pending, sizes))
     t_eval = time.perf_counter() - t
     bounds = np.cumsum([0] + sizes)
+    parts = [out.take(slice(lo, hi)) for lo, hi in zip(bounds[:-1], bounds[1:])]
+    trainers = [job.session.trainer for job in active]
+    scored = step_together([t.scorer for t in trainers], [t.population_behaviors(part) for t, part in zip(trainers, parts)],
+                           [part.behaviors for part in parts])  # every run's novelty in one batch per kind
     going = []
-    for job, p, lo, hi in zip(active, pending, bounds[:-1], bounds[1:]):
-        part = out.take(slice(lo, hi))
+    for job, p, part, novelty_step in zip(active, pending, parts, scored):
         if not p.kwargs.get("keep_qpos"):
             part.qpos = None  # kept for another run's replay: not this run's to log
         try:
-            job.session.trainer.tell(p, part, t_eval)
+            job.session.trainer.tell(p, part, t_eval, scored=novelty_step)
         except Exception as exc:  # this run fails (a NaN, say); the fleet goes on
             _fail(job, exc, on_done)
             continue

@@ -88,17 +88,17 @@ class Trainer:
                       generation=g, **({"keep_qpos": True} if self._wants_qpos(g) else {}))
         return Pending(g, t0, eps, (params, reset_seeds), kwargs)
 
-    def tell(self, pending: "Pending", out: Rollouts, t_eval: float) -> dict:
-        """The rest of generation g, given its episodes."""
+    def tell(self, pending: "Pending", out: Rollouts, t_eval: float, scored: tuple | None = None) -> dict:
+        """The rest of generation g, given its episodes. scored: (novelty, loss) when the
+        scorer's step was taken already (a fleet takes all its runs' together, novelty/together.py)."""
         g, eps = pending.generation, pending.eps
         pop, centre = out.split(self.es.population)
         centre_return = _finite(g, "centre return", float(centre.returns[0]))
-        novelty = self.scorer.score(pop.behaviors)                  # N_i against the archive
+        novelty, loss = scored or self.novelty_step(out)
+        loss = _finite(g, "autoencoder loss", loss)
         w = self.pressure.w
         scores, bad = combine_ranks(pop.returns, novelty, w, self.ranks)  # s_i = w rank(F_i) + (1-w) rank(N_i)
         self.es.tell(eps, scores)                                   # theta += alpha/(n sigma) sum s_i eps_i
-        self.scorer.add(out.behaviors)                              # archive: population and centre
-        loss = _finite(g, "autoencoder loss", self.scorer.update())  # the AE's training step (None: no model)
         self.normalizer.update(out)
         self.pressure.update(centre_return)                         # adapt w
         self.env_steps += int(out.steps.sum())
@@ -109,6 +109,16 @@ class Trainer:
         for cb in self.callbacks:
             cb.on_generation(record)
         return metrics
+
+    def novelty_step(self, out: Rollouts) -> tuple:
+        """The scorer's part of a generation, which needs nothing from the ES step: score the
+        population against the archive, archive population and centre, train the AE."""
+        novelty = self.scorer.score(self.population_behaviors(out))  # N_i against the archive
+        self.scorer.add(out.behaviors)                               # archive: population and centre
+        return novelty, self.scorer.update()                         # the AE's training step (None: no model)
+
+    def population_behaviors(self, out: Rollouts) -> np.ndarray:
+        return out.behaviors[: self.es.population]
 
     def _wants_qpos(self, g: int) -> bool:
         """A callback with wants_qpos(g) true (the recorder's 3-D replay) gets every member's

@@ -20,6 +20,7 @@ def _config(*overrides):
 CONFIGS = {
     "ip_es": ("env=inverted_pendulum", "method=es", "seed=0"),
     "ip_ns_ae": ("env=inverted_pendulum", "method=ns_ae", "seed=1"),
+    "ip_nsr_ae": ("env=inverted_pendulum", "method=nsr_ae", "seed=5"),  # trains together with ip_ns_ae
     "ip_nsr_knn": ("env=inverted_pendulum", "method=nsr_knn", "seed=2", "es.population=10"),
     "hopper_ns_knn": ("env=hopper", "method=ns_knn", "seed=0"),
     "ip_authors_a": ("env=inverted_pendulum", "method=ns_knn", "variant=authors", "seed=3", "workers=2",
@@ -33,13 +34,28 @@ def _metrics(run_dir):
     return pd.read_csv(run_dir / "metrics.csv").drop(columns=list(TIMING))
 
 
-def test_every_run_of_a_fleet_matches_the_same_run_alone(tmp_path):
+def _batch_sizes(monkeypatch, cls, method) -> list:
+    """Record how many scorers each call of cls.method (score_many, update_many) stacked."""
+    sizes, original = [], getattr(cls, method)
+
+    def spy(scorers, *args):
+        sizes.append(len(scorers))
+        return original(scorers, *args)
+    monkeypatch.setattr(cls, method, staticmethod(spy))
+    return sizes
+
+
+def test_every_run_of_a_fleet_matches_the_same_run_alone(tmp_path, monkeypatch):
+    from nsbench.novelty import AENovelty
+
     cfgs = {name: _config(*o) for name, o in CONFIGS.items()}
     for name, cfg in cfgs.items():
         runner.run(cfg, tmp_path / "alone" / name)
     done = []
     jobs = [FleetJob(cfg, tmp_path / "fleet" / name, f"[{name}] ") for name, cfg in cfgs.items()]
+    scored, trained = _batch_sizes(monkeypatch, AENovelty, "score_many"), _batch_sizes(monkeypatch, AENovelty, "update_many")
     run_fleet(jobs, on_done=done.append)
+    assert max(scored) == 2 and max(trained) == 2  # the two AE runs of one group were stacked
     assert len({evaluator_key(j.cfg) for j in jobs}) == 3  # the groups the fleet formed
     assert sorted(j.label for j in done) == sorted(j.label for j in jobs)  # each reported once
     for name in cfgs:
@@ -58,10 +74,10 @@ def test_a_failing_run_is_marked_failed_and_the_others_finish(tmp_path, monkeypa
             if run_dir.name == "bad":
                 tell = self.trainer.tell
 
-                def broken(pending, out, t_eval):
+                def broken(pending, out, t_eval, **kw):
                     if pending.generation == 1:
                         raise FloatingPointError("a NaN in generation 1")
-                    return tell(pending, out, t_eval)
+                    return tell(pending, out, t_eval, **kw)
                 self.trainer.tell = broken
 
     monkeypatch.setattr("nsbench.fleet.RunSession", Breaks)
