@@ -15,7 +15,7 @@ import nsbench.bench as bench
 from nsbench.bench.evaluation import bench_evaluation
 from nsbench.bench.fleet import bench_fleet
 from nsbench.bench.generation import bench_generation
-from nsbench.bench.novelty import bench_novelty
+from nsbench.bench.novelty import bench_novelty, bench_novelty_fleet
 from nsbench.bench.peers import evotorch, stop_ray
 
 TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
@@ -77,6 +77,16 @@ def run_novelty(args) -> list[dict]:
     return rows
 
 
+def run_novelty_fleet(args) -> list[dict]:
+    r = bench_novelty_fleet(runs=args.novelty_fleet)
+    print(f"\n# a fleet's AE novelty per generation: {r['runs']} runs, BC dim 100, buffer 1000, 50 queries, AE (100,) "
+          "with 5 Adam steps; one run at a time vs stacked (novelty/together.py), alternated, medians")
+    print(f"one at a time {1e3 * r['alone_s']:.0f} ms, together {1e3 * r['together_s']:.0f} ms: "
+          f"together/alone {r['together_over_alone']:.2f}")
+    print(json.dumps(r))
+    return [r]
+
+
 def run_fleet_part(args) -> list[dict]:
     row = bench_fleet(workers=args.workers)
     print(f"\n# launcher=fleet vs launcher=basic, backend=mujoco: {row['runs']} HalfCheetah runs x "
@@ -130,6 +140,7 @@ def main(argv=None):
     ap.add_argument("--fleets", help="mjx: runs per fleet, e.g. 1,10,100 (default; 1,2 on JAX's CPU backend)")
     ap.add_argument("--horizon", type=int, help="mjx: episode steps (default 1000; 100 on JAX's CPU backend)")
     ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
+    ap.add_argument("--novelty-fleet", type=int, default=100, help="runs in the fleet novelty part")
     ap.add_argument("--profile", metavar="PATH", help="write a pyinstrument profile of the whole-generation run")
     ap.add_argument("--out", default="results/bench", help="folder for <part>.json (default: results/bench)")
     args = ap.parse_args(argv)
@@ -146,6 +157,7 @@ def main(argv=None):
         write_json(out, "evaluation", run_evaluation(args), args)
     if "novelty" in parts:
         print(f"# written to {write_json(out, 'novelty', run_novelty(args), args)}")
+        print(f"# written to {write_json(out, 'novelty_fleet', run_novelty_fleet(args), args)}")
     if "fleet" in parts:
         write_json(out, "fleet", run_fleet_part(args), args)
     if "mjx" in parts:

@@ -39,3 +39,34 @@ def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repea
     return [{"archive_size": n, "knn_score_ms": 1e3 * statistics.median(t["knn"]),
              "ae_score_ms": 1e3 * statistics.median(t["ae"]), "ae_update_ms": 1e3 * statistics.median(t["upd"])}
             for n, t in times.items()]
+
+
+def bench_novelty_fleet(runs: int = 100, dim: int = 100, archive: int = 1000, queries: int = 50, repeats: int = 5):
+    """A fleet's AE novelty per generation (launcher=fleet): `runs` AE scorers at the paper's
+    settings, each scored, fed and trained one at a time (as alone) against all together
+    (novelty/together.py), alternated, medians: seconds per fleet generation. (kNN is not
+    stacked: each run's scoring is one matmul already, and stacking 100 archives costs more
+    copying than it saves.)"""
+    from nsbench.novelty import AENovelty
+    from nsbench.novelty.together import step_together
+
+    rng = np.random.default_rng(0)
+    scorers = [AENovelty(dim, hidden=(100,), sparsity=0.25, archive_size=archive, seed=s) for s in range(runs)]
+    for s in scorers:
+        s.add(rng.normal(size=(archive, dim)))
+    gen = [rng.normal(size=(queries + 1, dim)) for _ in range(runs)]
+
+    def alone():
+        for s, b in zip(scorers, gen):
+            s.score(b[:queries]), s.add(b), s.update()
+
+    def together():
+        step_together(scorers, [b[:queries] for b in gen], gen)
+    alone(), together()  # warm-up
+    t_alone, t_together = [], []
+    for _ in range(repeats):
+        t_alone.append(median_time(alone, 1))
+        t_together.append(median_time(together, 1))
+    a, t = statistics.median(t_alone), statistics.median(t_together)
+    return {"kind": "ae", "runs": runs, "bc_dim": dim, "archive_size": archive, "hidden": [100], "steps": 5,
+            "alone_s": a, "together_s": t, "together_over_alone": t / a}

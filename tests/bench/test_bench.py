@@ -2,6 +2,7 @@
 run's memory includes its worker processes. (Its timings are printed by `make bench`, never
 asserted here.)"""
 
+import json
 import subprocess
 import sys
 import time
@@ -52,11 +53,13 @@ def test_run_memory_counts_the_worker_processes():
 def test_novelty_part_writes_the_json_the_report_reads(tmp_path):
     from nsbench.analysis import report
 
-    proc = subprocess.run([sys.executable, "-m", "nsbench.bench", "--parts", "novelty", "--novelty-sizes", "100,1000",
+    proc = subprocess.run([sys.executable, "-m", "nsbench.bench", "--parts", "novelty", "--novelty-sizes", "100,1000", "--novelty-fleet", "3",
                            "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     cost = report.novelty_cost(tmp_path / "novelty.json")
     assert cost["size"].tolist() == [100, 1000] and (cost[["knn_ms", "ae_ms"]] > 0).all().all()
+    fleet = json.loads((tmp_path / "novelty_fleet.json").read_text())["rows"]  # a fleet's novelty, alone vs together
+    assert [(r["kind"], r["runs"]) for r in fleet] == [("ae", 3)] and fleet[0]["together_s"] > 0
 
 
 def test_a_bad_part_is_one_line_naming_it():
