@@ -149,7 +149,7 @@ def _generation(active: list[FleetJob], evaluator, on_done) -> tuple[list[FleetJ
     parts = [out.take(slice(lo, hi)) for lo, hi in zip(bounds[:-1], bounds[1:])]
     trainers = [job.session.trainer for job in active]
     scored = step_together([t.scorer for t in trainers], [t.population_behaviors(part) for t, part in zip(trainers, parts)],
-                           [part.behaviors for part in parts])  # every run's novelty in one batch per kind
+                           [part.behaviors for part in parts])  # AEs of one shape stacked, the rest alone
     going = []
     for job, p, part, novelty_step in zip(active, pending, parts, scored):
         if not p.kwargs.get("keep_qpos"):

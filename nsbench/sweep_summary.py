@@ -57,16 +57,19 @@ def expected_points(sweep: str, budget: str, overrides=()) -> list[str]:
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         config = compose(config_name="config", overrides=[f"+sweep={sweep}", f"budget={budget}", *overrides],
                          return_hydra_config=True)
+    return point_names(config)
+
+
+def point_names(config: DictConfig) -> list[str]:
+    """Every grid point's run folder name, as Hydra's override_dirname settings make it."""
     od = config.hydra.job.config.override_dirname
     return [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]
 
 
 def summarize(config: DictConfig) -> pd.DataFrame:
     sweep_dir = Path(config.hydra.sweep.dir)
-    od = config.hydra.job.config.override_dirname
     rows = []
-    for point in grid_points(config):
-        name = dirname(point, list(od.exclude_keys), od.item_sep, od.kv_sep)
+    for name in point_names(config):
         run_dir = sweep_dir / name
         try:
             info = results.read_run_json(run_dir)
@@ -118,8 +121,7 @@ class SweepProgress(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
         sweep_dir = Path(config.hydra.sweep.dir)
-        od = config.hydra.job.config.override_dirname
-        names = [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]
+        names = point_names(config)
         sweep_dir.mkdir(parents=True, exist_ok=True)
         state = {"names": names, "started": time.time(), "done_at_start": count_with_status(sweep_dir, names)}
         (sweep_dir / PROGRESS_FILE).write_text(json.dumps(state))

@@ -100,7 +100,9 @@ def run_fleet_part(args) -> list[dict]:
 def run_mjx(args) -> list[dict]:
     from nsbench.bench import mjx
 
-    info = mjx.device_info()
+    from nsbench.envs.vec_mjx import device_info
+
+    info = device_info()
     on_cpu = info["jax_backend"] == "cpu"
     fleets = [int(k) for k in (args.fleets or ("1,2" if on_cpu else "1,10,100")).split(",")]
     horizon = args.horizon or (100 if on_cpu else 1000)

@@ -23,12 +23,6 @@ FIGS12 = [("inverted_pendulum", 25, 1, 1000), ("inverted_double_pendulum", 25, 1
 COSTLIEST = {"inverted_pendulum": "hopper", "inverted_double_pendulum": "hopper"}  # not measured: an upper bound
 
 
-def device_info() -> dict:
-    from nsbench.envs.vec_mjx import device_info as info
-
-    return info()
-
-
 def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int, repeats: int) -> list[dict]:
     """One generation's episodes of k runs (k x 51 worlds, every episode `horizon` steps long)."""
     from nsbench.envs.tasks import TaskSpec

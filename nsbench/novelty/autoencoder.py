@@ -213,14 +213,13 @@ class AENovelty:
                 optimizer.zero_grad(set_to_none=True)
                 loss.sum().backward()
                 optimizer.step()
-        for r, s in enumerate(scorers):
-            with torch.no_grad():
-                for p, stacked in zip(s.model.parameters(), params):
-                    p.copy_(stacked[r])
+        for r, s in enumerate(scorers):  # each model's weights and Adam state back to its own
             if first.reset_optimizer or first.reset_per_pass:  # a fresh Adam, as the last one alone was
                 s.optimizer = torch.optim.Adam(s.model.parameters(), lr=s.lr)
             s.optimizer.state.clear()
             for p, stacked in zip(s.model.parameters(), params):
+                with torch.no_grad():
+                    p.copy_(stacked[r])
                 if stacked in optimizer.state:
                     s.optimizer.state[p] = {k: (v[r] if v.dim() else v).clone() for k, v in optimizer.state[stacked].items()}
         return [float(v) for v in loss.detach()]

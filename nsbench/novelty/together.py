@@ -4,8 +4,8 @@ Why: a fleet of 100 AE runs takes 500 small Adam steps per generation one run at
 third of whose time on a CPU is torch's per-call overhead (on a GPU, launch latency); stacked,
 they are 5 steps.
 Scorers are grouped by their batch_key (kind, architecture, options, archive length: what the
-stacked arithmetic needs equal); a group runs through its class's score_many / update_many, a
-scorer without a key runs alone: NoNovelty, and kNN, whose scoring is one matmul per run
+stacked arithmetic needs equal); a class with batch_key has score_many and update_many, which
+each group runs through. A scorer without a key runs alone: NoNovelty, and kNN, whose scoring is one matmul per run
 already (stacking 100 archives copied more than it saved: README, launcher=fleet). Each run's
 numbers are those it has alone, bit for bit (tests/novelty/test_together.py).
 """
@@ -30,7 +30,7 @@ def score_together(scorers: list, behaviors: list[np.ndarray]) -> list[np.ndarra
 def update_together(scorers: list) -> list[float | None]:
     """scorers[i].update() for every i (after each one's add), each batchable group in one call."""
     out = [None] * len(scorers)
-    for cls, idx in _groups(scorers, lambda s, i: s.batch_key() if hasattr(type(s), "update_many") else None):
+    for cls, idx in _groups(scorers, lambda s, i: s.batch_key()):
         if cls is None:
             out[idx[0]] = scorers[idx[0]].update()
             continue
