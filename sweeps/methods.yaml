@@ -8,4 +8,4 @@ hydra:
     params:
       env: ${budget.sweep_envs}
       method: es,ns_knn,ns_ae,nsr_knn,nsr_ae
-      seed: ${budget.sweep_seeds}
+      seed: ${budget.method_seeds}

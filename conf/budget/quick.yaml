@@ -3,5 +3,6 @@
 budget:
   name: quick
   sweep_seeds: "0,1,2"
+  method_seeds: "0,1,2,3,4"   # claims 1-2 compare single methods: the report gates verdicts at 5 seeds
   sweep_envs: inverted_pendulum,inverted_double_pendulum,half_cheetah,hopper
 generations: 100

@@ -52,7 +52,8 @@ def identity(cfg: dict) -> dict:
         if section is None or not isinstance(node, dict):
             continue
         for f in fields(section):
-            if f.metadata["added"] and f.name in node and node[f.name] == default_of(f):
+            if f.name in node and (not f.metadata["identity"]
+                                   or (f.metadata["added"] and node[f.name] == default_of(f))):
                 del node[f.name]
     return core
 

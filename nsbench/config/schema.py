@@ -194,6 +194,9 @@ class Variant:  # options: conf/variant/*.yaml
 class Budget:  # options: conf/budget/*.yaml
     name: str = key(MISSING, Text(), "budget name (smoke, quick, paper): the sweeps' folder")
     sweep_seeds: str = key(MISSING, Anything(), "the seeds a sweep runs, e.g. 0,1,2")
+    method_seeds: str = key("${budget.sweep_seeds}", Anything(), "the seeds the methods sweep (Figs 1-2, claims 1-2) "
+                            "runs: more than the grid sweeps, where a per-method verdict needs >= 5 seeds",
+                            identity=False, added="0.4")
     sweep_envs: str = key(MISSING, Anything(), "the tasks a sweep runs")
 
 
