@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report browse browse-web clean-venv
+.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
@@ -49,25 +49,39 @@ BACKEND ?=
 # variant=paper is the default and is not passed, so the folders of paper runs keep their names
 SWEEP = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true \
 	$(if $(filter-out paper,$(VARIANT)),variant=$(VARIANT)) $(if $(BACKEND),backend=$(BACKEND))
-DRAW = $(PYTHON) -m nsbench.analysis --budget $(BUDGET) --root $(RESULTS) --variant $(VARIANT) --final $(FINAL)
+# FROM: a results bundle to draw from instead of running sweeps, e.g.
+#   make report FROM=docs/results/quick.parquet   (trains nothing; the published runs)
+FROM ?=
+DRAW = $(PYTHON) -m nsbench.analysis --budget $(BUDGET) --root $(RESULTS) --variant $(VARIANT) --final $(FINAL) \
+	$(if $(FROM),--from $(FROM))
+# a figure's sweeps, or nothing but the install when it is drawn from a bundle
+needs = $(if $(FROM),$(BIN)/.installed,$(1))
 sweep-%: $(BIN)/.installed
 	$(SWEEP) +sweep=$* hydra.sweep.dir=$(RESULTS)/sweeps/$*/$(BUDGET)
 
-fig1 fig2: sweep-methods
+fig1 fig2: $(call needs,sweep-methods)
 	$(DRAW) $@
-fig-aggregate: sweep-methods   ## IQM, mean, P(X > Y) and performance profiles across tasks
+fig-aggregate: $(call needs,sweep-methods)   ## IQM, mean, P(X > Y) and performance profiles across tasks
 	$(DRAW) fig_aggregate
-fig3 fig4: sweep-sparsity
+fig3 fig4: $(call needs,sweep-sparsity)
 	$(DRAW) $@
-fig5: sweep-seq_length sweep-archive_size
+fig5: $(call needs,sweep-seq_length sweep-archive_size)
 	$(DRAW) $@
-fig-maze: sweep-maze              ## the deceptive maze: 5 methods x 5 seeds, minutes on 2 cores
+fig-maze: $(call needs,sweep-maze)              ## the deceptive maze: 5 methods x 5 seeds, minutes on 2 cores
 	$(DRAW) fig_maze
 # claim 6 of the report: the bench's novelty timings (make bench writes them too)
 $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 	$(PYTHON) -m nsbench.bench --parts novelty --out $(RESULTS)/bench
-report: sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size $(RESULTS)/bench/novelty.json
+report: $(call needs,sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size $(RESULTS)/bench/novelty.json)
 	$(DRAW) report
+
+# --- published results: one Parquet bundle (README, "Published results") ---
+BUNDLE ?= docs/results/quick.parquet
+PACK_INCLUDE ?= sweeps/*/$(BUDGET)/*
+pack: $(BIN)/.installed         ## add every complete run of $(RESULTS)/sweeps/*/$(BUDGET) to $(BUNDLE)
+	$(PYTHON) -m nsbench.analysis pack $(RESULTS) -o $(BUNDLE) $(foreach p,$(PACK_INCLUDE),--include '$(p)')
+unpack: $(BIN)/.installed       ## the bundle's runs as run folders under $(RESULTS): sweeps then skip them
+	$(PYTHON) -m nsbench.analysis unpack $(BUNDLE) -o $(RESULTS)
 figures: fig1 fig2 fig3 fig4 fig5 fig-aggregate report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
@@ -76,9 +90,9 @@ VALIDATE_SEEDS ?= 0,1,2,3,4
 VALIDATE = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true seed=$(VALIDATE_SEEDS)
 generations_for = $(if $(filter smoke,$(BUDGET)),,generations=$(1))
 fig-validate: $(BIN)/.installed
-	$(VALIDATE) +sweep=validate_pendulum $(call generations_for,300) hydra.sweep.dir=$(RESULTS)/sweeps/validate_pendulum/$(BUDGET)
-	$(VALIDATE) +sweep=validate_locomotion $(call generations_for,250) hydra.sweep.dir=$(RESULTS)/sweeps/validate_locomotion/$(BUDGET)
-	$(PYTHON) -m nsbench.analysis validate --budget $(BUDGET) --root $(RESULTS)
+	$(if $(FROM),,$(VALIDATE) +sweep=validate_pendulum $(call generations_for,300) hydra.sweep.dir=$(RESULTS)/sweeps/validate_pendulum/$(BUDGET))
+	$(if $(FROM),,$(VALIDATE) +sweep=validate_locomotion $(call generations_for,250) hydra.sweep.dir=$(RESULTS)/sweeps/validate_locomotion/$(BUDGET))
+	$(PYTHON) -m nsbench.analysis validate --budget $(BUDGET) --root $(RESULTS) $(if $(FROM),--from $(FROM))
 
 $(BIN)/.bench-installed: $(BIN)/.installed
 	$(PYTHON) -m pip install -q -e ".[bench]"

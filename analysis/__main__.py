@@ -1,9 +1,14 @@
-"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,fig_aggregate,fig_maze,validate,report} [--results DIR ...] [--budget B] [--out DIR]
+"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,fig_aggregate,fig_maze,validate,report}
+                    [--from BUNDLE.parquet | --root DIR | --results DIR ...] [--budget B] [--out DIR]
                     [--variant paper|authors] [--final paper|authors]
+       python -m nsbench.analysis pack ROOT [ROOT|BUNDLE ...] -o BUNDLE.parquet [--fresh]
+       python -m nsbench.analysis merge A.parquet B.parquet ... -o C.parquet
+       python -m nsbench.analysis unpack BUNDLE.parquet [-o ROOT]
 
-Draws from existing results only (make figN runs the missing sweep points first). --variant
-picks the runs of one variant (a sweep folder may hold both); --final picks the definition of
-final performance (authors: their box plots' value).
+Draws from existing results only (make figN runs the missing sweep points first): the run
+folders under --root, or a results bundle (--from: nsbench.bundle), which gives the same figures
+and report. --variant picks the runs of one variant (a sweep folder may hold both); --final picks
+the definition of final performance (authors: their box plots' value).
 """
 
 from __future__ import annotations
@@ -17,32 +22,33 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 from nsbench.analysis import data, fig_aggregate, report
 
+from nsbench import bundle
+
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze"]
-
-
+BUNDLE_COMMANDS = ("pack", "merge", "unpack")
 REPORT_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")
 
 
-def sweep_dirs(sweeps, budget, root="results"):
-    return [Path(root) / "sweeps" / s / budget for s in sweeps]
+def _error(message: str):
+    raise SystemExit(f"analysis: error: {message}")
 
 
-def load_metrics(dirs) -> "data.pd.DataFrame":
-    missing = [str(d) for d in dirs if not Path(d).exists()]
+def load_metrics(source: data.Results, sweeps, budget: str, behaviors: bool = False) -> "data.pd.DataFrame":
+    missing = [source.folder(s, budget) for s in sweeps if not source.has(s, budget)]
     if missing:
-        raise SystemExit(f"analysis: error: no results at {', '.join(missing)} (run the sweep first, "
-                         "e.g. make fig1)")
-    return data.load_runs(*dirs, per="generation")
+        _error(f"no results at {', '.join(missing)} in {source.where()} (run the sweep first, e.g. make fig1)")
+    frames = [source.runs(s, budget, behaviors=behaviors) for s in sweeps]
+    frames = [f for f in frames if len(f)]
+    return data.pd.concat(frames, ignore_index=True) if frames else data.pd.DataFrame()
 
 
-def draw(name: str, dirs, out: Path, variant: str = "paper", final: str = "paper") -> Path:
+def draw(name: str, metrics, out: Path, variant: str = "paper", final: str = "paper", where: str = "") -> Path:
     mod = importlib.import_module(f"nsbench.analysis.{name}")
-    metrics = load_metrics(dirs)
     options = {"final": final} if "final" in inspect.signature(mod.make).parameters else {}
     if name != "validate":  # the validation figure shows both variants side by side
         metrics = metrics[data.variant_of(metrics) == variant] if len(metrics) else metrics
     if metrics.empty:
-        raise SystemExit(f"analysis: error: no complete {variant} runs under {', '.join(map(str, dirs))}")
+        _error(f"no complete {variant} runs in {where}")
     fig, table = mod.make(metrics, reference=getattr(mod, "reference", data.reference_curves)(), **options)
     out.mkdir(parents=True, exist_ok=True)
     stem = name if variant == "paper" else f"{name}_{variant}"
@@ -54,45 +60,100 @@ def draw(name: str, dirs, out: Path, variant: str = "paper", final: str = "paper
     return out / f"{stem}.png"
 
 
-def main(argv=None) -> None:
+def write_report(source: data.Results, budget: str, variant: str, final: str) -> str:
+    every, by_variant = {}, {}
+    for sweep in REPORT_SWEEPS:
+        every[sweep] = source.runs(sweep, budget)
+    for v in ("paper", "authors"):
+        by_variant[v] = {k: (r[data.variant_of(r) == v] if len(r) else r) for k, r in every.items()}
+    parts = by_variant[variant]
+    tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], final)
+    other = "authors" if variant == "paper" else "paper"
+    o = by_variant[other]
+    both = (report.side_by_side({variant: tables, other: report.claims(o["methods"], o["sparsity"], o["seq_length"],
+                                                                     o["archive_size"], final)})
+            if any(len(r) for r in o.values()) else None)
+    agg = report.aggregate(parts["methods"], final) if len(parts["methods"]) else None
+    where = bundle.BENCH_FILES["novelty"]
+    grid = report.grid_selection(parts["sparsity"], final) if len(parts["sparsity"]) else None
+    aggregate = fig_aggregate.tables(parts["methods"], final) if len(parts["methods"]) else None
+    return report.render(budget, tables, agg, report.novelty_cost(source.bench("novelty"), where), where, final,
+                         variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
+                         aggregate=aggregate, both=both,
+                         coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant))
+
+
+def bundle_main(argv) -> None:
     ap = argparse.ArgumentParser(prog="python -m nsbench.analysis")
-    ap.add_argument("what", choices=FIGURES + ["report"])
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("pack", help="every complete run under the folders (and bundles) into one bundle")
+    p.add_argument("sources", nargs="+", help="results roots (e.g. results) or bundles to add")
+    p.add_argument("-o", "--out", required=True, help="the bundle (*.parquet); an existing one is added to")
+    p.add_argument("--fresh", action="store_true", help="replace an existing bundle instead of adding to it")
+    p.add_argument("--include", action="append", default=[],
+                   help="only run folders matching this glob, relative to the root (repeatable), e.g. 'sweeps/*/quick/*'")
+    m = sub.add_parser("merge", help="several bundles into one")
+    m.add_argument("bundles", nargs="+")
+    m.add_argument("-o", "--out", required=True)
+    u = sub.add_parser("unpack", help="a bundle's runs as run folders (a relaunched sweep then skips them)")
+    u.add_argument("bundle")
+    u.add_argument("-o", "--out", default="results", help="results root to write into (default: results)")
+    args = ap.parse_args(argv)
+    out = getattr(args, "out", None)
+    if args.command in ("pack", "merge") and not bundle.is_bundle(out):
+        _error(f"-o {out}: a bundle's name ends in {bundle.SUFFIX}")
+    try:
+        if args.command == "pack":
+            path = bundle.pack(args.sources, out, onto=not args.fresh, include=args.include)
+        elif args.command == "merge":
+            path = bundle.merge(args.bundles, out)
+        else:
+            n = bundle.unpack(args.bundle, out)
+            print(f"unpack: {n} run folders written under {out}")
+            return
+    except (bundle.BundleError, ValueError) as exc:
+        _error(str(exc))
+    runs = bundle.tidy(path, per="run")
+    print(f"{args.command}: {path} ({len(runs)} runs, {path.stat().st_size / 1e6:.2f} MB)")
+
+
+def main(argv=None) -> None:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in BUNDLE_COMMANDS:
+        return bundle_main(argv)
+    ap = argparse.ArgumentParser(prog="python -m nsbench.analysis")
+    ap.add_argument("what", choices=FIGURES + ["report", *BUNDLE_COMMANDS])
     ap.add_argument("--results", nargs="*", help="result folders (default: results/sweeps/<sweep>/<budget>)")
     ap.add_argument("--budget", default="quick")
     ap.add_argument("--root", default="results", help="results root (sweeps/, figures/, REPORT.md)")
+    ap.add_argument("--from", dest="bundle", default=None,
+                    help="a results bundle (*.parquet) to read instead of the run folders under --root")
     ap.add_argument("--out", default=None, help="figure folder (default: <root>/figures)")
     ap.add_argument("--variant", default="paper", choices=["paper", "authors"],
                     help="whose behaviour: the paper's text (default) or the authors' code (variant=authors runs)")
     ap.add_argument("--final", default="paper", choices=["paper", "authors"],
                     help="final performance: the suite's definition (default) or the authors' box-plot value")
     args = ap.parse_args(argv)
+    if args.bundle and not bundle.is_bundle(args.bundle):
+        _error(f"--from {args.bundle}: a results bundle's name ends in {bundle.SUFFIX}")
+    if args.bundle and not Path(args.bundle).exists():
+        _error(f"--from {args.bundle}: no such file")
     root = Path(args.root)
+    source = data.Results(root, args.bundle)
     out = Path(args.out) if args.out else root / "figures"
-    if args.what in FIGURES:
-        mod = importlib.import_module(f"nsbench.analysis.{args.what}")
-        dirs = [Path(p) for p in args.results] if args.results else sweep_dirs(mod.SWEEPS, args.budget, root)
-        draw(args.what, dirs, out, args.variant, args.final)
-        return
-    every, by_variant = {}, {}
-    for sweep in REPORT_SWEEPS:
-        d = root / "sweeps" / sweep / args.budget
-        every[sweep] = data.load_runs(d, per="generation") if d.exists() else data.pd.DataFrame()
-    for v in ("paper", "authors"):
-        by_variant[v] = {k: (r[data.variant_of(r) == v] if len(r) else r) for k, r in every.items()}
-    parts = by_variant[args.variant]
-    tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], args.final)
-    other = "authors" if args.variant == "paper" else "paper"
-    o = by_variant[other]
-    both = (report.side_by_side({args.variant: tables, other: report.claims(o["methods"], o["sparsity"], o["seq_length"],
-                                                                           o["archive_size"], args.final)})
-            if any(len(r) for r in o.values()) else None)
-    agg = report.aggregate(parts["methods"], args.final) if len(parts["methods"]) else None
-    timings = root / "bench" / "novelty.json"
-    grid = report.grid_selection(parts["sparsity"], args.final) if len(parts["sparsity"]) else None
-    aggregate = fig_aggregate.tables(parts["methods"], args.final) if len(parts["methods"]) else None
-    text = report.render(args.budget, tables, agg, report.novelty_cost(timings), str(timings), args.final, args.variant,
-                         bias=report.selection_bias(data.reference_configurations()), grid=grid, aggregate=aggregate, both=both,
-                         coverage=data.sweep_coverage(root, args.budget, REPORT_SWEEPS, args.variant))
+    try:
+        if args.what in FIGURES:
+            mod = importlib.import_module(f"nsbench.analysis.{args.what}")
+            behaviors = args.what == "fig_maze"
+            if args.results:
+                metrics, where = data.results.load(*args.results, behaviors=behaviors), ", ".join(args.results)
+            else:
+                metrics, where = load_metrics(source, mod.SWEEPS, args.budget, behaviors), source.where()
+            draw(args.what, metrics, out, args.variant, args.final, where)
+            return
+        text = write_report(source, args.budget, args.variant, args.final)
+    except bundle.BundleError as exc:
+        _error(str(exc))
     root.mkdir(parents=True, exist_ok=True)
     path = root / ("REPORT.md" if args.variant == "paper" else f"REPORT_{args.variant}.md")
     path.write_text(text)

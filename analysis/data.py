@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from nsbench import results
+from nsbench import bundle, results
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
 TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]
@@ -61,18 +61,99 @@ def tasks_in(df: pd.DataFrame) -> list[str]:
     return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
 
 
-def sweep_coverage(root: Path, budget: str, sweeps, variant: str = "paper") -> pd.DataFrame:
-    """Per sweep: its whole grid at this budget (composed from its config, so a launch of a subset
-    cannot pass for the whole), how many of those points hold a complete result, and so whether a
-    report drawn from it is whole."""
-    from nsbench.sweep_summary import count_with_status, expected_points
+class Results:
+    """Where an analysis reads runs: a results root of run folders (`results/`), or a results
+    bundle (`*.parquet`, nsbench.bundle) packed from one. Both give the same tidy frames, the
+    same recorded sweep grids and the same bench timings, so every figure and report is drawn
+    alike from either."""
+
+    def __init__(self, root="results", bundle_path=None):
+        self.root = Path(root)
+        self.bundle = Path(bundle_path) if bundle_path else None
+        self._rows = None
+
+    def _bundle_rows(self) -> pd.DataFrame:
+        if self._rows is None:
+            self._rows = results.load(self.bundle, per="generation", behaviors=True)
+        return self._rows
+
+    @staticmethod
+    def folder(sweep: str, budget: str) -> str:
+        """A sweep's folder relative to the results root (the name a bundle keeps it under)."""
+        return f"sweeps/{sweep}/{budget}"
+
+    def where(self) -> str:
+        return str(self.bundle) if self.bundle else str(self.root)
+
+    def has(self, sweep: str, budget: str) -> bool:
+        if self.bundle:
+            rows = self._bundle_rows()
+            return bool(len(rows)) and rows["run_dir"].str.startswith(self.folder(sweep, budget) + "/").any()
+        return (self.root / self.folder(sweep, budget)).exists()
+
+    def runs(self, sweep: str, budget: str, behaviors: bool = False) -> pd.DataFrame:
+        """Every complete run of a sweep's folder at a budget, one row per generation."""
+        if self.bundle:
+            rows = self._bundle_rows()
+            if not len(rows):
+                return rows
+            rows = rows[rows["run_dir"].str.startswith(self.folder(sweep, budget) + "/")].reset_index(drop=True)
+            return rows if behaviors else rows.drop(columns=[bundle.END_POINTS])
+        d = self.root / self.folder(sweep, budget)
+        return results.load(d, per="generation", behaviors=behaviors) if d.exists() else pd.DataFrame()
+
+    def grid(self, sweep: str, budget: str) -> tuple[list[str], list[str]] | None:
+        """The grid points every recorded launch of a sweep folder asked for (their union), and
+        the launches' overrides; None if it was never launched."""
+        if self.bundle:
+            g = bundle.metadata(self.bundle)["grids"].get(self.folder(sweep, budget))
+        else:
+            g = bundle.recorded_grid(self.root / self.folder(sweep, budget))
+        return (g["points"], g["overrides"]) if g else None
+
+    def complete_points(self, sweep: str, budget: str) -> set[str]:
+        folder = self.folder(sweep, budget)
+        if self.bundle:
+            rows = self._bundle_rows()
+            names = rows.loc[rows["run_dir"].str.startswith(folder + "/"), "run_dir"] if len(rows) else []
+            return {n[len(folder) + 1:] for n in names}
+        from nsbench.sweep_summary import count_with_status
+
+        d = self.root / folder
+        return {p.name for p in d.iterdir() if p.is_dir() and count_with_status(d, [p.name], ("complete",))} \
+            if d.exists() else set()
+
+    def bench(self, name: str) -> str | None:
+        """A bench result's text (e.g. the novelty timings of claim 6), or None."""
+        if self.bundle:
+            return bundle.metadata(self.bundle)["bench"].get(name)
+        p = self.root / bundle.BENCH_FILES[name]
+        return p.read_text() if p.exists() else None
+
+
+def _of_variant(point: str, variant: str) -> bool:
+    tokens = dict(t.partition("=")[::2] for t in point.split(","))
+    return tokens.get("variant", "paper") == variant
+
+
+def sweep_coverage(source: Results, budget: str, sweeps, variant: str = "paper") -> pd.DataFrame:
+    """Per sweep: the grid its launches recorded (so a launch with other seeds or a subset is
+    reported as what it was; the config's own grid where it was never launched), how many of
+    those points hold a complete result, and so whether a report drawn from it is whole."""
+    from nsbench.sweep_summary import expected_points
 
     rows = []
     for sweep in sweeps:
-        d = Path(root) / "sweeps" / sweep / budget
-        names = expected_points(sweep, budget, [] if variant == "paper" else [f"variant={variant}"])
-        complete = count_with_status(d, names, ("complete",))
-        status = "complete" if complete == len(names) else "partial" if complete else "not run"
-        rows.append({"sweep": sweep, "folder": str(d), "grid_points": len(names), "complete_runs": complete,
-                     "status": status})
+        recorded = source.grid(sweep, budget)
+        if recorded:
+            names, overrides = recorded
+            names = [n for n in names if _of_variant(n, variant)]
+            launched = "; ".join(overrides) or "(the sweep's defaults)"
+        else:
+            names = expected_points(sweep, budget, [] if variant == "paper" else [f"variant={variant}"])
+            launched = "never launched: the config's grid"
+        complete = len(set(names) & source.complete_points(sweep, budget))
+        status = "complete" if names and complete == len(names) else "partial" if complete else "not run"
+        rows.append({"sweep": sweep, "folder": Results.folder(sweep, budget), "grid_points": len(names),
+                     "complete_runs": complete, "status": status, "launched with": launched})
     return pd.DataFrame(rows)

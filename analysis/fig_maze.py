@@ -5,8 +5,6 @@ ended, over the maze's walls, one panel per method (the picture of the novelty-s
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -16,7 +14,7 @@ from nsbench.analysis import plots  # noqa: F401  (the Agg backend)
 from nsbench.analysis.data import METHOD_COLOR as METHOD_COLORS
 from nsbench.analysis.data import METHOD_LABEL as METHOD_LABELS
 
-from nsbench.behavior_log import BEHAVIORS_FILE, read
+from nsbench.bundle import END_POINTS
 from nsbench.envs import point_maze
 
 SWEEPS = ["maze"]
@@ -79,10 +77,8 @@ def make(metrics: pd.DataFrame, reference=None):
     for i, method in enumerate(methods):
         ax = fig.add_subplot(gs[1, 2 * i: 2 * i + 2])
         draw_maze(ax)
-        points = []
-        for run_dir in sorted(set(reached.loc[reached["method.name"] == method, "run_dir"])):
-            if (Path(run_dir) / BEHAVIORS_FILE).exists():
-                points.append(read(run_dir)["final"][:, :, :2].reshape(-1, 2))
+        kept = metrics.loc[metrics["method.name"] == method].sort_values(["run_dir", "generation"])
+        points = [p[:, :2] for p in kept.get(END_POINTS, []) if p is not None]
         if points:
             p = np.concatenate(points)
             ax.scatter(p[:, 0], p[:, 1], s=1.5, alpha=0.25, color=METHOD_COLORS.get(method), lw=0, zorder=1)

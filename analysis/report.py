@@ -103,17 +103,17 @@ def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expec
                          for kind, kind_label, expect in (("knn", "kNN", expect_knn), ("ae", "AE", expect_ae))])
 
 
-def novelty_cost(path: Path) -> pd.DataFrame | None:
-    """Claim 6 from the bench's novelty timings (BC dim 100, 50 queries); None if not measured."""
-    path = Path(path)
-    if not path.exists():
+def novelty_cost(text: str | None, where: str = "bench/novelty.json") -> pd.DataFrame | None:
+    """Claim 6 from the bench's novelty timings (BC dim 100, 50 queries; the JSON text of
+    bench/novelty.json, from a results root or a bundle); None if not measured."""
+    if text is None:
         return None
     try:
-        rows = json.loads(path.read_text())["rows"]
+        rows = json.loads(text)["rows"]
         return pd.DataFrame({"size": [r["archive_size"] for r in rows], "knn_ms": [r["knn_score_ms"] for r in rows],
                              "ae_ms": [r["ae_score_ms"] for r in rows]})
     except (ValueError, KeyError, TypeError) as exc:
-        raise ValueError(f"{path}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
+        raise ValueError(f"{where}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
 
 
 def side_by_side(claims_by_variant: dict) -> pd.DataFrame:
@@ -175,7 +175,7 @@ def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
 
 
 def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None,
-           cost_source: str = "results/bench/novelty.json", final: str = "paper", variant: str = "paper",
+           cost_source: str = "bench/novelty.json", final: str = "paper", variant: str = "paper",
            bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
            both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",

@@ -150,12 +150,13 @@ class RunWriter:
 
 # --- loading -------------------------------------------------------------------------------
 
-def _flatten(d, prefix=""):
+def flatten(d, prefix="") -> dict:
+    """Nested config -> dotted keys (lists as comma-joined text): the tidy frames' config columns."""
     out = {}
     for k, v in (d or {}).items():
         key = f"{prefix}{k}"
         if isinstance(v, dict):
-            out.update(_flatten(v, key + "."))
+            out.update(flatten(v, key + "."))
         elif isinstance(v, (list, tuple)):
             out[key] = ",".join(str(x) for x in v)
         else:
@@ -197,7 +198,8 @@ def sweep_of(run_dir: Path) -> str | None:
     return None
 
 
-def _check_metrics(run_dir: Path, info: dict) -> pd.DataFrame:
+def check_metrics(run_dir: Path, info: dict) -> pd.DataFrame:
+    """A complete run's metrics.csv, or ValueError naming it when truncated or damaged."""
     p = Path(run_dir) / METRICS_FILE
     try:
         df = pd.read_csv(p)
@@ -209,33 +211,59 @@ def _check_metrics(run_dir: Path, info: dict) -> pd.DataFrame:
     return df
 
 
-def load(*paths, include_incomplete: bool = False, per: str = "generation") -> pd.DataFrame:
-    """A tidy DataFrame over every run under `paths`, config values as dotted columns.
+RUN_SUMMARY = ("final_performance", "best_return", "env_steps", "wall_seconds", "generations_done", "error")
+
+
+def read_behaviors(run_dir: Path) -> dict:
+    from nsbench.behavior_log import read
+
+    return read(run_dir)
+
+
+def _with_end_points(df: pd.DataFrame, run_dir: Path) -> pd.DataFrame:
+    from nsbench.behavior_log import BEHAVIORS_FILE
+    from nsbench.bundle import END_POINTS
+
+    points = [None] * len(df)
+    if (Path(run_dir) / BEHAVIORS_FILE).exists():
+        b = read_behaviors(run_dir)
+        by_gen = dict(zip(b["generation"].tolist(), b["final"]))
+        points = [by_gen.get(g) for g in df["generation"]]
+    return df.assign(**{END_POINTS: points})
+
+
+def load(*paths, include_incomplete: bool = False, per: str = "generation", behaviors: bool = False) -> pd.DataFrame:
+    """A tidy DataFrame over every run under `paths` (folders, or results bundles `*.parquet`:
+    nsbench.bundle), config values as dotted columns.
 
     per="generation": one row per (run, generation) with the metrics; per="run": one row per
     run with its summary (final_performance, best_return, ...). Every row also names its run's
     `sweep` (None for a lone run) and `config_hash` (equal hashes: the same computation). Runs that are not complete are
     skipped with a warning naming them, unless include_incomplete=True (then `status` tells).
-    A complete run whose files are damaged raises ValueError naming the file.
+    A complete run whose files are damaged raises ValueError naming the file. behaviors=True
+    adds `end_points`: each generation's (members + centre, d) BC end points where the run kept
+    them (behaviors.npz), else None. A bundle's run_dir is the folder relative to its packed root.
     """
+    from nsbench import bundle
+
     if per not in ("generation", "run"):
         raise ValueError(f"per={per!r}: allowed are 'generation', 'run'")
-    frames = []
-    for d in run_dirs(*paths):
+    frames = [bundle.tidy(p, per=per, behaviors=behaviors) for p in paths if bundle.is_bundle(p)]
+    for d in run_dirs(*[p for p in paths if not bundle.is_bundle(p)]):
         info = read_run_json(d)
         status = info.get("status")
         if status != "complete" and not include_incomplete:
             warnings.warn(f"skipping {status} run {d}", stacklevel=2)
             continue
-        cfg = _flatten(read_config(d))
+        cfg = flatten(read_config(d))
         meta = {"run_dir": str(d), "status": status, "sweep": sweep_of(d), "config_hash": info.get("config_hash"),
                 **cfg}
         if per == "run":
-            keep = ("final_performance", "best_return", "env_steps", "wall_seconds", "generations_done", "error")
-            frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in keep}}]))
+            frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in RUN_SUMMARY}}]))
         else:
-            df = _check_metrics(d, info) if status == "complete" else pd.read_csv(d / METRICS_FILE)
-            frames.append(df.assign(**meta))
+            df = check_metrics(d, info) if status == "complete" else pd.read_csv(d / METRICS_FILE)
+            frames.append(_with_end_points(df.assign(**meta), d) if behaviors else df.assign(**meta))
+    frames = [f for f in frames if len(f)]
     if not frames:
         return pd.DataFrame()
     return pd.concat(frames, ignore_index=True)

@@ -99,6 +99,7 @@ class SweepSummary(Callback):
 
 
 PROGRESS_FILE = ".progress.json"
+LAUNCHES_FILE = "launches.jsonl"  # one line per launch of a sweep folder: its grid and overrides
 FINISHED = ("complete", "failed")
 
 
@@ -125,6 +126,9 @@ class SweepProgress(Callback):
         sweep_dir.mkdir(parents=True, exist_ok=True)
         state = {"names": names, "started": time.time(), "done_at_start": count_with_status(sweep_dir, names)}
         (sweep_dir / PROGRESS_FILE).write_text(json.dumps(state))
+        launch = {"points": names, "overrides": list(config.hydra.overrides.task), "started": state["started"]}
+        with open(sweep_dir / LAUNCHES_FILE, "a") as f:  # multirun.yaml keeps only the last launch
+            f.write(json.dumps(launch) + "\n")
 
     def on_job_end(self, config: DictConfig, job_return, **kwargs) -> None:
         sweep_dir = Path(config.hydra.sweep.dir)

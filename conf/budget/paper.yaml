@@ -3,5 +3,6 @@
 budget:
   name: paper
   sweep_seeds: "0,1,2,3,4"
+  method_seeds: "0,1,2,3,4"
   sweep_envs: inverted_pendulum,inverted_double_pendulum,half_cheetah,hopper
 generations: ${env.paper_generations}

@@ -3,6 +3,7 @@
 budget:
   name: smoke
   sweep_seeds: "0"
+  method_seeds: "0"
   sweep_envs: inverted_pendulum,hopper
 generations: 3
 progress_every: 1

@@ -8,6 +8,8 @@ module registers them (the CLI does; so does compose_config).
 
 from __future__ import annotations
 
+import dataclasses
+
 from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
@@ -20,7 +22,10 @@ _PACKAGE = Path(__file__).resolve().parents[1]
 CONF_DIR = _PACKAGE / "conf" if (_PACKAGE / "conf" / "config.yaml").exists() else _PACKAGE.parent / "conf"
 # Left out of a sweep point's folder name: keys that are not part of a run's identity, and the
 # groups the sweep's own folder already names (results/sweeps/<sweep>/<budget>).
-OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "budget", "launcher", "hydra.launcher.n_jobs"]
+# Hydra matches these keys exactly: a budget's own keys (e.g. budget.method_seeds=0,1 given to choose a
+# sweep's seeds) are listed one by one, so a run's folder is the same whichever way its seeds were chosen.
+OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "budget", "launcher", "hydra.launcher.n_jobs",
+                             *(f"budget.{f.name}" for f in dataclasses.fields(schema.Budget))]
 
 
 def register() -> None:

@@ -1,0 +1,184 @@
+"""Results bundles: packing is deterministic and loses nothing a figure or report reads, merging
+equals packing at once, duplicates and conflicts are decided by (config_hash, seed), and a
+bundle unpacked on a fresh machine lets a relaunched sweep skip what it holds."""
+
+import hashlib
+import json
+import shutil
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from nsbench import bundle, results
+from tests.helpers import ROOT, run_cli
+
+SWEEP = ("-m", "+sweep=methods", "budget=smoke", "rerun=off", "quiet=true", "budget.sweep_envs=inverted_pendulum")
+
+
+def _sweep(root: Path, *over):
+    run_cli(*SWEEP, *over, f"hydra.sweep.dir={root}/sweeps/methods/smoke")
+    return root
+
+
+@pytest.fixture(scope="module")
+def roots(tmp_path_factory):
+    """Two results roots, as two machines would leave them: seeds 0 and 1 of ES and NS-AE, and
+    a maze run that keeps its end points."""
+    a = _sweep(tmp_path_factory.mktemp("machine_a"), "method=es,ns_ae", "budget.method_seeds=0")
+    run_cli("-m", "+sweep=maze", "method=ns_knn", "seed=0", "budget=smoke", "rerun=off", "quiet=true",
+            f"hydra.sweep.dir={a}/sweeps/maze/smoke")
+    b = _sweep(tmp_path_factory.mktemp("machine_b"), "method=es,ns_ae", "budget.method_seeds=1")
+    return a, b
+
+
+def _digest(path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _relative(df: pd.DataFrame, root: Path) -> pd.DataFrame:
+    return df.assign(run_dir=[Path(p).relative_to(root).as_posix() for p in df["run_dir"]])
+
+
+def test_the_same_runs_pack_to_the_same_bytes(roots, tmp_path):
+    a, _ = roots
+    bundle.pack([a], tmp_path / "one.parquet")
+    bundle.pack([a], tmp_path / "two.parquet")
+    assert _digest(tmp_path / "one.parquet") == _digest(tmp_path / "two.parquet")
+
+
+def test_a_bundle_loads_as_the_folders_do(roots, tmp_path):
+    a, _ = roots
+    path = bundle.pack([a], tmp_path / "a.parquet")
+    for per in ("generation", "run"):
+        folders = _relative(results.load(a, per=per), a)
+        packed = results.load(path, per=per)
+        assert len(folders["run_dir"].unique()) == 3
+        pd.testing.assert_frame_equal(folders, packed[folders.columns], check_like=False)
+        assert set(packed.columns) == set(folders.columns)
+
+
+def test_the_bundle_keeps_what_the_issue_lists(roots, tmp_path):
+    a, _ = roots
+    rows, meta = bundle.read_table(bundle.pack([a], tmp_path / "a.parquet"))
+    run = rows[rows["grid_point"] == "env=inverted_pendulum,method=ns_ae,seed=0"]
+    assert len(run) == 3 and run["sweep"].eq("methods").all() and run["budget"].eq("smoke").all()
+    info = json.loads((a / "sweeps/methods/smoke" / run["grid_point"].iloc[0] / "run.json").read_text())
+    assert run["config_hash"].iloc[0] == info["config_hash"] and run["run.git_commit"].iloc[0] == info["git_commit"]
+    assert run["run.versions.torch"].iloc[0] == info["versions"]["torch"]
+    assert run["run.wall_seconds"].iloc[0] == info["wall_seconds"] and run["run.status"].iloc[0] == "complete"
+    assert run["cfg.novelty.kind"].iloc[0] == "ae" and run["cfg.seed"].iloc[0] == 0
+    assert meta["grids"]["sweeps/methods/smoke"]["points"] == [
+        "env=inverted_pendulum,method=es,seed=0", "env=inverted_pendulum,method=ns_ae,seed=0"]
+
+
+def test_end_points_travel_with_the_bundle_and_back(roots, tmp_path):
+    a, _ = roots
+    run_dir = a / "sweeps/maze/smoke/env=point_maze,method=ns_knn,seed=0"
+    path = bundle.pack([a], tmp_path / "a.parquet")
+    kept = results.load(path, behaviors=True)
+    kept = kept[kept["run_dir"] == "sweeps/maze/smoke/env=point_maze,method=ns_knn,seed=0"]
+    original = results.read_behaviors(run_dir)
+    np.testing.assert_array_equal(np.stack(kept[bundle.END_POINTS].to_list()), original["final"])
+    bundle.unpack(path, tmp_path / "fresh")
+    back = results.read_behaviors(tmp_path / "fresh" / run_dir.relative_to(a))
+    for k in ("generation", "final", "returns"):
+        np.testing.assert_array_equal(back[k], original[k])
+
+
+def test_merging_two_bundles_equals_packing_both_folders_at_once(roots, tmp_path):
+    a, b = roots
+    bundle.pack([a], tmp_path / "a.parquet")
+    bundle.pack([b], tmp_path / "b.parquet")
+    bundle.merge([tmp_path / "a.parquet", tmp_path / "b.parquet"], tmp_path / "merged.parquet")
+    bundle.pack([a, b], tmp_path / "both.parquet")
+    assert _digest(tmp_path / "merged.parquet") == _digest(tmp_path / "both.parquet")
+    bundle.merge([tmp_path / "b.parquet", tmp_path / "a.parquet"], tmp_path / "other_order.parquet")
+    assert _digest(tmp_path / "other_order.parquet") == _digest(tmp_path / "both.parquet")
+    grid = bundle.metadata(tmp_path / "both.parquet")["grids"]["sweeps/methods/smoke"]["points"]
+    assert len(grid) == 4  # the union of both machines' launches
+    # packing onto an existing bundle adds to it
+    bundle.pack([b], tmp_path / "a.parquet")
+    assert _digest(tmp_path / "a.parquet") == _digest(tmp_path / "both.parquet")
+
+
+def test_an_identical_rerun_is_kept_once(roots, tmp_path):
+    a, _ = roots
+    again = tmp_path / "again"
+    shutil.copytree(a, again)
+    metrics = again / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
+    df = pd.read_csv(metrics)
+    df["wall_time"] += 1.0  # a rerun: same numbers, other timings
+    df.to_csv(metrics, index=False)
+    bundle.pack([a, again], tmp_path / "both.parquet")
+    assert bundle.tidy(tmp_path / "both.parquet", per="run")["run_dir"].nunique() == 3
+
+
+def test_two_different_results_for_one_run_are_an_error_naming_both(roots, tmp_path):
+    a, _ = roots
+    other = tmp_path / "other"
+    shutil.copytree(a, other)
+    metrics = other / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
+    df = pd.read_csv(metrics)
+    df.loc[1, "centre_return"] += 1e-9
+    df.to_csv(metrics, index=False)
+    with pytest.raises(bundle.BundleError, match=rf"two different results .*{a.name}.*{other.name}|"
+                                                   rf"two different results .*{other.name}.*{a.name}"):
+        bundle.pack([a, other], tmp_path / "both.parquet")
+    assert not (tmp_path / "both.parquet").exists()
+
+
+def test_an_unpacked_bundle_lets_a_relaunched_sweep_skip_its_runs(roots, tmp_path):
+    a, _ = roots
+    path = bundle.pack([a], tmp_path / "a.parquet")
+    fresh = tmp_path / "fresh"
+    assert bundle.unpack(path, fresh) == 3
+    proc = _sweep(fresh, "method=es,ns_ae", "budget.method_seeds=0")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        again = _relative(results.load(fresh / "sweeps/methods/smoke"), fresh)
+    assert proc and len(again) == 6
+    repacked = bundle.pack([fresh], tmp_path / "re.parquet", include=["sweeps/methods/*"])
+    original = bundle.pack([a], tmp_path / "a_methods.parquet", include=["sweeps/methods/*"])
+    pd.testing.assert_frame_equal(results.load(repacked), results.load(original))
+
+
+def _analysis(*args):
+    return subprocess.run([sys.executable, "-m", "nsbench.analysis", *map(str, args)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_figures_and_report_from_a_bundle_equal_those_from_the_folders(roots, tmp_path):
+    a, _ = roots
+    path = tmp_path / "a.parquet"
+    assert _analysis("pack", a, "-o", path).returncode == 0
+    folders, packed = tmp_path / "folders", tmp_path / "packed"
+    for what in ("fig1", "fig_maze"):
+        for out, source in ((folders, ["--root", a]), (packed, ["--from", path])):
+            proc = _analysis(what, "--budget", "smoke", "--out", out, *source)
+            assert proc.returncode == 0, proc.stderr
+        stem = what
+        assert (folders / f"{stem}.csv").read_bytes() == (packed / f"{stem}.csv").read_bytes()
+    proc = _analysis("report", "--budget", "smoke", "--root", a)
+    assert proc.returncode == 0, proc.stderr
+    proc = _analysis("report", "--budget", "smoke", "--root", packed, "--from", path)
+    assert proc.returncode == 0, proc.stderr
+    assert (a / "REPORT.md").read_text() == (packed / "REPORT.md").read_text()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["pack", "nowhere", "-o", "x.parquet"], "nowhere: no such results folder"),
+    (["pack", ".", "-o", "x.csv"], "-o x.csv: a bundle's name ends in .parquet"),
+    (["merge", "a.csv", "-o", "x.parquet"], "not a bundle (*.parquet): a.csv"),
+    (["fig1", "--from", "missing.parquet"], "--from missing.parquet: no such file"),
+])
+def test_bad_input_is_one_line_naming_it(args, message, tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "nsbench.analysis", *args], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode != 0
+    assert proc.stderr.strip().splitlines() == [f"analysis: error: {message}"]
+    assert not (tmp_path / "x.parquet").exists()
