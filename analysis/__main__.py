@@ -67,11 +67,13 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
     for v in ("paper", "authors"):
         by_variant[v] = {k: (r[data.variant_of(r) == v] if len(r) else r) for k, r in every.items()}
     parts = by_variant[variant]
-    tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], final)
+    scale = _scale(parts)
+    tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], final,
+                           scale)
     other = "authors" if variant == "paper" else "paper"
     o = by_variant[other]
     both = (report.side_by_side({variant: tables, other: report.claims(o["methods"], o["sparsity"], o["seq_length"],
-                                                                     o["archive_size"], final)})
+                                                                     o["archive_size"], final, _scale(o))})
             if any(len(r) for r in o.values()) else None)
     agg = report.aggregate(parts["methods"], final) if len(parts["methods"]) else None
     where = bundle.BENCH_FILES["novelty"]
@@ -80,7 +82,17 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
     return report.render(budget, tables, agg, report.novelty_cost(source.bench("novelty"), where), where, final,
                          variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
-                         coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant))
+                         coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant), scale=scale)
+
+
+def _scale(parts: dict):
+    """The normalisation anchors of every task these runs cover (aggregates.anchors)."""
+    from nsbench.analysis import aggregates
+
+    frames = [r[r["generation"] == 0] for r in parts.values() if len(r)]
+    if not frames:
+        return None
+    return aggregates.anchors(data.pd.concat(frames, ignore_index=True), data.reference_configurations())
 
 
 def bundle_main(argv) -> None:

@@ -13,9 +13,11 @@ are written here on numpy and scipy, following rliable's definitions:
   (metrics.probability_of_improvement);
 - performance profile: the share of runs, pooled over tasks, whose score exceeds tau.
 
-Normalised score: (final - random) / (authors' ES - random) per task, i.e. a random policy is 0
-and the authors' ES final mean (analysis/reference/configurations.csv) is 1; "random" is
-nsbench's own centre at generation 0 (a random initialisation), averaged over runs.
+Normalised score, one scale for every task: (final - random) / (reference - random), where
+"random" is nsbench's own centre at generation 0 (a random initialisation) averaged over runs,
+and "reference" is the authors' ES final mean (analysis/reference/configurations.csv) clipped to
+the most a run can score on the runs' episode cap (InvertedPendulum: their 5000-step episodes
+score 5000, nsbench's 1000-step ones at most 1000), see `anchors`.
 """
 
 from __future__ import annotations
@@ -67,13 +69,64 @@ def performance_profile(scores: np.ndarray, taus: np.ndarray, reps: int = N_RESA
     return share(scores), np.percentile(boot, 2.5, axis=0), np.percentile(boot, 97.5, axis=0)
 
 
-def normalised_matrices(finals: pd.DataFrame, random_scores: dict, anchors: dict) -> tuple[dict, list]:
-    """{method: (seeds, tasks) normalised scores} over the tasks and seeds every method has."""
-    tasks = sorted(set(finals["env.name"]) & set(anchors) & set(random_scores))
-    out = {}
-    for method, g in finals.groupby("method.name"):
-        wide = g.pivot_table(index="seed", columns="env.name", values="final")[tasks].dropna()
-        lo = np.array([random_scores[t] for t in tasks])
-        hi = np.array([anchors[t] for t in tasks])
-        out[method] = (wide.to_numpy() - lo) / np.where(hi != lo, hi - lo, 1.0)
-    return out, tasks
+# The most one control step can earn (an upper bound of the task's reward), where the task has one:
+# a run's return can never exceed it times the episode cap.
+BEST_STEP_REWARD = {"inverted_pendulum": 1.0, "inverted_double_pendulum": 10.0}  # gymnasium: 1 alive; 10 alive bonus less penalties
+
+
+def anchors(metrics: pd.DataFrame, reference: pd.DataFrame) -> pd.DataFrame:
+    """Per task: the random (0) and reference (1) anchors of the normalised score, and where the
+    reference comes from. `reference`: the authors' configurations table."""
+    es = reference[reference["method"] == "es"].set_index("env")["best_final_mean"]
+    rows = []
+    for task, g in metrics.groupby("env.name"):
+        if task not in es.index:
+            continue
+        cap = int(g["env.max_episode_steps"].max()) if "env.max_episode_steps" in g else None
+        ref, source = float(es[task]), "authors' ES final"
+        bound = BEST_STEP_REWARD.get(task)
+        if bound is not None and cap is not None and bound * cap < ref:
+            ref, source = bound * cap, f"authors' ES final ({es[task]:g}) clipped to {bound:g} x {cap} steps"
+        rows.append({"task": task, "random": float(g.loc[g["generation"] == 0, "centre_return"].mean()),
+                     "reference": ref, "reference from": source, "episode cap": cap})
+    return pd.DataFrame(rows)
+
+
+def normalised_matrices(finals: pd.DataFrame, random_scores: dict, anchors: dict) -> tuple[dict, list, list]:
+    """{method: (seeds, tasks) normalised scores, rows = the seeds every method has on every task},
+    the tasks every method has, and the (method, task) pairs left out because a method lacks
+    them. Two runs of one (method, task, seed) are an error."""
+    tasks_by_method = {m: set(g["env.name"]) for m, g in finals.groupby("method.name")}
+    tasks = sorted(set.intersection(*tasks_by_method.values()) & set(anchors) & set(random_scores)) \
+        if tasks_by_method else []
+    missing = sorted((m, t) for m, ts in tasks_by_method.items()
+                     for t in (set.union(*tasks_by_method.values()) - ts))
+    dup = finals[finals.duplicated(["method.name", "env.name", "seed"], keep=False)]
+    if len(dup):
+        raise ValueError(f"two runs of one method, task and seed: {', '.join(map(str, dup['run_dir'].iloc[:2]))}")
+    kept = finals[finals["env.name"].isin(tasks)]
+    wide = {m: g.pivot_table(index="seed", columns="env.name", values="final")[tasks].dropna()
+            for m, g in kept.groupby("method.name")}
+    seeds = sorted(set.intersection(*(set(w.index) for w in wide.values()))) if wide else []
+    lo = np.array([random_scores[t] for t in tasks])
+    hi = np.array([anchors[t] for t in tasks])
+    out = {m: (w.loc[seeds].to_numpy() - lo) / np.where(hi != lo, hi - lo, 1.0) for m, w in wide.items()}
+    return out, tasks, missing
+
+
+def paired_probability_of_improvement(x: np.ndarray, y: np.ndarray) -> float:
+    """P(X > Y) for methods run on the same seeds (rows aligned): per task, the share of seeds on
+    which X scores higher than Y (ties 1/2), averaged over tasks. Identical runs give exactly 0.5."""
+    return float(np.mean((x > y) + 0.5 * (x == y)))
+
+
+def paired_interval(statistic, x: np.ndarray, y: np.ndarray, reps: int = N_RESAMPLES) -> tuple[float, float, float]:
+    """As `interval`, resampling seeds jointly for both methods (within each task), so the pairing holds."""
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    point = statistic(x, y)
+    boot = []
+    for _ in range(reps):
+        idx = rng.integers(0, x.shape[0], size=x.shape)
+        boot.append(statistic(np.take_along_axis(x, idx, 0), np.take_along_axis(y, idx, 0)))
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    return float(point), float(lo), float(hi)

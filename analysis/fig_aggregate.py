@@ -15,17 +15,17 @@ PAIRS = [("ns_ae", "ns_knn"), ("nsr_ae", "nsr_knn"), ("nsr_ae", "es"), ("nsr_knn
 
 
 def scores(metrics: pd.DataFrame, final: str = "paper"):
-    """Normalised (seeds, tasks) score matrices per method, and the tasks they cover."""
+    """Normalised (seeds, tasks) score matrices per method (aggregates.anchors: one scale), the
+    tasks they cover, and the (method, task) pairs left out."""
     finals = final_per_run(metrics, ["env.name", "method.name", "seed"], final)
-    start = metrics[metrics["generation"] == 0].groupby("env.name")["centre_return"].mean().to_dict()
-    ref = reference_configurations()
-    es = ref[ref["method"] == "es"].set_index("env")["best_final_mean"].to_dict()
-    return aggregates.normalised_matrices(finals, start, es)
+    anchor = aggregates.anchors(metrics, reference_configurations()).set_index("task")
+    return aggregates.normalised_matrices(finals, anchor["random"].to_dict(), anchor["reference"].to_dict())
 
 
 def tables(metrics: pd.DataFrame, final: str = "paper") -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(IQM and mean per method with intervals, P(X > Y) per pair with intervals)."""
-    mats, tasks = scores(metrics, final)
+    """(IQM and mean per method with intervals, P(X > Y) per pair with intervals). Every method
+    ran the same seeds, so P(X > Y) is the paired form: seed against seed, resampled jointly."""
+    mats, tasks, _ = scores(metrics, final)
     rows = []
     for m, s in mats.items():
         if s.size == 0:
@@ -33,18 +33,18 @@ def tables(metrics: pd.DataFrame, final: str = "paper") -> tuple[pd.DataFrame, p
         for name, fn in (("IQM", aggregates.iqm), ("mean", aggregates.mean)):
             est, lo, hi = aggregates.interval(fn, s)
             rows.append({"method": METHOD_LABEL.get(m, m), "statistic": name, "estimate": est, "ci_low": lo,
-                         "ci_high": hi, "runs": s.shape[0], "tasks": len(tasks)})
+                         "ci_high": hi, "seeds": s.shape[0], "tasks": len(tasks)})
     pairs = []
     for x, y in PAIRS:
         if x in mats and y in mats and mats[x].size and mats[y].size:
-            est, lo, hi = aggregates.interval(aggregates.probability_of_improvement, mats[x], mats[y])
+            est, lo, hi = aggregates.paired_interval(aggregates.paired_probability_of_improvement, mats[x], mats[y])
             pairs.append({"comparison": f"P({METHOD_LABEL[x]} > {METHOD_LABEL[y]})", "estimate": est, "ci_low": lo,
                           "ci_high": hi})
     return pd.DataFrame(rows), pd.DataFrame(pairs)
 
 
 def make(metrics, reference=None, final="paper"):
-    mats, tasks = scores(metrics, final)
+    mats, tasks, _ = scores(metrics, final)
     agg, _ = tables(metrics, final)
     fig, (left, right) = plots.grid(2, width=5.0)
     iq = agg[agg["statistic"] == "IQM"].reset_index(drop=True)
@@ -53,7 +53,7 @@ def make(metrics, reference=None, final="paper"):
                       fmt="o", color="k", capsize=3)
     left.set_yticks(range(len(iq)))
     left.set_yticklabels(iq["method"])
-    left.set_xlabel("IQM of normalised final performance (random = 0, authors' ES = 1)")
+    left.set_xlabel("IQM of normalised final performance (random = 0, authors' ES at the runs' cap = 1)")
     left.set_title("IQM, stratified-bootstrap 95% interval")
     taus = np.linspace(-0.5, 2.0, 101)
     for m, s in mats.items():

@@ -11,96 +11,110 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from nsbench.analysis import stats
+from nsbench.analysis import stats, verdicts
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
 
 from nsbench.results import FINAL_DEFINITIONS
 
 
-def verdict(low: float, high: float, expect: str, n_a: int | None = None, n_b: int | None = None) -> str:
-    """expect '>' (effect should be positive), '<' (negative) or '=' (no effect). With fewer
-    than stats.MIN_SEEDS runs in an arm the verdict is "too few seeds", whatever the interval."""
-    if n_a is not None and n_b is not None and min(n_a, n_b) < stats.MIN_SEEDS:
-        return f"too few seeds ({n_a} and {n_b}; a verdict needs {stats.MIN_SEEDS} per arm)"
-    if not np.isfinite(low) or not np.isfinite(high):
-        return "inconclusive (too few seeds)"
-    if expect == "=":
-        return "consistent (no effect detected)" if low <= 0 <= high else "fails"
-    if low <= 0 <= high:
-        return "inconclusive"
-    positive = low > 0
-    return "holds" if positive == (expect == ">") else "fails"
+# Equivalence margins, declared once: a claim of "no effect" is tested as |difference| < margin,
+# the margin a fraction of the task's normalised range (reference - random, aggregates.anchors).
+EQUIVALENCE_MARGIN = {"5. AE buffer size": 0.10}
+
+FAMILIES = ("1 (3 tasks, NS-AE vs NS-KNN)", "2a (NSR-KNN and NSR-AE vs ES, 4 tasks)",
+            "2b (NSR-AE vs NSR-KNN, 4 tasks)", "3 (sparse vs dense, 2 methods x 4 tasks)",
+            "4 (longest vs shortest L, kNN and AE)", "5 (largest vs smallest archive, kNN and AE)")
+COLUMNS = ["comparison", "test", "seeds", "runs", "difference", "ci_low", "ci_high", "p", "p_holm",
+           "p_holm_other_way", "verdict", "seeds_needed"]
 
 
-def compare(finals: pd.DataFrame, a: dict, b: dict, expect: str, label: str, extra: dict | None = None) -> dict:
-    """Row comparing final performance of subset a minus subset b (dicts of column == value)."""
-    def pick(cond):
-        m = np.ones(len(finals), dtype=bool)
-        for k, v in cond.items():
-            m &= finals[k].isin(v if isinstance(v, (list, tuple, set)) else [v]).to_numpy()
-        return finals[m]["final"].to_numpy()
-
-    xa, xb = pick({**(extra or {}), **a}), pick({**(extra or {}), **b})
-    if xa.size == 0 or xb.size == 0:
-        return {"comparison": label, "n_a": xa.size, "n_b": xb.size, "difference": np.nan,
-                "ci_low": np.nan, "ci_high": np.nan, "verdict": "no data"}
-    d, lo, hi = stats.welch_diff_ci(xa, xb)
-    return {"comparison": label, "n_a": xa.size, "n_b": xb.size, "difference": d, "ci_low": lo, "ci_high": hi,
-            "verdict": verdict(lo, hi, expect, xa.size, xb.size), "seeds_needed": _needed(xa, xb, d)}
+def _finals(metrics: pd.DataFrame, keys: list[str], final: str) -> pd.DataFrame:
+    return final_per_run(metrics, keys, final) if len(metrics) else pd.DataFrame()
 
 
-def _needed(a, b, effect) -> str:
-    """Per arm, for the interval to exclude 0 if the effect is what was measured here."""
-    n = stats.seeds_needed(a, b, effect)
-    return "unknown" if n is None and (len(a) < 2 or len(b) < 2) else ("> 1000" if n is None else str(n))
+def _table(rows: list[dict], expects: list[str]) -> pd.DataFrame:
+    t = verdicts.family(rows, expects)
+    cols = [c for c in COLUMNS if c in t] + [c for c in ("margin", "excluded (not finite)") if c in t]
+    return t[cols]
+
+
+def _three_of_four(table: pd.DataFrame) -> pd.DataFrame:
+    """Claim 2 as worded: NSR-AE beats NSR-KNN on three of four tasks."""
+    v = table["verdict"]
+    holds, possible = int((v == "holds").sum()), int(v.isin(["holds", "inconclusive"]).sum())
+    decided = v.isin(["holds", "fails", "inconclusive"]).sum() == len(table) == 4
+    word = ("holds" if holds >= 3 else "fails" if possible < 3 else "inconclusive") if decided \
+        else "not decided (a task lacks a verdict)"
+    summary = {"comparison": "NSR-AE > NSR-KNN on three of four tasks", "test": "count of the rows above",
+               "verdict": f"{word} ({holds} of {len(table)} hold)"}
+    return pd.concat([table, pd.DataFrame([summary])], ignore_index=True)
 
 
 def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arch: pd.DataFrame,
-           final: str = "paper") -> list:
-    """[(claim text, DataFrame of comparisons)] from the four sweeps' per-generation metrics."""
+           final: str = "paper", scale: pd.DataFrame | None = None) -> list:
+    """[(claim text, DataFrame of comparisons)] from the four sweeps' per-generation metrics; each
+    table is one Holm family. `scale`: aggregates.anchors (the equivalence margins' unit)."""
     out = []
-    fm = final_per_run(methods, ["env.name", "method.name", "seed"], final) if len(methods) else pd.DataFrame()
+    fm = _finals(methods, ["env.name", "method.name", "seed"], final)
     if len(fm):
-        rows = [compare(fm, {"method.name": "ns_ae"}, {"method.name": "ns_knn"}, ">",
-                        f"{TASK_LABEL.get(t, t)}: NS-AE - NS-KNN", {"env.name": t})
-                for t in tasks_in(methods) if t != "inverted_double_pendulum"]
+        tasks = [t for t in tasks_in(methods) if t != "inverted_double_pendulum"]
+        rows = [verdicts.compare(fm, {"method.name": "ns_ae"}, {"method.name": "ns_knn"}, ">",
+                                 f"{TASK_LABEL.get(t, t)}: NS-AE - NS-KNN", {"env.name": t}, family_size=len(tasks))
+                for t in tasks]
         out.append(("1. Pure novelty with AE beats kNN on HalfCheetah, Hopper and InvertedPendulum.",
-                    pd.DataFrame(rows)))
-        rows = []
-        for t in tasks_in(methods):
-            for nsr in ("nsr_knn", "nsr_ae"):
-                rows.append(compare(fm, {"method.name": nsr}, {"method.name": "es"}, ">",
-                                    f"{TASK_LABEL.get(t, t)}: {METHOD_LABEL[nsr]} - ES", {"env.name": t}))
-            rows.append(compare(fm, {"method.name": "nsr_ae"}, {"method.name": "nsr_knn"}, ">",
-                                f"{TASK_LABEL.get(t, t)}: NSR-AE - NSR-KNN", {"env.name": t}))
-        out.append(("2. NSR methods beat reward-only ES; NSR-AE beats NSR-KNN on three of four tasks.",
-                    pd.DataFrame(rows)))
+                    _table(rows, [">"] * len(rows))))
+        tasks = tasks_in(methods)
+        rows = [verdicts.compare(fm, {"method.name": nsr}, {"method.name": "es"}, ">",
+                                 f"{TASK_LABEL.get(t, t)}: {METHOD_LABEL[nsr]} - ES", {"env.name": t},
+                                 family_size=2 * len(tasks))
+                for t in tasks for nsr in ("nsr_knn", "nsr_ae")]
+        out.append(("2a. NSR methods beat reward-only ES.", _table(rows, [">"] * len(rows))))
+        rows = [verdicts.compare(fm, {"method.name": "nsr_ae"}, {"method.name": "nsr_knn"}, ">",
+                                 f"{TASK_LABEL.get(t, t)}: NSR-AE - NSR-KNN", {"env.name": t}, family_size=len(tasks))
+                for t in tasks]
+        out.append(("2b. NSR-AE beats NSR-KNN on three of four tasks.",
+                    _three_of_four(_table(rows, [">"] * len(rows)))))
     if len(sparsity):
-        fs = final_per_run(sparsity, ["env.name", "method.name", "novelty.sparsity", "seed"], final)
-        rows = [compare(fs, {"novelty.sparsity": [0.25, 0.5]}, {"novelty.sparsity": 1.0}, ">",
-                        f"{TASK_LABEL.get(t, t)}, {METHOD_LABEL[m]}: sparse (0.25, 0.5) - dense (1.0)",
-                        {"env.name": t, "method.name": m})
-                for t in tasks_in(sparsity) for m in ("ns_ae", "nsr_ae")]
-        out.append(("3. Sparse encodings (0.25, 0.5) beat dense (1.0) in most settings.", pd.DataFrame(rows)))
-    for text, df, key, name, expect_knn, expect_ae in (
+        fs = _finals(sparsity, ["env.name", "method.name", "novelty.sparsity", "novelty.hidden", "seed"], final)
+        pairs = [(t, m) for t in tasks_in(sparsity) for m in ("ns_ae", "nsr_ae")]
+        rows = [verdicts.compare(fs, {"novelty.sparsity": [0.25, 0.5]}, {"novelty.sparsity": 1.0}, ">",
+                                 f"{TASK_LABEL.get(t, t)}, {METHOD_LABEL[m]}: sparse (0.25, 0.5) - dense (1.0)",
+                                 {"env.name": t, "method.name": m}, pooled=("novelty.sparsity", "novelty.hidden"),
+                                 family_size=len(pairs))
+                for t, m in pairs]
+        out.append(("3. Sparse encodings (0.25, 0.5) beat dense (1.0) in most settings.",
+                    _table(rows, [">"] * len(rows))))
+    for text, df, key, name, expect_knn, expect_ae, margin_key in (
             ("4. kNN degrades with longer sequences; AE improves with longer sequences (Hopper).",
-             seq, "behavior.length", "L", "<", ">"),
+             seq, "behavior.length", "L", "<", ">", None),
             ("5. kNN improves with archive size; AE is insensitive to buffer size (Hopper).",
-             arch, "novelty.archive_size", "size", ">", "=")):
+             arch, "novelty.archive_size", "size", ">", "=", "5. AE buffer size")):
         if len(df):
-            out.append((text, _ablation(df, key, name, expect_knn, expect_ae, final)))
+            out.append((text, _ablation(df, key, name, expect_knn, expect_ae, final, margin_key, scale)))
     return out
 
 
+def margin_of(task: str, key: str, scale: pd.DataFrame | None) -> float:
+    """The equivalence margin of a claim on a task, in its return units."""
+    if scale is None or task not in set(scale["task"]):
+        raise ValueError(f"no normalisation anchors for {task}: the equivalence margin of claim {key!r} needs them")
+    row = scale.set_index("task").loc[task]
+    return EQUIVALENCE_MARGIN[key] * abs(row["reference"] - row["random"])
+
+
 def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expect_ae: str,
-              final: str = "paper") -> pd.DataFrame:
-    """Largest minus smallest value of one ablated key, for kNN and for AE (NS and NSR pooled)."""
-    f = final_per_run(metrics, ["novelty.kind", key, "seed"], final)
+              final: str = "paper", margin_key: str | None = None, scale: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Largest minus smallest value of one ablated key, for kNN and for AE; NS and NSR pooled per seed."""
+    f = final_per_run(metrics, ["env.name", "novelty.kind", "method.name", key, "seed"], final)
     values = sorted(f[key].unique())
     hi, lo = values[-1], values[0]
-    return pd.DataFrame([compare(f, {key: hi}, {key: lo}, expect, f"{kind_label}: {name}={hi} - {name}={lo}",
-                                 {"novelty.kind": kind})
-                         for kind, kind_label, expect in (("knn", "kNN", expect_knn), ("ae", "AE", expect_ae))])
+    rows, expects = [], []
+    for kind, kind_label, expect in (("knn", "kNN", expect_knn), ("ae", "AE", expect_ae)):
+        margin = margin_of(tasks_in(f)[0], margin_key, scale) if expect == "=" else None
+        rows.append(verdicts.compare(f, {key: hi}, {key: lo}, expect, f"{kind_label}: {name}={hi} - {name}={lo}",
+                                     {"novelty.kind": kind}, pooled=("method.name",), margin=margin, family_size=2))
+        expects.append(expect)
+    return _table(rows, expects)
 
 
 def novelty_cost(text: str | None, where: str = "bench/novelty.json") -> pd.DataFrame | None:
@@ -165,27 +179,52 @@ def _reference_tasks(df: pd.DataFrame) -> list[str]:
 
 
 def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
+    """Per task and method: seeds, mean with its t interval (the claims' intervals), IQM where
+    there are at least 4 seeds (below, the trimmed mean is the mean: "-")."""
     fm = final_per_run(methods, ["env.name", "method.name", "seed"], final)
     rows = []
     for (t, m), g in fm.groupby(["env.name", "method.name"]):
-        lo, hi = stats.bootstrap_ci(g["final"])
-        rows.append({"task": TASK_LABEL.get(t, t), "method": METHOD_LABEL.get(m, m), "seeds": len(g),
-                     "mean": g["final"].mean(), "iqm": stats.iqm(g["final"]), "ci_low": lo, "ci_high": hi})
+        x = g["final"].to_numpy(np.float64)
+        x = x[np.isfinite(x)]
+        mean, lo, hi = stats.paired_t_ci(x)
+        rows.append({"task": TASK_LABEL.get(t, t), "method": METHOD_LABEL.get(m, m), "seeds": len(x),
+                     "mean": mean, "ci_low": lo, "ci_high": hi, "iqm": stats.iqm(x) if len(x) >= 4 else "-"})
     return pd.DataFrame(rows)
 
 
 def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.DataFrame | None,
            cost_source: str = "bench/novelty.json", final: str = "paper", variant: str = "paper",
            bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
-           both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None) -> str:
+           both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None,
+           scale: pd.DataFrame | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
-             f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}. Differences "
-             "are of means over seeds, with 95% Welch t intervals (their coverage holds at few seeds; "
-             "tests/analysis/test_stats.py simulates it). A claim *holds* where the interval excludes 0 in the "
-             "claimed direction, *fails* where it excludes 0 the other way, and is *inconclusive* where it "
-             f"contains 0; with fewer than {stats.MIN_SEEDS} runs in an arm it gets *too few seeds*, whatever the "
-             "interval. `seeds_needed`: runs per arm at which the interval would exclude 0 if the difference "
-             "and spread are what was measured here.", ""]
+             f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}.", "",
+             "How a verdict is reached (analysis/verdicts.py):", "",
+             "- **The seed is the unit.** Each arm's runs are averaged per seed over the configurations a claim "
+             "pools (layouts in claim 3, NS and NSR in claims 4-5), so `seeds` counts independent replicates and "
+             f"`runs` the runs behind them. A verdict needs {stats.MIN_SEEDS} seeds per arm; below, *too few seeds*.",
+             "- **Paired where seeds are shared.** Every method of a sweep runs each seed from the same initial "
+             "policy and noise, so arms with the same seeds are compared seed by seed: the p-value is the exact "
+             "sign-flip permutation test of the per-seed differences (all 2^n flips), the interval the paired t "
+             "interval. Arms without shared seeds: the exact relabelling permutation test, Welch's interval. Where "
+             f"every pair is identical the row says *{verdicts.IDENTICAL}*.",
+             "- **Directional claims are tested one-sided** in the claimed direction (`p`); *holds* when its "
+             "Holm-adjusted p (`p_holm`) is below 0.05, *fails* when the one-sided test the other way is, else "
+             "*inconclusive*. **Equivalence claims** (\"insensitive\") get two one-sided tests against a margin "
+             "(TOST): *equivalent within +-m*, *different*, or *not shown equivalent*.",
+             "- **Families.** Holm-Bonferroni within each claim's table: " + "; ".join(FAMILIES) + ".",
+             "- **`seeds_needed`**: seeds per arm for 80% power at the family's Bonferroni alpha (one-sided, "
+             "noncentral t), if the effect and spread are what was measured here, and at least as many as the exact "
+             "test needs to reach that alpha at all; in brackets, the range from the spread's own 95% interval. "
+             "From fewer than 5 seeds it is rough.",
+             "- **What the intervals do not promise.** The permutation p-values are exact for any distribution "
+             "(tests/analysis/test_verdicts.py simulates normal, heavy-tailed and two-valued arms). The t "
+             "intervals are the effect's size, not the test: where a task is solved by a few seeds only (a "
+             "two-valued outcome) they cover far less than 95% at 3-5 seeds.", ""]
+    if scale is not None and len(scale):
+        lines += ["Normalised scores (aggregates, equivalence margins) put every task on one scale: "
+                  "(final - random) / (reference - random), with these anchors:", "",
+                  _md(scale.assign(task=scale["task"].map(lambda t: TASK_LABEL.get(t, t)))), ""]
     if coverage is not None and len(coverage):
         lines += ["## The results this report read", "", _md(coverage), ""]
         short = coverage[coverage["status"] != "complete"]
@@ -216,8 +255,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                   _md(both), ""]
     if aggregate is not None and len(aggregate[0]):
         lines += ["## Aggregates across tasks and seeds (rliable's estimators)", "",
-                  "Normalised final performance (random initial policy = 0, the authors' ES final = 1), IQM and "
-                  "mean with stratified-bootstrap 95% intervals, and the probability of improvement "
+                  "Normalised final performance (the anchors above), IQM and mean with stratified-bootstrap 95% "
+                  "intervals over the seeds every method ran on every task, and the probability of improvement in "
+                  "its paired form (seed against seed, seeds resampled jointly: every method ran the same seeds) "
                   "(analysis/aggregates.py; `make fig-aggregate` draws them with performance profiles).", "",
                   _md(aggregate[0]), "", _md(aggregate[1]), ""]
     if bias is not None and len(bias):
@@ -238,7 +278,10 @@ def _md(df: pd.DataFrame) -> str:
     if df is None or df.empty:
         return "_no runs_"
     cols = list(df.columns)
-    fmt = lambda v: f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)  # noqa: E731
+    def fmt(v):
+        if isinstance(v, (float, np.floating)):
+            return "-" if np.isnan(v) else f"{v:.4g}"
+        return "-" if v is None else str(v)
     out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     out += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in df.itertuples(index=False)]
     return "\n".join(out)

@@ -1,9 +1,11 @@
-"""Statistics shared by the figures and the report: bootstrap CIs (scipy), IQM, and for claims
-the Welch t interval of a difference of means, whose coverage holds at the few seeds RL papers
-run (tests/analysis/test_stats.py simulates it; a percentile bootstrap of a mean over 3 values
-has 10 distinct resamples and too narrow intervals), the seeds a claim needs, and power-law fits."""
+"""Statistics shared by the figures and the report: bootstrap CIs (scipy), IQM, the Welch and
+paired t intervals of a difference (the effect's size; a percentile bootstrap of a mean over 3
+values has 10 distinct resamples and too narrow intervals), exact permutation tests (what a
+verdict reads, analysis/verdicts.py), power, and power-law fits."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from scipy import stats
@@ -75,25 +77,92 @@ def welch_diff_ci(a, b, confidence: float = CONFIDENCE) -> tuple[float, float, f
     return d, float(d - half), float(d + half)
 
 
-def seeds_needed(a, b, effect: float, confidence: float = CONFIDENCE, most: int = 1000) -> int | None:
-    """Runs per arm at which the Welch interval's half-width, with the spread measured here, falls
-    below |effect| (Welch-Satterthwaite degrees of freedom at n per arm, so at the measured n it
-    agrees with the interval reported); None if not even `most` would do (or the spread is unknown)."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    if a.size < 2 or b.size < 2 or not np.isfinite(effect) or effect == 0:
-        return None
-    va, vb = a.var(ddof=1), b.var(ddof=1)
-    spread = va + vb
-    if spread == 0:
-        return 2
-    for n in range(2, most + 1):
-        df = (n - 1) * spread**2 / (va**2 + vb**2)
-        if stats.t.ppf(0.5 + confidence / 2, df) * np.sqrt(spread / n) < abs(effect):
-            return n
-    return None
-
-
 def loglog_slope(sizes, times) -> float:
     """Least-squares slope of log(time) on log(size): 0 flat, 1 linear in the size."""
     x, y = np.log(np.asarray(sizes, dtype=np.float64)), np.log(np.asarray(times, dtype=np.float64))
     return float(np.polyfit(x, y, 1)[0])
+
+
+# --- exact permutation tests, the paired interval, power (analysis/verdicts.py) -------------
+
+EXACT_FLIPS = 16               # paired: every one of the 2^n sign flips up to n = 16 seeds, sampled beyond
+EXACT_RELABELLINGS = 20_000    # two samples: every relabelling while C(na + nb, na) is at most this, sampled beyond
+N_PERMUTATIONS = 20_000        # sampled tests: this many random relabellings, p = (1 + hits) / (1 + N)
+PERMUTATION_SEED = 0
+
+
+def paired_t_ci(d, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
+    """Mean of per-seed differences with its t interval (n - 1 degrees of freedom)."""
+    d = np.asarray(d, dtype=np.float64)
+    mean = float(d.mean()) if d.size else float("nan")
+    if d.size < 2:
+        return mean, float("nan"), float("nan")
+    half = stats.t.ppf(0.5 + confidence / 2, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
+    return mean, float(mean - half), float(mean + half)
+
+
+def _tail(perm: np.ndarray, observed: float, alternative: str, exact: bool) -> float:
+    tol = 1e-12 * max(1.0, abs(observed))  # float sums of the same values in another order
+    hits = np.count_nonzero(perm >= observed - tol) if alternative == "greater" else \
+        np.count_nonzero(perm <= observed + tol)
+    return hits / perm.size if exact else (hits + 1) / (perm.size + 1)
+
+
+def _signs(n: int) -> np.ndarray:
+    return 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1)
+
+
+def sign_flip_p(d, alternative: str = "greater", n_resamples: int = N_PERMUTATIONS) -> float:
+    """One-sided p of mean(d) > 0 ("greater") or < 0 ("less") by flipping the signs of the per-seed
+    differences: exact over all 2^n flips up to EXACT_FLIPS seeds, sampled beyond. Valid for any
+    distribution symmetric under H0 (the arms exchangeable within a seed)."""
+    d = np.asarray(d, dtype=np.float64)
+    if d.size == 0:
+        return float("nan")
+    exact = d.size <= EXACT_FLIPS
+    signs = _signs(d.size) if exact else \
+        np.random.default_rng(PERMUTATION_SEED).choice([-1.0, 1.0], size=(n_resamples, d.size))
+    return _tail(signs @ d, float(d.sum()), alternative, exact)
+
+
+def permutation_p(a, b, alternative: str = "greater", n_resamples: int = N_PERMUTATIONS) -> float:
+    """One-sided p of mean(a) - mean(b) > 0 ("greater") or < 0 ("less") over relabellings of the
+    pooled values: exact while C(na + nb, na) <= EXACT_RELABELLINGS, sampled beyond. Exact size
+    under H0 (exchangeable arms) for any distribution: two-valued, heavy-tailed or tied."""
+    import itertools
+
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if a.size == 0 or b.size == 0:
+        return float("nan")
+    pooled, na = np.r_[a, b], a.size
+    exact = math.comb(pooled.size, na) <= EXACT_RELABELLINGS
+    if exact:
+        idx = np.array(list(itertools.combinations(range(pooled.size), na)))
+    else:
+        rng = np.random.default_rng(PERMUTATION_SEED)
+        idx = np.argsort(rng.random((n_resamples, pooled.size)), axis=1)[:, :na]
+    sum_a = pooled[idx].sum(axis=1)
+    perm = sum_a / na - (pooled.sum() - sum_a) / b.size
+    return _tail(perm, float(a.mean() - b.mean()), alternative, exact)
+
+
+def permutation_floor(alpha: float, paired: bool) -> int:
+    """The fewest seeds per arm at which the exact permutation test can reach one-sided `alpha`."""
+    n = 1
+    while (0.5**n if paired else 1 / math.comb(2 * n, n)) > alpha:
+        n += 1
+    return n
+
+
+def t_power_n(effect: float, var: float, paired: bool, alpha: float, power: float = 0.8,
+              most: int = 1000) -> int | None:
+    """Fewest seeds per arm for a one-sided t test at `alpha` to have `power` when the true
+    effect and (per-seed difference, or per-arm) variance are these (noncentral t); None beyond `most`."""
+    if var <= 0:
+        return 2
+    for n in range(2, most + 1):
+        df = n - 1 if paired else 2 * n - 2
+        ncp = abs(effect) / np.sqrt(var / n if paired else 2 * var / n)
+        if stats.nct.sf(stats.t.ppf(1 - alpha, df), df, ncp) >= power:
+            return n
+    return None

@@ -1,4 +1,5 @@
-"""The claims report: verdicts from intervals, claim 6 from the bench's timings file."""
+"""The claims report: claim 6 from the bench's timings, selection bias, the coverage of the sweeps
+it read (verdicts themselves: test_verdicts.py)."""
 
 import json
 import subprocess
@@ -10,26 +11,13 @@ import pytest
 from nsbench.analysis import report
 
 
-def test_report_marks_overlapping_intervals_inconclusive():
-    rng = np.random.default_rng(0)
-    finals = pd.DataFrame({"m": ["a"] * 5 + ["b"] * 5, "final": np.r_[rng.normal(10, 5, 5), rng.normal(11, 5, 5)]})
-    few = pd.DataFrame({"m": ["a"] * 3 + ["b"] * 3, "final": [100.0, 101, 102, 0, 1, 2]})
-    assert report.compare(few, {"m": "a"}, {"m": "b"}, ">", "")["verdict"].startswith("too few seeds")
-    row = report.compare(finals, {"m": "a"}, {"m": "b"}, ">", "a - b")
-    assert row["ci_low"] < 0 < row["ci_high"] and row["verdict"] == "inconclusive"
-    finals2 = pd.DataFrame({"m": ["a"] * 5 + ["b"] * 5, "final": np.r_[np.arange(100, 105), np.arange(5)]})
-    assert report.compare(finals2, {"m": "a"}, {"m": "b"}, ">", "")["verdict"] == "holds"
-    assert report.compare(finals2, {"m": "a"}, {"m": "b"}, "<", "")["verdict"] == "fails"
-    assert report.verdict(-1, 1, "=") == "consistent (no effect detected)"
-
-
 def test_claim_6_reads_the_bench_timings_and_says_when_there_are_none(tmp_path):
-    assert report.novelty_cost(tmp_path / "novelty.json") is None
+    assert report.novelty_cost(None) is None
     assert "Not measured" in report.render("smoke", [], None, None)
     rows = [{"archive_size": n, "knn_score_ms": n / 1000, "ae_score_ms": 0.2, "ae_update_ms": 7.0}
             for n in (1000, 10000, 100000)]
     (tmp_path / "novelty.json").write_text(json.dumps({"part": "novelty", "rows": rows}))
-    cost = report.novelty_cost(tmp_path / "novelty.json")
+    cost = report.novelty_cost((tmp_path / "novelty.json").read_text())
     assert cost["knn_ms"].tolist() == [1.0, 10.0, 100.0]
     assert "**holds**" in report.render("smoke", [], None, cost)
 
@@ -90,7 +78,8 @@ def test_a_report_from_unfinished_sweeps_says_which_and_is_marked_partial(tmp_pa
     done("archive_size", expected_points("archive_size", "smoke"))
     done("seq_length", seq[:5])
     (tmp_path / "sweeps" / "seq_length" / "smoke" / seq[5]).mkdir()  # started, never finished
-    cov = data.sweep_coverage(tmp_path, "smoke", ["archive_size", "seq_length", "sparsity"]).set_index("sweep")
+    cov = data.sweep_coverage(data.Results(tmp_path), "smoke", ["archive_size", "seq_length", "sparsity"]
+                              ).set_index("sweep")
     assert cov.loc["archive_size", ["grid_points", "complete_runs", "status"]].tolist() == [12, 12, "complete"]
     assert cov.loc["seq_length", ["grid_points", "complete_runs", "status"]].tolist() == [12, 5, "partial"]
     assert cov.loc["sparsity", "status"] == "not run"
@@ -98,3 +87,18 @@ def test_a_report_from_unfinished_sweeps_says_which_and_is_marked_partial(tmp_pa
     assert "**Partial report**: seq_length, sparsity are not complete" in text
     whole = report.render("smoke", [], None, None, coverage=cov.reset_index().iloc[:1])
     assert "Partial report" not in whole
+
+
+def test_the_coverage_table_reports_a_launch_with_other_seeds_as_what_it_was(tmp_path):
+    """A sweep launched with its seeds overridden: the grid is the launch's own (read from what it
+    recorded), complete, and says how it was launched; its folders are the default launch's."""
+    from nsbench.analysis import data
+    from tests.helpers import run_cli
+
+    run_cli("-m", "+sweep=archive_size", "budget=smoke", "rerun=off", "quiet=true", "budget.sweep_seeds='0,1'",
+            "method=ns_knn", "novelty.archive_size=200", f"hydra.sweep.dir={tmp_path}/sweeps/archive_size/smoke")
+    names = sorted(p.name for p in (tmp_path / "sweeps/archive_size/smoke").iterdir() if p.is_dir())
+    assert names == ["method=ns_knn,novelty.archive_size=200,seed=0", "method=ns_knn,novelty.archive_size=200,seed=1"]
+    cov = data.sweep_coverage(data.Results(tmp_path), "smoke", ["archive_size"]).iloc[0]
+    assert (cov["grid_points"], cov["complete_runs"], cov["status"]) == (2, 2, "complete")
+    assert "budget.sweep_seeds='0,1'" in cov["launched with"] and "method=ns_knn" in cov["launched with"]

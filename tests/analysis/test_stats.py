@@ -34,16 +34,6 @@ def test_the_percentile_bootstrap_would_under_cover_at_three_seeds():
     assert hits["bootstrap"] / 200 < 0.85 < hits["welch"] / 200
 
 
-def test_seeds_needed_shrinks_with_the_effect_and_grows_with_the_spread():
-    a, b = np.array([10.0, 12.0, 14.0]), np.array([8.0, 10.0, 12.0])
-    big, small = stats.seeds_needed(a, b, 10.0), stats.seeds_needed(a, b, 1.0)
-    assert 2 <= big < small
-    # the interval at the returned n is just narrower than the effect
-    n = small
-    half = lambda k: stats.stats.t.ppf(0.975, 2 * k - 2) * np.sqrt((a.var(ddof=1) + b.var(ddof=1)) / k)  # noqa: E731
-    assert half(n) < 1.0 <= half(n - 1)
-
-
 def test_loglog_slope_tells_flat_from_linear():
     sizes = np.array([1e3, 1e4, 1e5, 1e6])
     assert stats.loglog_slope(sizes, 2e-3 * sizes) == pytest.approx(1.0)
@@ -61,14 +51,3 @@ def test_aggregates_follow_rliables_definitions():
     assert est == 4.5 and lo < est < hi
     share, lo, hi = aggregates.performance_profile(x, np.array([0.0, 4.5, 10.0]))
     assert share.tolist() == [1.0, 0.5, 0.0] and (lo <= share).all() and (share <= hi).all()
-
-
-def test_seeds_needed_agrees_with_the_welch_interval_at_the_measured_n():
-    """At the n measured, 'n seeds would do' exactly when the reported interval already excludes 0,
-    also for arms of unequal spread (Welch's degrees of freedom, not the pooled 2n - 2)."""
-    rng = np.random.default_rng(3)
-    for _ in range(300):
-        a, b = rng.normal(1.0, 0.5, 5), rng.normal(0.0, 3.0, 5)
-        diff, lo, hi = stats.welch_diff_ci(a, b)
-        n = stats.seeds_needed(a, b, diff)
-        assert (n is not None and n <= 5) == (lo > 0 or hi < 0), (n, lo, hi)

@@ -1,0 +1,187 @@
+"""From runs to a verdict a statistician would sign: the seed is the unit, arms that share seeds
+are paired, the p-value is an exact permutation test, every claim's family is Holm-corrected,
+"no effect" is tested for equivalence, and the seeds a decision needs come from power.
+
+A comparison has two arms (a, b), each a set of runs. Per arm, each seed's runs are averaged
+over the configurations the claim pools (layouts, NS and NSR), so 18 runs from 3 seeds count as
+3. Where both arms hold the same seeds (a sweep runs every method on every seed, from the same
+initial policy and noise: common random numbers), the test is on per-seed differences (exact
+sign-flip permutation; paired t interval); otherwise on the two samples (exact relabelling
+permutation; Welch interval). A directional claim is tested one-sided in the claimed direction
+("holds"), and one-sided the other way ("fails"); an equivalence claim by two one-sided tests
+against +-margin (TOST). Holm's step-down correction is applied within each claim's family, and
+the verdict reads the adjusted p.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pandas as pd
+
+from nsbench.analysis import stats
+
+ALPHA = 0.05
+IDENTICAL = "identical runs: these methods have not diverged at this budget"
+
+
+@dataclasses.dataclass
+class Arms:
+    """Per-seed values of the two arms (NaN runs removed), and what was left out."""
+    a: pd.Series               # seed -> value
+    b: pd.Series
+    runs_a: int
+    runs_b: int
+    excluded: list             # run folders whose final performance was not finite
+
+    @property
+    def paired(self) -> bool:
+        return len(self.a) > 0 and set(self.a.index) == set(self.b.index)
+
+
+def per_seed(finals: pd.DataFrame, cond: dict, pooled: tuple = ()) -> tuple[pd.Series, int, list]:
+    """One value per seed: the mean of that seed's runs over the pooled configuration keys.
+    Two runs of one (seed, configuration) are an error naming both."""
+    m = np.ones(len(finals), dtype=bool)
+    for k, v in cond.items():
+        m &= finals[k].isin(v if isinstance(v, (list, tuple, set)) else [v]).to_numpy()
+    rows = finals[m]
+    keys = ["seed", *pooled]
+    dup = rows[rows.duplicated(keys, keep=False)]
+    if len(dup):
+        first = dup.sort_values("run_dir").groupby(keys)["run_dir"].apply(list).iloc[0]
+        raise ValueError(f"two runs of one seed and configuration ({', '.join(map(str, first[:2]))}): "
+                         "remove one (or pack them apart)")
+    bad = rows[~np.isfinite(rows["final"].to_numpy(dtype=np.float64))]
+    rows = rows[np.isfinite(rows["final"].to_numpy(dtype=np.float64))]
+    return rows.groupby("seed")["final"].mean(), len(rows), sorted(bad["run_dir"].astype(str))
+
+
+def arms(finals: pd.DataFrame, a: dict, b: dict, pooled: tuple = ()) -> Arms:
+    xa, ra, ba = per_seed(finals, a, pooled)
+    xb, rb, bb = per_seed(finals, b, pooled)
+    common = sorted(set(xa.index) & set(xb.index))
+    if common and (len(common) >= stats.MIN_SEEDS or set(xa.index) == set(xb.index)):
+        xa, xb = xa.loc[common], xb.loc[common]  # shared seeds: paired on them
+    return Arms(xa, xb, ra, rb, ba + bb)
+
+
+# --- the tests ------------------------------------------------------------------------------
+
+def test(arms: Arms, expect: str, margin: float | None = None) -> dict:
+    """Effect, interval, the one-sided p-values a verdict reads, and power; expect is '>', '<'
+    (directional) or '=' (equivalence within +-margin)."""
+    a, b = arms.a.to_numpy(np.float64), arms.b.to_numpy(np.float64)
+    out = {"seeds": f"{a.size} vs {b.size}" if not arms.paired else f"{a.size} paired",
+           "runs": f"{arms.runs_a} vs {arms.runs_b}", "n": min(a.size, b.size), "paired": arms.paired}
+    if a.size == 0 or b.size == 0:
+        return {**out, "difference": np.nan, "ci_low": np.nan, "ci_high": np.nan, "p": np.nan, "p_other": np.nan,
+                "test": "no data"}
+    if arms.paired:
+        d = a - b
+        out["identical"] = bool(np.all(d == 0))
+        diff, lo, hi = stats.paired_t_ci(d)
+        greater, less = stats.sign_flip_p(d, "greater"), stats.sign_flip_p(d, "less")
+        name = "paired sign-flip (exact)" if d.size <= stats.EXACT_FLIPS else "paired sign-flip (sampled)"
+        shift = lambda m: (stats.sign_flip_p(d + m, "greater"), stats.sign_flip_p(d - m, "less"))  # noqa: E731
+    else:
+        out["identical"] = False
+        diff, lo, hi = stats.welch_diff_ci(a, b)
+        greater, less = stats.permutation_p(a, b, "greater"), stats.permutation_p(a, b, "less")
+        name = "permutation (exact)" if math.comb(a.size + b.size, a.size) <= stats.EXACT_RELABELLINGS \
+            else "permutation (sampled)"
+        shift = lambda m: (stats.permutation_p(a + m, b, "greater"), stats.permutation_p(a - m, b, "less"))  # noqa: E731
+    if np.isfinite(lo) and lo == hi:  # no spread: the interval says nothing, the permutation test decides
+        lo, hi = np.nan, np.nan
+    out.update(difference=diff, ci_low=lo, ci_high=hi, test=name)
+    if expect == "=":
+        p_low, p_high = shift(margin)
+        out.update(p=max(p_low, p_high), p_other=min(greater, less) * 2, test=f"TOST +-{margin:.4g}, {name}")
+    else:
+        out.update(p=greater if expect == ">" else less, p_other=less if expect == ">" else greater)
+    return out
+
+
+def holm(p) -> np.ndarray:
+    """Holm-Bonferroni step-down adjusted p-values (NaN stays NaN, never above 1)."""
+    p = np.asarray(p, dtype=np.float64)
+    out = np.full(p.shape, np.nan)
+    ok = np.flatnonzero(np.isfinite(p))
+    order = ok[np.argsort(p[ok], kind="stable")]
+    m, running = len(order), 0.0
+    for i, j in enumerate(order):
+        running = max(running, min(1.0, (m - i) * p[j]))
+        out[j] = running
+    return out
+
+
+def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 0.8, most: int = 1000):
+    """(n, n_low, n_high): seeds per arm for `power` at one-sided `alpha` if the effect and spread
+    are what was measured (noncentral t), at least the n at which the exact permutation test can
+    reach alpha at all; the range from the spread's own 95% interval (chi-square)."""
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    if not np.isfinite(effect) or effect == 0 or min(a.size, b.size) < 2:
+        return None, None, None
+    if paired:
+        var, df = (a - b).var(ddof=1), a.size - 1
+    else:
+        var, df = (a.var(ddof=1) + b.var(ddof=1)) / 2, a.size + b.size - 2
+    floor = stats.permutation_floor(alpha, paired)
+    if var == 0:
+        return floor, floor, floor
+    lo_var = var * df / stats.stats.chi2.ppf(0.975, df)
+    hi_var = var * df / stats.stats.chi2.ppf(0.025, df)
+    n = [max(floor, stats.t_power_n(effect, v, paired, alpha, power, most) or most + 1) for v in (var, lo_var, hi_var)]
+    return tuple(None if k > most else k for k in n)
+
+
+def verdict(row: dict, p_adj: float, p_other_adj: float, expect: str) -> str:
+    if row.get("test") == "no data":
+        return "no data"
+    if row["n"] < stats.MIN_SEEDS:
+        return f"too few seeds ({row['seeds']}; a verdict needs {stats.MIN_SEEDS} per arm)"
+    if row.get("identical"):
+        return IDENTICAL
+    if expect == "=":
+        if p_adj < ALPHA:
+            return f"equivalent within +-{row['margin']:.4g}"
+        return "different" if p_other_adj < ALPHA else "not shown equivalent"
+    if p_adj < ALPHA:
+        return "holds"
+    return "fails" if p_other_adj < ALPHA else "inconclusive"
+
+
+def family(rows: list[dict], expects: list[str]) -> pd.DataFrame:
+    """Holm within the family, then each row's verdict and the seeds a decision would need."""
+    p = holm([r.get("p", np.nan) for r in rows])
+    q = holm([r.get("p_other", np.nan) for r in rows])
+    out = []
+    for r, pa, qa, e in zip(rows, p, q, expects):
+        r = dict(r)
+        r["p_holm"], r["p_holm_other_way"], r["verdict"] = pa, qa, verdict(r, pa, qa, e)
+        n, lo, hi = r.pop("_power", (None, None, None))
+        if e != "=" and r.get("test") != "no data" and not r.get("identical"):
+            rough = " (rough: < 5 seeds)" if r["n"] < stats.MIN_SEEDS else ""
+            r["seeds_needed"] = ("> 1000" if n is None else f"{n} [{lo or '>1000'}-{hi or '>1000'}]") + rough \
+                if np.isfinite(r["difference"]) and r["n"] >= 2 else "unknown"
+        else:
+            r["seeds_needed"] = "-"
+        out.append(r)
+    return pd.DataFrame(out)
+
+
+def compare(finals: pd.DataFrame, a: dict, b: dict, expect: str, label: str, extra: dict | None = None,
+            pooled: tuple = (), margin: float | None = None, family_size: int = 1) -> dict:
+    """One comparison's row before the family's correction (family() adds p_holm and the verdict)."""
+    ar = arms(finals, {**(extra or {}), **a}, {**(extra or {}), **b}, pooled)
+    row = {"comparison": label, **test(ar, expect, margin)}
+    if margin is not None:
+        row["margin"] = margin
+    if ar.excluded:
+        row["excluded (not finite)"] = "; ".join(ar.excluded)
+    if expect != "=":
+        row["_power"] = power_seeds(ar.a.to_numpy(), ar.b.to_numpy(), ar.paired, row["difference"],
+                                    ALPHA / family_size)
+    return row
