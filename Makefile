@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack browse browse-web clean-venv
+.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || $(PY) -m venv $(VENV)
@@ -82,6 +82,8 @@ pack: $(BIN)/.installed         ## add every complete run of $(RESULTS)/sweeps/*
 	$(PYTHON) -m nsbench.analysis pack $(RESULTS) -o $(BUNDLE) $(foreach p,$(PACK_INCLUDE),--include '$(p)')
 unpack: $(BIN)/.installed       ## the bundle's runs as run folders under $(RESULTS): sweeps then skip them
 	$(PYTHON) -m nsbench.analysis unpack $(BUNDLE) -o $(RESULTS)
+publish: $(BIN)/.installed      ## docs/'s figures and report regenerated from $(BUNDLE) (what CI checks)
+	$(PYTHON) -m nsbench.analysis publish --from $(BUNDLE) --docs docs
 figures: fig1 fig2 fig3 fig4 fig5 fig-aggregate report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs

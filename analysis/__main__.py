@@ -4,6 +4,7 @@
        python -m nsbench.analysis pack ROOT [ROOT|BUNDLE ...] -o BUNDLE.parquet [--fresh]
        python -m nsbench.analysis merge A.parquet B.parquet ... -o C.parquet
        python -m nsbench.analysis unpack BUNDLE.parquet [-o ROOT]
+       python -m nsbench.analysis publish [--from docs/results/quick.parquet] [--docs docs]
 
 Draws from existing results only (make figN runs the missing sweep points first): the run
 folders under --root, or a results bundle (--from: nsbench.bundle), which gives the same figures
@@ -25,7 +26,8 @@ from nsbench.analysis import data, fig_aggregate, report
 from nsbench import bundle
 
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze"]
-BUNDLE_COMMANDS = ("pack", "merge", "unpack")
+BUNDLE_COMMANDS = ("pack", "merge", "unpack", "publish")
+PUBLISHED_BUNDLE = "docs/results/quick.parquet"
 REPORT_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")
 
 
@@ -110,7 +112,19 @@ def bundle_main(argv) -> None:
     u = sub.add_parser("unpack", help="a bundle's runs as run folders (a relaunched sweep then skips them)")
     u.add_argument("bundle")
     u.add_argument("-o", "--out", default="results", help="results root to write into (default: results)")
+    pub = sub.add_parser("publish", help="docs/'s figures and report regenerated from the published bundle")
+    pub.add_argument("--from", dest="bundle", default=PUBLISHED_BUNDLE)
+    pub.add_argument("--docs", default="docs")
+    pub.add_argument("--budget", default="quick")
     args = ap.parse_args(argv)
+    if args.command == "publish":
+        from nsbench.analysis import publish
+
+        if not Path(args.bundle).exists():
+            _error(f"--from {args.bundle}: no such file")
+        for figure, what in publish.publish(Path(args.bundle), Path(args.docs), args.budget).items():
+            print(f"publish: {figure}: {what}")
+        return
     out = getattr(args, "out", None)
     if args.command in ("pack", "merge") and not bundle.is_bundle(out):
         _error(f"-o {out}: a bundle's name ends in {bundle.SUFFIX}")

@@ -17,11 +17,27 @@ def test_exactly_ceil_sparsity_z_units_active_per_sample(sparsity, hidden):
     h = ae.encode(torch.randn(32, 6, dtype=torch.float64))
     active = (h != 0).sum(dim=1)
     assert active.tolist() == [math.ceil(sparsity * hidden[-1])] * 32
-    # the kept units are each sample's largest activations (not shared across the batch)
-    full = h.clone()
+    # the kept units are each sample's largest activations of the unmasked code (not shared across the batch)
+    x = torch.randn(32, 6, dtype=torch.float64)
+    unmasked = x
+    for layer in ae.encoder:
+        unmasked = torch.sigmoid(layer(unmasked))
+    h = ae.encode(x)
+    k = math.ceil(sparsity * hidden[-1])
     for row in range(32):
-        kept = full[row][full[row] != 0]
-        assert kept.min() >= full[row].max() * 0 and len(kept) == active[row]
+        kept = set((h[row] != 0).nonzero().flatten().tolist())
+        assert kept == set(torch.topk(unmasked[row], k).indices.tolist())
+        assert torch.equal(h[row][sorted(kept)], unmasked[row][sorted(kept)])
+
+
+def test_topk_keeps_a_hand_made_rows_largest_units():
+    from nsbench.novelty.autoencoder import sparse_code
+
+    code = torch.tensor([[0.1, 0.9, 0.5, 0.3], [0.8, 0.2, 0.7, 0.9]], dtype=torch.float64)
+    assert sparse_code(code, 2, "topk").tolist() == [[0.0, 0.9, 0.5, 0.0], [0.8, 0.0, 0.0, 0.9]]
+    # the authors' mask keeps the smallest (their defect), per row or as the batch's union
+    assert sparse_code(code, 1, "authors").tolist() == [[0.1, 0.0, 0.0, 0.0], [0.0, 0.2, 0.0, 0.0]]
+    assert sparse_code(code, 1, "authors", batch_union=True).tolist() == [[0.1, 0.9, 0.0, 0.0], [0.8, 0.2, 0.0, 0.0]]
 
 
 def test_gradients_flow_only_through_kept_units():

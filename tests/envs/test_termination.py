@@ -1,0 +1,95 @@
+"""Every task's termination rule in the fast backend against gymnasium's own, at states just
+inside and just outside each limit. Random-action episodes rarely reach a limit while otherwise
+healthy (a Hopper whose height limit moved from 0.7 to 0.8 passed every parity run), so each
+limit is probed directly: gymnasium's step is run with its physics step disabled, so its
+termination is judged at exactly the state set, as the kernel judges it."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from nsbench.envs.vec_mujoco import KERNELS
+
+EPS = 1e-6
+
+
+def gym_terminated(env, qpos, qvel) -> bool:
+    u = env.unwrapped
+    u.set_state(qpos, qvel)
+    u.do_simulation = lambda action, n_frames: None  # judge the state as set
+    return bool(env.step(np.zeros(env.action_space.shape))[2])
+
+
+def kernel_terminated(env, gym_id, qpos, qvel) -> bool:
+    u = env.unwrapped
+    u.set_state(qpos, qvel)  # mj_forward: the sites and constraint forces the kernel reads
+    kernel = KERNELS[gym_id]()
+    q, v = qpos[None], qvel[None]
+    ex = np.r_[u.data.site_xpos[0], u.data.qfrc_constraint[0]][None] if kernel.extras else None
+    obs = kernel.observe(q, v, ex)
+    return bool(kernel.outcome(q, v, ex, q[:, 0], np.zeros((1, env.action_space.shape[0])), u.dt, obs)[1][0])
+
+
+def states(gym_id, env):
+    """(label, qpos, qvel) pairs at each side of each limit of the task's termination rule."""
+    q0, v0 = env.unwrapped.init_qpos.copy(), env.unwrapped.init_qvel.copy()
+
+    def at(label, qpos_changes=(), qvel_changes=()):
+        q, v = q0.copy(), v0.copy()
+        for i, x in qpos_changes:
+            q[i] = x
+        for i, x in qvel_changes:
+            v[i] = x
+        return label, q, v
+
+    out = [at("initial state")]
+    if gym_id == "Hopper-v5":  # healthy: 0.7 < z, -0.2 < angle < 0.2, |state[2:]| < 100
+        for side in (-EPS, EPS):
+            out += [at(f"z = 0.7{side:+g}", [(1, 0.7 + side)]),
+                    at(f"angle = 0.2{side:+g}", [(2, 0.2 + side)]), at(f"angle = -0.2{side:+g}", [(2, -0.2 + side)]),
+                    at(f"qpos[3] = 100{side:+g}", [(3, 100 + side)]), at(f"qvel[4] = -100{side:+g}", (), [(4, -100 + side)])]
+    elif gym_id == "InvertedPendulum-v5":  # |pole angle| <= 0.2, finite observation
+        for side in (-EPS, EPS):
+            out += [at(f"angle = 0.2{side:+g}", [(1, 0.2 + side)]), at(f"angle = -0.2{side:+g}", [(1, -0.2 + side)])]
+        out.append(at("velocity not finite", (), [(1, np.nan)]))
+    elif gym_id == "InvertedDoublePendulum-v5":  # the tip's height y <= 1 terminates
+        def height(theta):
+            env.unwrapped.set_state(q0 + np.r_[0.0, theta, 0.0], v0)
+            return env.unwrapped.data.site_xpos[0][2]
+
+        lo, hi = 0.0, np.pi / 2  # bisect the hinge angle at which the tip is at height 1
+        for _ in range(60):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if height(mid) > 1 else (lo, mid)
+        for side in (-1e-4, 1e-4):
+            out.append(at(f"tip height 1 ({side:+g} rad)", [(1, q0[1] + lo + side)]))
+        out += [at(f"hinge at {a:.2f} rad", [(1, a)]) for a in np.linspace(-1.5, 1.5, 13)]
+    return out
+
+
+TERMINATING = ["InvertedPendulum-v5", "InvertedDoublePendulum-v5", "Hopper-v5"]
+
+
+@pytest.mark.parametrize("gym_id", TERMINATING)
+def test_termination_matches_gymnasium_on_both_sides_of_every_limit(gym_id):
+    env = _reset(gym_id)
+    cases = states(gym_id, env)
+    verdicts = []
+    for label, q, v in cases:
+        ref = gym_terminated(_reset(gym_id), q, v)
+        assert kernel_terminated(env, gym_id, q, v) == ref, f"{gym_id}: {label}: gymnasium says terminated={ref}"
+        verdicts.append(ref)
+    assert any(verdicts) and not all(verdicts)  # the probes do straddle the limits
+
+
+def _reset(gym_id):
+    env = gym.make(gym_id, disable_env_checker=True)  # the probes are outside the observation space on purpose
+    env.reset(seed=0)
+    return env
+
+
+def test_the_probes_straddle_hoppers_height_limit():
+    env = _reset("Hopper-v5")
+    by_label = {label: (q, v) for label, q, v in states("Hopper-v5", env)}
+    assert gym_terminated(_reset("Hopper-v5"), *by_label["z = 0.7-1e-06"])
+    assert not gym_terminated(_reset("Hopper-v5"), *by_label["z = 0.7+1e-06"])
