@@ -87,3 +87,34 @@ def test_atomic_files_get_the_mode_a_plain_open_would(tmp_path, umask):
     assert want == 0o666 & ~umask
     for name in ("run.json", "checkpoint.pt"):
         assert (tmp_path / name).stat().st_mode & 0o777 == want, name
+
+
+
+@pytest.mark.parametrize("over", [
+    {"method": "ns_knn", "es.obs_norm": "true", "novelty.zero_until_k": "true", "novelty.k": 10,
+     "novelty.archive_size": 10},  # 14 seen by the checkpoint, 10 kept: only the count says k was passed
+    {"method": "nsr_ae", "es.obs_norm": "true", "pressure.patience": 1},
+    {"method": "ns_ae", "variant": "authors", "env": "inverted_pendulum"},
+], ids=["knn-normaliser-zero_until_k", "ae-normaliser-pressure", "authors-variant"])
+def test_a_resume_restores_every_stateful_part(tmp_path, over):
+    """Stop after 2 generations, checkpoint, build a fresh trainer from the config and resume: the
+    rest of the run equals an unbroken one (the observation normaliser, the archive and its
+    counts, the AE and its optimiser, the reward pressure, the ES and every RNG)."""
+    from nsbench.build import make_trainer
+    from nsbench.metrics import TIMING
+    from tests.helpers import smoke_config
+
+    cfg = smoke_config(generations=7, workers=1, **{"env": "hopper", **over})
+
+    def strip(history):
+        return [{k: v for k, v in h.items() if k not in TIMING} for h in history]
+
+    whole = make_trainer(cfg).run()
+    first = make_trainer(cfg)
+    first.generations = 2
+    first.run()
+    checkpoint.save(tmp_path / "checkpoint.pt", first.state_dict())
+    resumed = make_trainer(cfg)
+    resumed.load_state_dict(checkpoint.load(tmp_path / "checkpoint.pt"))
+    assert len(resumed.history) == 2
+    np.testing.assert_equal(strip(resumed.run()), strip(whole))
