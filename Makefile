@@ -88,12 +88,14 @@ figures: fig1 fig2 fig3 fig4 fig5 fig-aggregate report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
 # (README). The smoke budget keeps its own 3 generations; VALIDATE_SEEDS=0 for a quick look.
+# 301 and 251 generations: iteration 300 (250) for both centre orders (results.updates_done).
 VALIDATE_SEEDS ?= 0,1,2,3,4
 VALIDATE = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true seed=$(VALIDATE_SEEDS)
 generations_for = $(if $(filter smoke,$(BUDGET)),,generations=$(1))
 fig-validate: $(BIN)/.installed
-	$(if $(FROM),,$(VALIDATE) +sweep=validate_pendulum $(call generations_for,300) hydra.sweep.dir=$(RESULTS)/sweeps/validate_pendulum/$(BUDGET))
-	$(if $(FROM),,$(VALIDATE) +sweep=validate_locomotion $(call generations_for,250) hydra.sweep.dir=$(RESULTS)/sweeps/validate_locomotion/$(BUDGET))
+	$(if $(FROM),,$(VALIDATE) +sweep=validate_pendulum $(call generations_for,301) hydra.sweep.dir=$(RESULTS)/sweeps/validate_pendulum/$(BUDGET))
+	$(if $(FROM),,$(VALIDATE) +sweep=validate_locomotion $(call generations_for,251) hydra.sweep.dir=$(RESULTS)/sweeps/validate_locomotion/$(BUDGET))
+	$(if $(FROM),,$(VALIDATE) +sweep=validate_double_pendulum $(call generations_for,251) hydra.sweep.dir=$(RESULTS)/sweeps/validate_double_pendulum/$(BUDGET))
 	$(PYTHON) -m nsbench.analysis validate --budget $(BUDGET) --root $(RESULTS) $(if $(FROM),--from $(FROM))
 
 $(BIN)/.bench-installed: $(BIN)/.installed

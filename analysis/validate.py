@@ -1,8 +1,8 @@
-"""Does nsbench reproduce the reference code? For ES and NSR-AE on InvertedPendulum,
-HalfCheetah and Hopper: the 50-generation trailing mean of the centre's return (the score the
-authors logged) of nsbench's `variant=paper` runs, its `variant=authors` runs, and the authors'
+"""Does nsbench reproduce the reference code? For ES and NSR-AE on every task: the
+50-generation trailing mean of the centre's return (the score the authors logged) of nsbench's `variant=paper` runs, its `variant=authors` runs, and the authors'
 own logged runs of the matching configuration (analysis/reference/validation.csv.gz), each as
-the mean over runs with the min-max band. The table gives them at the checkpoints.
+the mean over runs with the min-max band, against the authors' iteration (the updates the logged
+centre has had: results.updates_done). The table gives them at the checkpoint iterations.
 """
 
 from __future__ import annotations
@@ -17,10 +17,11 @@ from nsbench.analysis.data import (
     variant_of,
 )
 
-from nsbench.results import trailing_mean
+from nsbench.results import trailing_mean, updates_done
 
-SWEEPS = ["validate_pendulum", "validate_locomotion"]
-CHECKPOINTS = {"inverted_pendulum": (100, 200, 300), "half_cheetah": (100, 250), "hopper": (100, 250)}
+SWEEPS = ["validate_pendulum", "validate_locomotion", "validate_double_pendulum"]
+CHECKPOINTS = {"inverted_pendulum": (100, 200, 300), "inverted_double_pendulum": (100, 250), "half_cheetah": (100, 250),
+               "hopper": (100, 250)}
 METHODS = ["es", "nsr_ae"]
 SOURCES = {"paper": ("nsbench, variant=paper", "tab:blue", "-"), "authors": ("nsbench, variant=authors", "tab:red", "-"),
            "logs": ("authors' logged runs (gym v2)", "k", "--")}
@@ -30,12 +31,19 @@ def reference():
     return validation_reference()
 
 
+def iterations(metrics: pd.DataFrame) -> pd.Series:
+    """Each row's authors' iteration: the updates its logged centre has had (results.updates_done)."""
+    order = metrics["es.centre_eval"].fillna("with_population") if "es.centre_eval" in metrics \
+        else pd.Series("with_population", index=metrics.index)
+    return pd.Series([updates_done(g, c) for g, c in zip(metrics["generation"], order)], index=metrics.index)
+
+
 def _curves(metrics: pd.DataFrame) -> dict:
-    """(task, method, source) -> (generations, runs x generations) of trailing means."""
+    """(task, method, source) -> (iterations, runs x iterations) of trailing means."""
     out = {}
-    m = metrics.assign(variant=variant_of(metrics))
+    m = metrics.assign(variant=variant_of(metrics), iteration=iterations(metrics))
     for (task, method, variant), g in m.groupby(["env.name", "method.name", "variant"]):
-        wide = g.pivot_table(index="run_dir", columns="generation", values="centre_return")
+        wide = g.pivot_table(index="run_dir", columns="iteration", values="centre_return")
         out[(task, method, variant)] = (wide.columns.to_numpy(),
                                         np.stack([trailing_mean(r) for r in wide.to_numpy()]))
     return out
@@ -62,18 +70,21 @@ def make(metrics, reference=None):
         for source, (label, color, style) in SOURCES.items():
             if (task, method, source) not in curves:
                 continue
-            gens, runs = curves[(task, method, source)]
-            keep = gens <= max(last, 1) + (source == "logs")  # our last generation is 299 for their 300
-            gens, runs = gens[keep], runs[:, keep]
-            ax.plot(gens, runs.mean(0), color=color, linestyle=style, label=f"{label} (n={len(runs)})")
-            ax.fill_between(gens, runs.min(0), runs.max(0), color=color, alpha=0.15, linewidth=0)
+            its, runs = curves[(task, method, source)]
+            keep = its <= max(last, 1)
+            its, runs = its[keep], runs[:, keep]
+            ax.plot(its, runs.mean(0), color=color, linestyle=style, label=f"{label} (n={len(runs)})")
+            ax.fill_between(its, runs.min(0), runs.max(0), color=color, alpha=0.15, linewidth=0)
             for c in CHECKPOINTS[task]:
-                at = min(int(np.searchsorted(gens, min(c, gens.max()))), len(gens) - 1)
-                rows.append({"env": task, "method": method, "source": source, "checkpoint": c,
-                             "generation": int(gens[at]), "n_runs": len(runs), "mean": runs[:, at].mean(),
+                hit = np.flatnonzero(its == c)
+                if not hit.size:  # this source's runs stop before the checkpoint: no row, not a nearby one
+                    continue
+                at = int(hit[0])
+                rows.append({"env": task, "method": method, "source": source, "iteration": c,
+                             "n_runs": len(runs), "mean": runs[:, at].mean(),
                              "min": runs[:, at].min(), "max": runs[:, at].max()})
         ax.set_title(f"{TASK_LABEL.get(task, task)}, {METHOD_LABEL.get(method, method)}")
-        ax.set_xlabel("generation (the authors': iteration)")
+        ax.set_xlabel("the authors' iteration: ES updates of the logged centre")
         ax.set_ylabel("return, 50-generation trailing mean")
         ax.legend(fontsize=7)
     fig.suptitle("Does nsbench reproduce the reference code? Mean over runs, band: min-max over runs", fontsize=10)

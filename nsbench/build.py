@@ -98,7 +98,7 @@ def make_trainer(cfg: dict, evaluator=None, callbacks=()) -> Trainer:
                    scorer=make_scorer(cfg, evaluator.behavior_dim),
                    normalizer=ObsNormalizer(policy.obs_dim) if es_cfg["obs_norm"] else NoNormalizer(),
                    stochastic=bool(cfg["policy"]["stochastic"]), centre_action=cfg["policy"]["centre_action"],
-                   ranks=make_ranks(cfg), callbacks=list(callbacks))
+                   ranks=make_ranks(cfg), centre_eval=es_cfg["centre_eval"], callbacks=list(callbacks))
 
 
 def make_recorder(cfg: dict, run_dir: Path, evaluator):

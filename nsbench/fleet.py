@@ -148,8 +148,13 @@ def _generation(active: list[FleetJob], evaluator, on_done) -> tuple[list[FleetJ
     bounds = np.cumsum([0] + sizes)
     parts = [out.take(slice(lo, hi)) for lo, hi in zip(bounds[:-1], bounds[1:])]
     trainers = [job.session.trainer for job in active]
-    scored = step_together([t.scorer for t in trainers], [t.population_behaviors(part) for t, part in zip(trainers, parts)],
-                           [part.behaviors for part in parts])  # AEs of one shape stacked, the rest alone
+    together = [i for i, t in enumerate(trainers) if not t.after_update]  # after_update: the trainer's own order
+    stacked = step_together([trainers[i].scorer for i in together],
+                            [trainers[i].population_behaviors(parts[i]) for i in together],
+                            [parts[i].behaviors for i in together])  # AEs of one shape stacked, the rest alone
+    scored = [None] * len(active)
+    for i, step in zip(together, stacked):
+        scored[i] = step
     going = []
     for job, p, part, novelty_step in zip(active, pending, parts, scored):
         if not p.kwargs.get("keep_qpos"):
@@ -160,6 +165,22 @@ def _generation(active: list[FleetJob], evaluator, on_done) -> tuple[list[FleetJ
             _fail(job, exc, on_done)
             continue
         going.append(job)
+    later = [job for job in going if job.session.trainer.after_update]
+    if later:  # es.centre_eval=after_update: every updated centre's episode in a second call
+        centres = [job.session.trainer.ask_centre() for job in later]
+        t = time.perf_counter()
+        out = evaluator.run(*_joined_args(centres), **_joined_kwargs(centres, [1] * len(centres)))
+        t_centre = time.perf_counter() - t
+        t_eval += t_centre
+        for i, (job, c) in enumerate(zip(later, centres)):
+            part = out.take(slice(i, i + 1))
+            if not c.kwargs.get("keep_qpos"):
+                part.qpos = None
+            try:
+                job.session.trainer.tell_centre(c, part, t_centre)
+            except Exception as exc:
+                _fail(job, exc, on_done)
+                going.remove(job)
     return going, t_eval
 
 

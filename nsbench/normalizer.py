@@ -31,7 +31,7 @@ class ObsNormalizer:
         return {"sum": self.sum.copy(), "sumsq": self.sumsq.copy(), "count": self.count}
 
     def load_state_dict(self, s: dict) -> None:
-        self.sum, self.sumsq, self.count = np.array(s["sum"]), np.array(s["sumsq"]), int(s["count"])
+        self.sum, self.sumsq, self.count = _array(s["sum"]), _array(s["sumsq"]), int(s["count"])
 
 
 class NoNormalizer:
@@ -49,3 +49,8 @@ class NoNormalizer:
 
     def load_state_dict(self, state) -> None:
         pass
+
+
+def _array(x) -> np.ndarray:
+    """A checkpoint's array (a torch tensor once loaded) as a numpy copy."""
+    return np.array(x.numpy() if hasattr(x, "numpy") else x, dtype=np.float64)

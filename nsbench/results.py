@@ -45,13 +45,20 @@ PACKAGES = ("nsbench", "numpy", "torch", "mujoco", "gymnasium", "hydra-core", "p
 def trailing_mean(x, window: int = TRAILING_WINDOW) -> np.ndarray:
     """Value g: the mean of x[g-window+1 .. g], the front padded with x[0]: the authors' logged
     score at iteration g (core_components/utility.py rolling_mean at 612a1c7 over the returns
-    after updates 1, 2, ...: their value at iteration k is the mean after updates k-49..k, and
-    nsbench's centre at generation g has had g updates)."""
+    after updates 1, 2, ...: their value at iteration k is the mean after updates k-49..k; a
+    generation's iteration is `updates_done`)."""
     x = np.asarray(x, dtype=np.float64)
     if x.size == 0:
         return x
     padded = np.r_[np.full(window, x[0]), x]
     return np.convolve(padded, np.ones(window) / window, "valid")[1 : x.size + 1]
+
+
+def updates_done(generation, centre_eval: str | None = "with_population"):
+    """How many ES updates the centre logged at `generation` has had: the authors' iteration
+    index it lines up with (their iteration k: returns after updates k-49..k, reference README).
+    es.centre_eval=with_population logs theta_g (g updates); after_update logs theta_{g+1}."""
+    return generation + (1 if centre_eval == "after_update" else 0)
 
 
 def final_performance(centre_returns, definition: str = "paper") -> float:

@@ -48,6 +48,21 @@ class Pending:
     kwargs: dict     # noise_seeds, obs_norm, track_obs, generation, keep_qpos
 
 
+CENTRE_EVALS = ("with_population", "after_update")
+_NOT_TRAINED = object()
+
+
+@dataclass
+class Updated:
+    """centre_eval=after_update: a generation whose ES step is taken, waiting for its centre's episode."""
+    pending: Pending
+    pop: Rollouts
+    novelty: np.ndarray | None
+    bad: np.ndarray
+    w: float
+    t_eval: float
+
+
 @dataclass
 class Trainer:
     es: ES
@@ -60,48 +75,106 @@ class Trainer:
     stochastic: bool = False
     centre_action: str = "mean"  # "sample": the centre's episode samples its actions, as the authors logged it
     ranks: Callable = centred_ranks  # or the authors' tie rule (shaping.authors_centred_ranks)
+    centre_eval: str = "with_population"  # or "after_update": the authors' order (CENTRE_EVALS)
     callbacks: list = field(default_factory=list)
     env_steps: int = 0
     history: list = field(default_factory=list)
+    _updated: "Updated | None" = field(default=None, repr=False)
+
+    @property
+    def after_update(self) -> bool:
+        return self.centre_eval == "after_update"
 
     def step(self, g: int) -> dict:
         pending = self.ask(g)
         t = time.perf_counter()
         out = self.evaluate(*pending.args, **pending.kwargs)
-        return self.tell(pending, out, time.perf_counter() - t)
+        metrics = self.tell(pending, out, time.perf_counter() - t)
+        if self.after_update:  # the updated centre's own episode, then the generation's bookkeeping
+            centre = self.ask_centre()
+            t = time.perf_counter()
+            out = self.evaluate(*centre.args, **centre.kwargs)
+            metrics = self.tell_centre(centre, out, time.perf_counter() - t)
+        return metrics
 
     def ask(self, g: int) -> "Pending":
-        """Generation g's episodes to run: every member's (theta + sigma eps_i) and the centre's
-        (the last row), each with its own seeds. A fleet (fleet.py) runs many runs' episodes in
-        one evaluator call between ask and tell."""
+        """Generation g's episodes to run: every member's (theta + sigma eps_i) and, with
+        centre_eval=with_population, the centre's (the last row), each with its own seeds. A fleet
+        (fleet.py) runs many runs' episodes in one evaluator call between ask and tell."""
         t0 = time.perf_counter()
         eps = self.es.ask(g)                                        # eps_i ~ N(0, I), mirrored
         n = self.es.population
-        params = np.vstack([self.es.candidates(eps), self.es.theta[None, :]])
+        params = self.es.candidates(eps)
+        rows = slice(0, n) if self.after_update else slice(0, n + 1)
+        if not self.after_update:
+            params = np.vstack([params, self.es.theta[None, :]])
+        reset_seeds, noise_seeds = self._seeds(g)
+        kwargs = dict(noise_seeds=None if noise_seeds is None else noise_seeds[rows], obs_norm=self.normalizer.stats(),
+                      track_obs=self.normalizer.enabled, generation=g,
+                      **({"keep_qpos": True} if self._wants_qpos(g) else {}))
+        return Pending(g, t0, eps, (params, reset_seeds[rows]), kwargs)
+
+    def _seeds(self, g: int):
+        n = self.es.population
         reset_seeds = seeding.member_seeds(self.seed, g, n, seeding.ENV_RESET)
         noise_seeds = None
         if self.stochastic:
             noise_seeds = seeding.member_seeds(self.seed, g, n, seeding.ACTION_NOISE)
             if self.centre_action == "mean":
                 noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
-        kwargs = dict(noise_seeds=noise_seeds, obs_norm=self.normalizer.stats(), track_obs=self.normalizer.enabled,
-                      generation=g, **({"keep_qpos": True} if self._wants_qpos(g) else {}))
-        return Pending(g, t0, eps, (params, reset_seeds), kwargs)
+        return reset_seeds, noise_seeds
 
-    def tell(self, pending: "Pending", out: Rollouts, t_eval: float, scored: tuple | None = None) -> dict:
+    def tell(self, pending: "Pending", out: Rollouts, t_eval: float, scored: tuple | None = None) -> dict | None:
         """The rest of generation g, given its episodes. scored: (novelty, loss) when the
-        scorer's step was taken already (a fleet takes all its runs' together, novelty/together.py)."""
+        scorer's step was taken already (a fleet takes all its runs' together, novelty/together.py).
+        With centre_eval=after_update this ends at the ES step (returns None): the generation ends
+        in tell_centre, once the updated centre has run (ask_centre)."""
         g, eps = pending.generation, pending.eps
         pop, centre = out.split(self.es.population)
-        centre_return = _finite(g, "centre return", float(centre.returns[0]))
+        if not self.after_update:
+            centre_return = _finite(g, "centre return", float(centre.returns[0]))
         novelty, loss = scored or self.novelty_step(out)
-        loss = _finite(g, "autoencoder loss", loss)
         w = self.pressure.w
         scores, bad = combine_ranks(pop.returns, novelty, w, self.ranks)  # s_i = w rank(F_i) + (1-w) rank(N_i)
         self.es.tell(eps, scores)                                   # theta += alpha/(n sigma) sum s_i eps_i
         self.normalizer.update(out)
-        self.pressure.update(centre_return)                         # adapt w
         self.env_steps += int(out.steps.sum())
+        if self.after_update:
+            self._updated = Updated(pending, pop, novelty, bad, w, t_eval)
+            return None
+        loss = _finite(g, "autoencoder loss", loss)
+        self.pressure.update(centre_return)                         # adapt w
+        return self._finish(pending, pop, centre, novelty, bad, w, loss, t_eval)
+
+    def ask_centre(self) -> "Pending":
+        """centre_eval=after_update: the episode of the centre the generation's update produced
+        (with the centre's seeds of that generation)."""
+        g = self._updated.pending.generation
+        reset_seeds, noise_seeds = self._seeds(g)
+        kwargs = dict(noise_seeds=None if noise_seeds is None else noise_seeds[-1:], obs_norm=self.normalizer.stats(),
+                      track_obs=self.normalizer.enabled, generation=g,
+                      **({"keep_qpos": True} if self._wants_qpos(g) else {}))
+        return Pending(g, time.perf_counter(), None, (self.es.theta[None, :].copy(), reset_seeds[-1:]), kwargs)
+
+    def tell_centre(self, pending: "Pending", out: Rollouts, t_eval: float, loss=_NOT_TRAINED) -> dict:
+        """The authors' order (es_trainer.py run_epoch at 612a1c7): the updated centre's return is
+        the generation's logged score and sets w; its behaviour enters the archive, then the model
+        trains, before the next generation is scored. loss: the model's step when a fleet took it."""
+        done, self._updated = self._updated, None
+        g = done.pending.generation
+        centre_return = _finite(g, "centre return", float(out.returns[0]))
+        if loss is _NOT_TRAINED:
+            self.scorer.add(out.behaviors, centre=True)
+            loss = self.scorer.update()
+        loss = _finite(g, "autoencoder loss", loss)
+        self.normalizer.update(out)
+        self.env_steps += int(out.steps.sum())
+        self.pressure.update(centre_return)                         # adapt w
+        return self._finish(done.pending, done.pop, out, done.novelty, done.bad, done.w, loss,
+                            done.t_eval + t_eval)
+
+    def _finish(self, pending, pop, centre, novelty, bad, w, loss, t_eval) -> dict:
+        g = pending.generation
         metrics = summarize(g, self.env_steps, centre, pop.returns, novelty if self.scorer.enabled else None,
                             bad, w, loss, self.pressure.best, t_eval, time.perf_counter() - pending.t0)
         self.history.append(metrics)
@@ -112,8 +185,13 @@ class Trainer:
 
     def novelty_step(self, out: Rollouts) -> tuple:
         """The scorer's part of a generation, which needs nothing from the ES step: score the
-        population against the archive, archive population and centre, train the AE."""
+        population against the archive, archive population and centre, train the AE. With
+        centre_eval=after_update the members only: the centre is added, and the model trains,
+        in tell_centre."""
         novelty = self.scorer.score(self.population_behaviors(out))  # N_i against the archive
+        if self.after_update:
+            self.scorer.add(out.behaviors, centre=False)
+            return novelty, None
         self.scorer.add(out.behaviors)                               # archive: population and centre
         return novelty, self.scorer.update()                         # the AE's training step (None: no model)
 

@@ -187,3 +187,20 @@ def test_options_that_need_another_key_say_which(key, value, needle):
     _set(cfg, key, value)
     with pytest.raises(ConfigError, match=needle):
         validate(cfg)
+
+
+def test_the_authors_preset_composes_each_tasks_policy_as_their_runs_had_it():
+    """analysis/reference/settings.csv: what the authors' trainer read (stochastic_effective) in
+    every main run of a task; InvertedDoublePendulum's runs were deterministic."""
+    import pandas as pd
+
+    from nsbench.config.store import compose_config
+    from tests.helpers import ROOT
+
+    settings = pd.read_csv(ROOT / "analysis" / "reference" / "settings.csv")
+    assert set(settings["env"]) == {"inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"}
+    for row in settings.itertuples():
+        cfg = compose_config(["variant=authors", f"env={row.env}"])
+        assert cfg["policy"]["stochastic"] == row.stochastic, row.env
+        assert cfg["es"]["centre_eval"] == "after_update"
+        assert compose_config([f"env={row.env}"])["es"]["centre_eval"] == "with_population"

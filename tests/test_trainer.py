@@ -112,3 +112,62 @@ def test_the_centre_samples_its_actions_only_when_asked():
         Trainer(es=ES(np.ones(4), seed=0, population=4), evaluate=spy, pressure=RewardPressure(), generations=1,
                 seed=0, stochastic=True, centre_action=action).run()
     assert seen[0][-1] == -1 and seen[1][-1] >= 0 and seen[0][:-1].tolist() == seen[1][:-1].tolist()
+
+
+def test_after_update_replays_the_authors_order_of_a_generation():
+    """es.centre_eval=after_update, as es_trainer.py run_epoch orders an iteration (rajcscw/novelty-
+    guided-rl at 612a1c7): the members around theta_g are scored and archived; theta is updated; the
+    updated theta_{g+1} runs its own episode, whose return is generation g's logged score and sets w,
+    and whose behaviour enters the archive (then the model trains) before generation g+1 is scored,
+    so each member is scored against an archive holding its own parent."""
+    calls, events = [], []
+
+    def evaluate(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False, generation=None, **kw):
+        m = len(params)
+        calls.append(params.copy())
+        beh = params[:, :2].reshape(m, 1, 2)
+        return Rollouts(params.sum(axis=1), beh.reshape(m, -1), beh, np.ones(m, dtype=np.int64), np.zeros((m, 1)),
+                        np.zeros((m, 1)), np.ones(m, dtype=np.int64))
+
+    class Spy:
+        enabled = True
+
+        def __init__(self):
+            self.archive = []
+
+        def score(self, b):
+            events.append(("score", [tuple(r) for r in self.archive]))
+            return np.zeros(len(b))
+
+        def add(self, b, centre=True):
+            events.append(("add", len(b), centre))
+            self.archive += [tuple(r) for r in np.asarray(b)]
+
+        def update(self):
+            events.append(("update",))
+            return 0.5
+
+        def archive_data(self):
+            return np.asarray(self.archive)
+
+    class Pressure(RewardPressure):
+        seen = []
+
+        def update(self, r):
+            Pressure.seen.append(r)
+            super().update(r)
+
+    es = ES(np.full(3, 0.5), seed=0, population=4)
+    t = Trainer(es=es, evaluate=evaluate, pressure=Pressure(), generations=2, seed=0, scorer=Spy(),
+                centre_eval="after_update")
+    thetas = []
+    t.callbacks.append(type("C", (), {"on_generation": lambda self, r: thetas.append(es.theta.copy())})())
+    hist = t.run()
+    assert [len(c) for c in calls] == [4, 1, 4, 1]  # members, then the updated centre alone
+    for g in range(2):
+        np.testing.assert_array_equal(calls[2 * g + 1][0], thetas[g])  # the centre run is theta after update g
+        assert hist[g]["centre_return"] == thetas[g].sum() == Pressure.seen[g]
+    assert events[:4] == [("score", []), ("add", 4, False), ("add", 1, True), ("update",)]
+    parent = tuple(thetas[0][:2])
+    assert events[4][0] == "score" and events[4][1][-1] == parent  # generation 1 scored against its parent
+    assert hist[0]["model_loss"] == 0.5

@@ -8,7 +8,9 @@ configurations.csv: per (task, method) of the authors' main runs, how many confi
 ran and the final mean of the best and of the median one (the selection bias of the figures).
 validation.csv.gz: for `make fig-validate`, the authors' runs of the configurations nsbench's
 defaults match (ES; NSR-AE with one hidden layer of 100, sparsity 0.25, 5 passes per
-iteration, delta_w 0.05) on InvertedPendulum, HalfCheetah and Hopper, iterations <= 300.
+iteration, delta_w 0.05) on every task, iterations <= 300.
+settings.csv: per task, whether the authors' main runs used a stochastic policy (the
+stochastic_effective column: what their trainer read), which variant=authors must compose.
 """
 
 from __future__ import annotations
@@ -40,13 +42,16 @@ def main(src: Path) -> None:
     curves = runs[mask & (runs.source == "main")][["env", "method", "run_dir", "iteration", "ret"]]
     # one best configuration per (env, method): also keep only rows of that configuration's runs
     curves = curves.assign(env=curves.env.map(TASKS), method=curves.method.map(METHODS))
-    curves.to_csv(HERE / "curves.csv.gz", index=False, compression="gzip", float_format="%.4g")
+    curves.to_csv(HERE / "curves.csv.gz", index=False, compression={"method": "gzip", "mtime": 0},
+                  float_format="%.4g")
     print(f"curves: {len(curves)} rows")
     validation(runs)
     configurations(summary)
+    settings(summary)
 
 
-VALIDATED = {"InvertedPendulum", "HalfCheetah", "Hopper"}
+VALIDATED = {"InvertedPendulum", "InvertedDoublePendulum", "HalfCheetah", "Hopper"}
+AUTHORS_POPULATION = {"InvertedDoublePendulum": 100}  # conf/variant_task/authors_inverted_double_pendulum.yaml
 
 
 def validation(runs: pd.DataFrame) -> None:
@@ -54,14 +59,12 @@ def validation(runs: pd.DataFrame) -> None:
     es = r.method == "ES"
     ae = ((r.method == "NSR-AE") & (r.ae_hidden.astype(str) == "100") & (r.sparsity == 0.25) & (r.n_epochs == 5)
           & (r.w_delta == 0.05))
-    out = r[es | ae][["env", "method", "run_dir", "iteration", "ret"]]
+    population = r.n_samples == r.env.map(AUTHORS_POPULATION).fillna(50)  # the variant=authors preset's n
+    out = r[(es | ae) & population][["env", "method", "run_dir", "iteration", "ret"]]
     out = out.assign(env=out.env.map(TASKS), method=out.method.map(METHODS))
     out.to_csv(HERE / "validation.csv.gz", index=False, compression={"method": "gzip", "mtime": 0}, float_format="%.5g")
     print(f"validation: {len(out)} rows, {out.run_dir.nunique()} runs")
 
-
-if __name__ == "__main__":
-    main(Path(sys.argv[1] if len(sys.argv) > 1 else HERE.parents[2] / "shared" / "reference"))
 
 
 def configurations(summary: pd.DataFrame) -> None:
@@ -73,3 +76,17 @@ def configurations(summary: pd.DataFrame) -> None:
                      "median_final_mean": g.final_mean.median()})
     pd.DataFrame(rows).to_csv(HERE / "configurations.csv", index=False, float_format="%.1f")
     print(f"configurations: {len(rows)} rows")
+
+
+def settings(summary: pd.DataFrame) -> None:
+    """Per task, the policy the authors' main runs used (stochastic_effective: what their trainer read)."""
+    main_ = summary[(summary.source == "main") & summary.env.isin(TASKS)]
+    rows = [{"env": TASKS[env], "stochastic": bool(g.stochastic_effective.astype(bool).all()),
+             "runs_checked": int(g.n_runs.sum())}
+            for env, g in main_.groupby("env") if g.stochastic_effective.astype(bool).nunique() == 1]
+    pd.DataFrame(rows).to_csv(HERE / "settings.csv", index=False)
+    print(f"settings: {len(rows)} rows")
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1] if len(sys.argv) > 1 else HERE.parents[2] / "shared" / "reference"))

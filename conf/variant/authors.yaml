@@ -8,8 +8,11 @@ variant:
 es:
   update: authors          # DEFECT: every layer drawn so far stepped again with its last gradient
   ranks: authors           # DEFECT: ties take the rank of their last occurrence (a dict overwrite)
+  centre_eval: after_update  # es_trainer.py run_epoch: theta is evaluated after its update; that return is
+                             # logged, sets w, and its behaviour is archived before the next generation is scored
 policy:
-  stochastic: true         # Gaussian head, one sampled episode per evaluation
+  stochastic: true         # Gaussian head, one sampled episode per evaluation (InvertedDoublePendulum:
+                           # deterministic, variant_task/authors_inverted_double_pendulum.yaml)
   centre_action: sample    # the logged curve: one stochastic episode of theta
 behavior:
   characteristic: authors  # squared centre-of-mass offset; pendulum body origins

@@ -89,6 +89,11 @@ class ES:
                      "ties share their average rank; authors: every tied value takes the rank of its last "
                      "occurrence, +eps members first (a dict overwrite in their code: a defect)", added="0.2")
     layerwise: bool = key(None, Optional(Bool()), "renamed: es.update=one_layer (true) or full (false)", added="0.2")
+    centre_eval: str = key("with_population", Choice(("with_population", "after_update")),
+                           "with_population: theta_g runs beside its members, its return logged for generation g; "
+                           "after_update: theta_{g+1} runs after the update, its return is generation g's score, sets w "
+                           "and enters the archive before the next generation is scored (the authors' order)",
+                           added="0.4")
 
 
 @dataclass
@@ -150,6 +155,10 @@ class AENovelty:  # group novelty=ae
     archive_policy: str = key("fifo", Choice(("fifo", "first")),
                               "fifo: the most recent behaviours; first: the first archive_size ever seen, frozen "
                               "once full (behaviors[:1000] in the authors' code: a defect)", added="0.2")
+    archive_order: str = key("interleaved", Choice(("interleaved", "mirrored")),
+                             "the order a generation enters the archive: interleaved (+eps_j, -eps_j pairs, then the "
+                             "centre) or mirrored (every +eps member, every -eps member, then the centre: the "
+                             "authors' code); decides which members a first-policy buffer keeps", added="0.4")
 
 
 NOVELTY_KINDS = {"knn": KNNNovelty, "ae": AENovelty}

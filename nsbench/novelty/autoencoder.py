@@ -21,6 +21,7 @@ import torch
 from torch import nn
 
 from nsbench.novelty.archive import FIFOArchive, FirstArchive
+from nsbench.shaping import mirrored_order
 
 
 MASKS = ("topk", "authors")
@@ -101,6 +102,9 @@ class KSparseAutoencoder(nn.Module):
         return self.decode(self.encode(x, batch_union, pairs[:half]), pairs[half:])
 
 
+ARCHIVE_ORDERS = ("interleaved", "mirrored")
+
+
 class AENovelty:
     """Novelty = the reconstruction error of b (summed over the BC; loss="mse": its mean).
     `update()` takes `steps_per_generation` Adam minibatch steps on the archive of behaviours
@@ -113,17 +117,20 @@ class AENovelty:
                  batch_size: int = 100, lr: float = 1e-3, steps_per_generation: int = 5,
                  epochs_per_generation: int | None = None, reset_optimizer: bool = False,
                  reset_per_pass: bool = False, batch_order: str = "random", loss: str = "sse",
-                 mask: str = "topk", archive_policy: str = "fifo", seed: int = 0):
+                 mask: str = "topk", archive_policy: str = "fifo", archive_order: str = "interleaved",
+                 seed: int = 0):
         hidden = tuple(int(h) for h in hidden)
         if not hidden or min(hidden) < 1:
             raise ValueError(f"hidden={list(hidden)}: needs at least one layer of >= 1 unit")
+        if archive_order not in ARCHIVE_ORDERS:
+            raise ValueError(f"archive_order={archive_order!r}: allowed are {', '.join(ARCHIVE_ORDERS)}")
         if batch_order == "fixed" and not epochs_per_generation:
             raise ValueError("batch_order='fixed' needs epochs_per_generation (passes in stored order)")
         self.dim, self.batch_size, self.lr = int(dim), int(batch_size), float(lr)
         self.steps_per_generation = int(steps_per_generation)
         self.epochs_per_generation = epochs_per_generation
         self.reset_optimizer, self.reset_per_pass = reset_optimizer, reset_per_pass
-        self.batch_order, self.loss = batch_order, loss
+        self.batch_order, self.loss, self.archive_order = batch_order, loss, archive_order
         self.generator = torch.Generator().manual_seed(int(seed))
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(int(seed))
@@ -147,8 +154,15 @@ class AENovelty:
     def archive_data(self) -> np.ndarray:
         return self.archive.data
 
-    def add(self, behaviors: np.ndarray) -> None:
-        self.archive.add(behaviors)
+    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
+        """A generation's behaviours: its members (and, with centre=True, the centre last). With
+        archive_order="mirrored" the members go in as the authors' code adds them (estimators.py
+        _parse_obj_values at 612a1c7): every +eps member, then every -eps member, then the centre."""
+        rows = np.asarray(behaviors)
+        if self.archive_order == "mirrored":
+            members = len(rows) - 1 if centre else len(rows)
+            rows = rows[np.r_[mirrored_order(members), np.arange(members, len(rows))]]
+        self.archive.add(rows)
 
     def _passes(self, n: int):
         """Each pass's minibatch indices: epochs over the archive (shuffled, or in stored

@@ -15,8 +15,8 @@ class NoveltyScorer(Protocol):
     def score(self, behaviors: np.ndarray) -> np.ndarray:
         """(m, D) behaviours -> (m,) novelty, against what is stored (not the batch itself)."""
 
-    def add(self, behaviors: np.ndarray) -> None:
-        """Store a generation's behaviours."""
+    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
+        """Store a generation's behaviours: its members, then (centre=True) the centre's, the last row."""
 
     def update(self) -> float | None:
         """Fit the scorer's model to what is stored; its loss, or None without a model."""
@@ -37,7 +37,7 @@ class NoNovelty:
     def score(self, behaviors: np.ndarray) -> np.ndarray:
         return np.zeros(len(behaviors))
 
-    def add(self, behaviors: np.ndarray) -> None:
+    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
         pass
 
     def update(self) -> None:

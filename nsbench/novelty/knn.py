@@ -78,11 +78,12 @@ class KNNNovelty:
     def archive_data(self) -> np.ndarray:
         return self.archive.data
 
-    def add(self, behaviors: np.ndarray) -> None:
-        """The population's behaviours, then the centre's (the last row)."""
+    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
+        """The population's behaviours, then (centre=True) the centre's, the last row."""
         rows = np.asarray(behaviors, dtype=np.float64).reshape(len(behaviors), -1)
         if self.sequential:  # in the order they were scored, then the centre
-            rows = rows[np.r_[mirrored_order(len(rows) - 1), len(rows) - 1]]
+            members = len(rows) - 1 if centre else len(rows)
+            rows = rows[np.r_[mirrored_order(members), np.arange(members, len(rows))]]
         self.archive.add(rows)
         self.seen += len(rows)
 

@@ -90,11 +90,35 @@ def test_validation_figure_puts_both_variants_beside_the_authors_logs():
     logs = pd.DataFrame([{"env": "inverted_pendulum", "method": "es", "run_dir": f"a{r}", "iteration": i,
                           "ret": 50.0 + r} for r in range(3) for i in range(0, 301, 10)])
     fig, table = validate.make(pd.DataFrame(rows), reference=logs)
-    at100 = table[table["checkpoint"] == 100].set_index("source")
+    at100 = table[table["iteration"] == 100].set_index("source")
     assert at100.loc["paper", "mean"] == pytest.approx(10.5) and at100.loc["authors", "mean"] == pytest.approx(30.5)
     assert (at100.loc["logs", "min"], at100.loc["logs", "max"], at100.loc["logs", "n_runs"]) == (50.0, 52.0, 3)
     labels = [ln.get_label() for ln in fig.axes[0].get_lines()]
     assert any("variant=paper" in s for s in labels) and any("variant=authors" in s for s in labels)
+
+
+def test_a_generation_lines_up_with_the_authors_iteration_by_its_updates():
+    """Their iteration k: the mean of the returns after updates k-49..k. A synthetic curve whose
+    return is the number of updates its centre has had: every variant's trailing mean at iteration
+    k is then k - 24.5 (once k >= 49), whichever centre order the run used."""
+    from nsbench.analysis import validate
+    from nsbench.results import trailing_mean, updates_done
+
+    assert updates_done(0, "with_population") == 0 and updates_done(0, "after_update") == 1
+    rows = []
+    for order, variant in (("with_population", "paper"), ("after_update", "authors")):
+        rows += [{"env.name": "hopper", "method.name": "es", "variant.name": variant, "es.centre_eval": order,
+                  "seed": 0, "generation": g, "centre_return": float(updates_done(g, order)),
+                  "run_dir": f"/r/{order}"} for g in range(251)]
+    m = pd.DataFrame(rows)
+    assert (validate.iterations(m) == m["centre_return"]).all()
+    logs = pd.DataFrame([{"env": "hopper", "method": "es", "run_dir": "a", "iteration": k,
+                          "ret": trailing_mean(np.arange(1.0, 251))[k - 1]} for k in (100, 250)])
+    _, table = validate.make(m, reference=logs)
+    for source in ("paper", "authors"):
+        row = table[(table["source"] == source) & (table["iteration"] == 250)].iloc[0]
+        assert row["mean"] == pytest.approx(250 - 24.5)
+    assert table.loc[table["source"] == "logs", "mean"].tolist() == pytest.approx([100 - 24.5, 250 - 24.5])
 
 
 def test_aggregate_figure_normalises_by_random_and_the_authors_es():

@@ -152,3 +152,20 @@ def test_mse_scores_are_the_mean_error_and_fixed_passes_ignore_the_generator():
     c, d = make(), make()
     d.generator.manual_seed(999)
     assert c.update() != d.update()
+
+
+def test_the_authors_archive_order_on_a_hand_made_generation():
+    """archive_order=mirrored adds a generation as estimators.py _parse_obj_values (612a1c7) does:
+    every +eps member, every -eps member, then (es_trainer.py run_epoch) the centre; with the
+    authors' first-policy buffer that decides which members a full buffer keeps."""
+    gen = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [3.0, 3.0], [9.0, 9.0]])  # +e0, -e0, +e1, -e1, centre
+    mirrored = AENovelty(2, hidden=(2,), archive_size=10, archive_order="mirrored")
+    mirrored.add(gen)
+    assert mirrored.archive_data()[:, 0].tolist() == [0.0, 2.0, 1.0, 3.0, 9.0]
+    first = AENovelty(2, hidden=(2,), archive_size=3, archive_order="mirrored", archive_policy="first")
+    first.add(gen[:4], centre=False)
+    first.add(gen[4:], centre=True)
+    assert first.archive_data()[:, 0].tolist() == [0.0, 2.0, 1.0]
+    interleaved = AENovelty(2, hidden=(2,), archive_size=10)
+    interleaved.add(gen)
+    assert interleaved.archive_data()[:, 0].tolist() == [0.0, 1.0, 2.0, 3.0, 9.0]
