@@ -7,7 +7,6 @@ wrote (results/bench/novelty.json). It never runs a benchmark itself.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pandas as pd

@@ -23,6 +23,14 @@ def _missing_launcher(argv) -> str | None:
 
 
 def _entry() -> None:
+    if "--plan" in sys.argv[1:]:  # what a launch would cost, before it runs (nsbench/plan.py)
+        from nsbench import plan
+
+        try:
+            sys.exit(plan.main(sys.argv[1:]))
+        except Exception as exc:  # a bad override: one line, as for a launch
+            print(f"nsbench: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
+            sys.exit(2)
     missing = _missing_launcher(sys.argv[1:])
     if missing:
         print(f"nsbench: error: {missing}", file=sys.stderr)

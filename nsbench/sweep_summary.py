@@ -121,10 +121,19 @@ class SweepProgress(Callback):
     process a launcher runs it, counts the finished run folders on disk."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
+        from nsbench import plan
+
         sweep_dir = Path(config.hydra.sweep.dir)
         names = point_names(config)
         sweep_dir.mkdir(parents=True, exist_ok=True)
         state = {"names": names, "started": time.time(), "done_at_start": count_with_status(sweep_dir, names)}
+        try:  # the plan's one line, and what the ETA needs: each point's cost, the speeds known before
+            points = plan.point_costs(config, plan.compose_in_app)
+            before, parallel = plan.rates_before(sweep_dir), plan.parallel_jobs(config)
+            log.info(plan.plan_table(sweep_dir, points, parallel, before)[1])
+            state.update(points=[p.__dict__ for p in points], before=before, parallel=parallel)
+        except Exception as exc:  # noqa: BLE001 -- an estimate must never stop a sweep
+            log.warning(f"sweep: no cost estimate ({type(exc).__name__}: {exc})")
         (sweep_dir / PROGRESS_FILE).write_text(json.dumps(state))
         launch = {"points": names, "overrides": list(config.hydra.overrides.task), "started": state["started"]}
         with open(sweep_dir / LAUNCHES_FILE, "a") as f:  # multirun.yaml keeps only the last launch
@@ -138,10 +147,13 @@ class SweepProgress(Callback):
             return  # a lone run, or a sweep started by an older nsbench
         names, total = state["names"], len(state["names"])
         done = count_with_status(sweep_dir, names)
-        ran = done - state["done_at_start"]
-        left = total - done
         eta = ""
-        if ran > 0 and left > 0:
-            seconds = (time.time() - state["started"]) / ran * left
-            eta = f", ETA {seconds / 60:.0f} min" if seconds >= 60 else f", ETA {seconds:.0f} s"
+        if "points" in state and done < total:
+            from nsbench import plan
+
+            points = [plan.Point(**p) for p in state["points"]]
+            here, st = plan.this_sweep(sweep_dir, points)
+            seconds = plan.eta_seconds(points, plan.Speeds(here, state["before"], points), st, state["parallel"])
+            if seconds is not None:
+                eta = f", ETA {plan.duration(seconds)} (the points left, weighed by their steps)"
         log.info(f"sweep: {done}/{total} grid points done{eta}")

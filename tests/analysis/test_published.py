@@ -1,10 +1,9 @@
 """The committed figures and report are what the committed results bundle gives: regenerated
 from docs/results/quick.parquet (no run, no sweep) and compared with docs/ byte for byte."""
 
-from pathlib import Path
 
 import pytest
-from nsbench.analysis import data, publish
+from nsbench.analysis import publish
 
 from tests.helpers import ROOT
 
