@@ -31,3 +31,26 @@ hydra:
     subdir: ${hydra:job.override_dirname}
   job:
     chdir: false
+  help:  # python -m nsbench --help (Hydra fills in $APP_CONFIG_GROUPS: one line per group, its options)
+    app_name: nsbench
+    template: |-
+      nsbench: novelty-guided evolution strategies on MuJoCo, reproducing and testing "Novelty-Guided
+      Reinforcement Learning via Encoded Behaviors" (IJCNN 2020).
+
+      Usage: python -m nsbench [group=option ...] [key=value ...] [+sweep=NAME]
+
+        python -m nsbench                                   the default job: NSR-AE on HalfCheetah, budget=quick
+        python -m nsbench env=hopper method=ns_knn seed=3   another task, method and seed
+        python -m nsbench +sweep=sparsity budget=smoke      a multi-seed sweep (here tiny, in seconds)
+        python -m nsbench --cfg job                         print the composed config instead of running
+
+      == Config groups (group=option) ==
+      $APP_CONFIG_GROUPS
+      env: the task; method: the novelty kind and reward pressure (it sets novelty and pressure);
+      budget: generations, population and the sweeps' seeds; variant=authors: the authors' code (it
+      sets variant_novelty and variant_task); rerun: the recording; launcher: where a sweep's runs
+      go; sweep: a grid of runs (+sweep=NAME).
+
+      Every key with its default, allowed values and meaning: docs/manual/config.md.
+      The manual: README.md and docs/ (make docs renders it as a site in results/site).
+      Hydra's own flags: --hydra-help
