@@ -11,12 +11,16 @@ ARGS    ?=
 .PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
-	test -x $(PYTHON) || $(PY) -m venv $(VENV)
-	$(PYTHON) -m pip install -q --upgrade pip
-	# The CPU build of torch first, so the unpinned range in pyproject does not pull CUDA.
-	$(PYTHON) -m pip install -q "$(TORCH)"
-	$(PYTHON) -m pip install -q -e ".[test,local,slurm,gpu]"
-	touch $@
+# One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
+# The CPU build of torch first, so the unpinned range in pyproject does not pull CUDA.
+	@step() { what=$$1; shift; echo "install: $$what"; log=$$(mktemp); \
+	  if "$$@" >"$$log" 2>&1; then rm -f "$$log"; else status=$$?; cat "$$log" >&2; rm -f "$$log"; \
+	    echo "install: $$what failed (exit $$status): $$*" >&2; exit $$status; fi; }; \
+	test -x $(PYTHON) || step "virtual environment $(VENV)" $(PY) -m venv $(VENV); \
+	step "pip (upgrade)" $(PYTHON) -m pip install -q --upgrade pip; \
+	step "$(TORCH) (CPU build)" $(PYTHON) -m pip install -q "$(TORCH)"; \
+	step 'nsbench, editable, with extras test, local, slurm, gpu' $(PYTHON) -m pip install -q -e ".[test,local,slurm,gpu]"
+	@touch $@
 
 run: $(BIN)/.installed          ## the default job: a small real run that learns
 	$(PYTHON) -m nsbench $(ARGS)
@@ -29,6 +33,16 @@ test-slow: $(BIN)/.installed    ## full-length parity episodes and the memory so
 
 clean-venv:
 	rm -rf $(VENV)
+
+# The manual as a site (MkDocs + Material, mkdocs.yml) in results/site: the config reference is
+# regenerated from the schema first, and any warning (a broken link, a page not in the nav) fails it.
+.PHONY: docs
+SITE ?= $(RESULTS)/site
+docs: $(BIN)/.installed         ## the manual as a site in results/site (open results/site/index.html)
+	@$(PYTHON) -c "import mkdocs, material" 2>/dev/null || { echo "install: mkdocs, mkdocs-material"; \
+	  $(PYTHON) -m pip install -q mkdocs mkdocs-material; }
+	$(PYTHON) -m nsbench.config.reference > docs/manual/config.md.tmp && mv docs/manual/config.md.tmp docs/manual/config.md
+	NO_MKDOCS_2_WARNING=1 $(PYTHON) -m mkdocs build --strict --clean -d $(SITE)
 
 RUN ?= results
 browse: $(BIN)/.installed       ## open saved recordings: make browse RUN=results/sweeps/sparsity/quick
