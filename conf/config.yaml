@@ -42,6 +42,7 @@ hydra:
         python -m nsbench                                   the default job: NSR-AE on HalfCheetah, budget=quick
         python -m nsbench env=hopper method=ns_knn seed=3   another task, method and seed
         python -m nsbench +sweep=sparsity budget=smoke      a multi-seed sweep (here tiny, in seconds)
+        python -m nsbench +sweep=methods --plan             what a sweep will cost (its points, steps, time); runs nothing
         python -m nsbench --cfg job                         print the composed config instead of running
 
       == Config groups (group=option) ==
