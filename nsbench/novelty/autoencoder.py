@@ -46,6 +46,17 @@ def _layer(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor) -> torch.T
     return torch.matmul(x, weight.transpose(-1, -2)) + bias.unsqueeze(-2)
 
 
+def _sigmoid(z: torch.Tensor) -> torch.Tensor:
+    """sigmoid of each model's slice on its own (a leading R axis: R stacked models). torch
+    evaluates exp in vector lanes and the leftover elements one by one, in the last bits differently,
+    and where the split falls depends on the whole tensor's size: applied to R models at once, an
+    element could be a lane in one case and a leftover in the other. Slice by slice, each model's
+    tensor has the shape it has alone, so stacked and alone agree bit for bit (test_together)."""
+    if z.dim() < 3:
+        return torch.sigmoid(z)
+    return torch.stack([torch.sigmoid(one) for one in z.unbind(0)])
+
+
 def sparse_code(h: torch.Tensor, active: int, mask: str, batch_union: bool = False) -> torch.Tensor:
     """Zero all but `active` code units of each row (the last axis): its largest (topk), or its
     smallest (mask="authors"; with batch_union, the union over the batch's rows, the second-to-last axis)."""
@@ -80,7 +91,7 @@ class KSparseAutoencoder(nn.Module):
         params: the encoder's (weight, bias) pairs stacked over models (forward_stacked)."""
         params = params or [(layer.weight, layer.bias) for layer in self.encoder]
         for weight, bias in params:
-            x = torch.sigmoid(_layer(x, weight, bias))
+            x = _sigmoid(_layer(x, weight, bias))
         return sparse_code(x, self.active, self.mask, batch_union)
 
     def decode(self, h: torch.Tensor, params=None) -> torch.Tensor:
@@ -88,7 +99,7 @@ class KSparseAutoencoder(nn.Module):
         for i, (weight, bias) in enumerate(params):
             h = _layer(h, weight, bias)
             if i < len(params) - 1:
-                h = torch.sigmoid(h)
+                h = _sigmoid(h)
         return h
 
     def forward(self, x: torch.Tensor, batch_union: bool = False) -> torch.Tensor:

@@ -103,3 +103,26 @@ def test_empty_archives_score_and_train_as_alone(kind):
     b = [np.ones((POP, DIM)), np.zeros((POP, DIM))]
     assert _equal(score_together(scorers, b), [make().score(x) for x in b])
     assert update_together(scorers) == [None, None]
+
+
+@pytest.mark.parametrize("options", ["paper", "deep", "authors"])
+def test_stacked_equals_alone_bit_for_bit_at_the_papers_sizes_and_several_fleet_sizes(options):
+    """At the paper's sizes (BC dim 100, population 50, 100-unit codes) torch's vectorised exp gave a
+    few elements of a 20-model sigmoid other last bits than the same model's alone (where its
+    leftover elements fall depends on the tensor's size); the sigmoid is taken per model for that
+    reason. Fleets of 3 and 20, two generations, every score and loss equal."""
+    sizes = {"paper": dict(hidden=(100,), sparsity=0.25), "deep": dict(hidden=(100, 50), sparsity=0.5),
+             "authors": dict(hidden=(100,), sparsity=0.25, mask="authors", loss="mse", archive_policy="first",
+                             batch_order="fixed", epochs_per_generation=2, reset_per_pass=True)}[options]
+    for runs in (3, 20):
+        alone = [AENovelty(100, seed=s, **sizes) for s in range(runs)]
+        together = [AENovelty(100, seed=s, **sizes) for s in range(runs)]
+        rng = np.random.default_rng(runs)
+        for _ in range(2):
+            behaviors = [rng.normal(size=(51, 100)) * (1 + 0.1 * i) for i in range(runs)]
+            scores = score_together(together, [b[:50] for b in behaviors])
+            for a, t, b, s in zip(alone, together, behaviors, scores):
+                assert np.array_equal(a.score(b[:50]), s)
+                a.add(b)
+                t.add(b)
+            assert [a.update() for a in alone] == update_together(together)
