@@ -47,6 +47,7 @@ def make_evaluator(cfg: dict):
 
     cfg = complete(cfg)
     task, b = task_spec(cfg), cfg["behavior"]
+    check_bc(task, b["characteristic"])
     kwargs = dict(behavior_length=b["length"], horizon=task.max_episode_steps,
                   hidden=tuple(cfg["policy"]["hidden"]), stochastic=cfg["policy"]["stochastic"],
                   backend=cfg["backend"], characteristic=b["characteristic"], sampling=b["sampling"],
@@ -59,6 +60,25 @@ def make_evaluator(cfg: dict):
         from nsbench.envs.parallel import ParallelEvaluator
         return ParallelEvaluator(task, workers=workers, **kwargs)
     return PopulationEvaluator(task, **kwargs)
+
+
+def check_bc(task, characteristic: str) -> None:
+    """A BC whose assumptions about the model (the slide joints it reads) do not hold: one line."""
+    from nsbench.config import ConfigError
+    from nsbench.envs.behaviors import AUTHORS_BC, BC_FUNCTIONS
+
+    name = task.bc if characteristic == "paper" else AUTHORS_BC.get(task.bc, task.bc)
+    bc = BC_FUNCTIONS.get(name)
+    if bc is None or not bc.slides:
+        return
+    env = task.make()
+    try:
+        problem = bc.problem(env.model)
+    finally:
+        env.close()
+    if problem:
+        raise ConfigError(f"env.bc={task.bc}: {problem} ({task.gym_id}); choose a BC that fits its joints, or "
+                          "register one of your own in nsbench/envs/behaviors.py")
 
 
 def make_scorer(cfg: dict, dim: int):

@@ -49,7 +49,11 @@ def test_every_schema_key_has_a_meaning_and_a_check():
 
 
 def test_the_methods_compose_their_novelty_and_pressure_from_the_schema():
-    for method, kind in schema.METHOD_NOVELTY.items():
+    from nsbench.config.store import method_options
+
+    kinds = method_options()
+    assert kinds == {"es": None, "ns_knn": "knn", "nsr_knn": "knn", "ns_ae": "ae", "nsr_ae": "ae"}
+    for method, kind in kinds.items():
         cfg = smoke_config(method=method)
         if kind is None:
             assert cfg["novelty"] is None
@@ -107,7 +111,7 @@ EVERY_KEY = [
     ("env.trace", "nope"), ("env.max_episode_steps", 0), ("behavior.length", 1), ("policy.hidden", []),
     ("policy.stochastic", "no"), ("es.mirrored", 1), ("es.population", 1), ("es.sigma", 0.0), ("es.lr", -1.0),
     ("es.optimizer", "sgdm"), ("es.weight_decay", -0.1), ("es.obs_norm", None), ("es.layerwise", "x"),
-    ("method.name", "ppo"), ("pressure.initial", 2.0), ("pressure.adapt", "x"), ("pressure.delta", -0.5),
+    ("method.name", 3), ("pressure.initial", 2.0), ("pressure.adapt", "x"), ("pressure.delta", -0.5),
     ("pressure.patience", 0), ("rerun.mode", "stream"), ("rerun.every", 0), ("rerun.max_paths", -1),
     ("rerun.archive_points", -1), ("rerun.web_port", 0), ("rerun.bind", 5), ("env.kwargs", "x"),
     ("env.paper_generations", 0), ("budget.name", 3), ("es.update", "layer"), ("es.ranks", "dense"),

@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 from nsbench.config import checks, schema
+from nsbench.config.store import method_options
 
 PAGE = Path("docs") / "manual" / "config.md"  # relative to the repository root
 
@@ -154,6 +155,7 @@ def render() -> str:
         "This page is generated: `python -m nsbench.config.reference > docs/manual/config.md` (or `make docs`).",
         "",
     ]
+    lines += _catalogue() + [""]
     meanings = {f.name: f.metadata["meaning"] for f in dataclasses.fields(schema.Run)}
     for heading, prefix, section, holder in sections():
         lines += [f"## {heading}", ""]
@@ -163,11 +165,31 @@ def render() -> str:
             meaning = meanings[holder.name]
             if heading.startswith("novelty="):
                 kind = heading.split("=")[1]
-                methods = ", ".join(f"`{m}`" for m, k in schema.METHOD_NOVELTY.items() if k == kind)
+                methods = ", ".join(f"`{m}`" for m, k in method_options().items() if k == kind)
                 meaning = f"the novelty scorer of {methods} (set by the method)"
             lines += _intro(holder.name, meaning) + [""]
         lines += _table(_rows(section, prefix, holder)) + [""]
     return "\n".join(lines)
+
+
+def _catalogue() -> list[str]:
+    """The tasks and methods the configs define (conf/env/, conf/method/), as composed."""
+    import yaml
+
+    from nsbench.config.store import CONF_DIR, compose_config
+
+    lines = ["## The tasks and methods in conf/", "", "| `env=` | gymnasium id | BC | horizon | paper_generations |",
+             "|---|---|---|---|---|"]
+    for p in sorted((CONF_DIR / "env").glob("*.yaml")):
+        e = yaml.safe_load(p.read_text())
+        lines.append(f"| `{p.stem}` | `{e['gym_id']}` | `{e['bc']}` | {e['max_episode_steps']} | "
+                     f"{e.get('paper_generations') or '-'} |")
+    lines += ["", "| `method=` | novelty | reward pressure w |", "|---|---|---|"]
+    for name, kind in method_options().items():
+        pr = compose_config([f"method={name}"])["pressure"]
+        rule = f"from {pr['initial']:g}, adapted" if pr["adapt"] else f"{pr['initial']:g} fixed"
+        lines.append(f"| `{name}` | {kind or '-'} | {rule} |")
+    return lines
 
 
 if __name__ == "__main__":

@@ -105,18 +105,15 @@ class Env:  # options: conf/env/*.yaml
     trace: str = key(None, Optional(Choice(tuple(sorted(TRACE_FUNCTIONS)))), "display path for Rerun, or null")
     trace_args: dict = key({}, Table(), "arguments of the trace function")
     kwargs: dict = key({}, Table(), "gymnasium.make keyword arguments")
-    paper_generations: int = key(MISSING, Int(1), "generations at budget=paper (the authors' runs)")
+    paper_generations: int = key(None, Optional(Int(1)), "generations at budget=paper (the authors' runs); "
+                                 "tasks the paper did not run may leave it out (budget=paper then needs generations=N)")
     early_stop_return: float = key(None, Optional(Num()), "end an episode once its return reaches this "
                                    "(the authors' InvertedPendulum: 5000)", added="0.2")
 
 
-# The novelty kind each method scores with (None: reward only).
-METHOD_NOVELTY = {"es": None, "ns_knn": "knn", "nsr_knn": "knn", "ns_ae": "ae", "nsr_ae": "ae"}
-
-
 @dataclass
-class Method:  # options: conf/method/*.yaml, each composed of a novelty kind and a pressure rule
-    name: str = key(MISSING, Choice(tuple(sorted(METHOD_NOVELTY))), "the method's name")
+class Method:  # options: conf/method/*.yaml (and a user's --config-dir), each a novelty kind and a pressure rule
+    name: str = key(MISSING, Text(), "the method's name (its yaml's method.name; figures and folders show it)")
 
 
 @dataclass
@@ -213,7 +210,8 @@ class Budget:  # options: conf/budget/*.yaml
 class Run:
     """The root: plain keys here, sections below (None: the section comes from a group)."""
     seed: int = key(0, Int(0), "seed of every random stream")
-    generations: int = key(MISSING, Int(1, allowed="must be an integer >= 1 (the number of generations to run)"),
+    generations: int = key(MISSING, Int(1, allowed="must be an integer >= 1 (the number of generations to run; "
+                                         "budget=paper takes it from env.paper_generations)"),
                            "generations to run (set by the budget)")
     quiet: bool = key(False, Bool(), "no progress lines", identity=False)
     plot: bool = key(True, Bool(), "write learning_curve.png at the end", identity=False)

@@ -13,6 +13,7 @@ import dataclasses
 from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
 
 from nsbench.config import schema
 
@@ -31,6 +32,11 @@ OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "budget", "laun
 def register() -> None:
     cs = ConfigStore.instance()
     root = schema.root_defaults()
+    # a task's keys that have defaults (trace_args, kwargs, paper_generations, ...): a task file of a
+    # user's own may leave them out; the env group's file is merged over these
+    root["env"] = {f.name: schema.default_of(f) for f in dataclasses.fields(schema.Env)
+                   if schema.default_of(f) is not MISSING}
+    root["novelty"] = None  # a method without a novelty kind in its yaml: reward only
     root["hydra"] = {"job": {"config": {"override_dirname": {"exclude_keys": OVERRIDE_DIRNAME_EXCLUDES}}}}
     cs.store(name="nsbench_defaults", node=root)
     for kind, section in schema.NOVELTY_KINDS.items():
@@ -51,3 +57,10 @@ def compose_config(overrides=(), config_dir: Path = CONF_DIR) -> dict:
 
 
 register()
+
+
+def method_options(config_dir: Path = CONF_DIR) -> dict:
+    """{method option: its novelty kind or None} for every method/*.yaml of a config folder, as
+    composed: the list of methods lives in the configs, not in the code."""
+    return {p.stem: (compose_config([f"method={p.stem}"], config_dir).get("novelty") or {}).get("kind")
+            for p in sorted((Path(config_dir) / "method").glob("*.yaml"))}

@@ -64,18 +64,30 @@ def _options(cfg: Mapping) -> None:
 
 
 def _novelty(cfg: Mapping) -> None:
-    """The novelty block must be the one the method scores with."""
+    """A method is what its yaml composes (conf/method/, or a user's folder): a novelty kind, or
+    none, and a pressure rule. A rule that weighs novelty needs a scorer; one without is reward only."""
     name = cfg["method"]["name"]
-    kind = schema.METHOD_NOVELTY[name]
     nov = cfg.get("novelty")
-    if kind is None:
-        if nov is not None:
-            fail("novelty", "set", f"method {name} uses no novelty; drop the novelty keys")
-        return
+    pressure = cfg.get("pressure") or {}
+    weighs_novelty = pressure.get("initial", 1.0) < 1.0 or bool(pressure.get("adapt"))
     if nov is None:
-        fail("novelty", None, f"method {name} needs novelty.kind={kind}")
-    if not isinstance(nov, Mapping) or nov.get("kind") != kind:
-        fail("novelty.kind", nov.get("kind") if isinstance(nov, Mapping) else nov, f"allowed are {kind}")
+        if weighs_novelty:
+            fail("novelty", None, f"method {name}'s pressure weighs novelty (pressure.initial="
+                 f"{pressure.get('initial')}, adapt={pressure.get('adapt')}): its yaml needs a novelty kind, "
+                 f"one of {', '.join(schema.NOVELTY_KINDS)} (- /novelty: KIND in its defaults)")
+        return
+    if not weighs_novelty:
+        fail("novelty", "set", f"method {name}'s pressure never weighs novelty (w = 1 throughout): drop the "
+             "novelty from its yaml, or give it pressure novelty or adaptive")
+    kind = nov.get("kind") if isinstance(nov, Mapping) else nov
+    if kind not in schema.NOVELTY_KINDS:
+        fail("novelty.kind", kind, f"allowed are {', '.join(schema.NOVELTY_KINDS)}")
+    own = {f.name for f in dataclasses.fields(schema.NOVELTY_KINDS[kind])}
+    for other, section in schema.NOVELTY_KINDS.items():
+        theirs = {f.name for f in dataclasses.fields(section)} - own
+        if other != kind and set(nov) & theirs and not own <= set(nov):  # another kind's block, relabelled
+            fail("novelty.kind", kind, f"the block holds {other} keys ({', '.join(sorted(set(nov) & theirs))}): "
+                 f"the kind comes with the method's yaml (- /novelty: {kind})")
     _walk(nov, schema.NOVELTY_KINDS[kind], "novelty.", f"{kind} novelty (method {name})")
     if kind == "knn":
         k = nov["k"]

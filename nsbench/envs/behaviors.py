@@ -22,12 +22,38 @@ BC_FUNCTIONS: dict[str, "BehaviorFn"] = {}
 TRACE_FUNCTIONS: dict[str, Callable] = {}
 
 
+AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+
+
 class BehaviorFn:
     def __init__(self, fn: Callable, dim: Callable, start: Callable | None = None, kinematic: bool = False,
-                 labels: Callable | None = None):
+                 labels: Callable | None = None, slides: str | None = None):
         self.fn, self.dim, self.kinematic = fn, dim, kinematic
         self._labels = labels
         self._start = start or (lambda qpos, *kin: None)
+        self.slides = slides  # e.g. "xz": qpos[0:2] are slide joints along x and z
+
+    def problem(self, model) -> str | None:
+        """Why this BC does not fit the model (None where it does): a BC that reads qpos[0:k] as
+        slide joints along given axes checks that the model's first joints are just those."""
+        if not self.slides:
+            return None
+        import mujoco
+
+        want = ", ".join(f"qpos[{i}] a slide along {a}" for i, a in enumerate(self.slides))
+        have = []
+        for j in range(min(model.njnt, len(self.slides))):
+            kind = mujoco.mjtJoint(int(model.jnt_type[j])).name.removeprefix("mjJNT_").lower()
+            axis = next((a for a, v in AXES.items() if np.allclose(model.jnt_axis[j], v)), str(list(model.jnt_axis[j])))
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint {j}"
+            have.append((int(model.jnt_qposadr[j]), kind, axis, name))
+        fits = len(have) == len(self.slides) and all(
+            adr == i and kind == "slide" and axis == a for i, ((adr, kind, axis, _), a) in enumerate(zip(have, self.slides)))
+        if fits:
+            return None
+        found = ", ".join(f"qpos[{adr}] {name}: a {kind}" + (f" along {axis}" if kind in ("slide", "hinge") else "")
+                          for adr, kind, axis, name in have) or "no joints"
+        return f"reads {want}; this model has {found}"
 
     def start(self, qpos, kin=None):
         return self._start(qpos, kin) if self.kinematic else self._start(qpos)
@@ -43,10 +69,11 @@ class BehaviorFn:
 
 
 def register_bc(name: str, dim: Callable, start: Callable | None = None, kinematic: bool = False,
-                labels: Callable | None = None):
-    """dim: the MuJoCo model -> BC dimension per sample; labels: the model -> what each dimension is."""
+                labels: Callable | None = None, slides: str | None = None):
+    """dim: the MuJoCo model -> BC dimension per sample; labels: the model -> what each dimension
+    is; slides: the axes of the slide joints it reads as qpos[0:k] (checked against each task's model)."""
     def deco(fn):
-        BC_FUNCTIONS[name] = BehaviorFn(fn, dim, start, kinematic, labels)
+        BC_FUNCTIONS[name] = BehaviorFn(fn, dim, start, kinematic, labels, slides)
         return fn
     return deco
 
@@ -83,7 +110,7 @@ def joint_positions(qpos, start):
 
 
 @register_bc("forward_offset_xz", dim=lambda model: 2, start=lambda qpos: qpos[:, :2].copy(),
-             labels=lambda model: ("forward progress (m)", "height change (m)"))
+             labels=lambda model: ("forward progress (m)", "height change (m)"), slides="xz")
 def forward_offset_xz(qpos, start):
     """Planar locomotion: torso (x, z) relative to its position after reset, x clipped at 0 so
     running backwards is not novel. qpos[0:2] are the rootx/rootz slide joints of the gymnasium
@@ -93,7 +120,7 @@ def forward_offset_xz(qpos, start):
     return off
 
 
-@register_bc("position_xy", dim=lambda model: 2, labels=lambda model: ("x (m)", "y (m)"))
+@register_bc("position_xy", dim=lambda model: 2, labels=lambda model: ("x (m)", "y (m)"), slides="xy")
 def position_xy(qpos, start):
     """The maze: where the point mass is (qpos[0:2], its x and y slide joints), in the maze's
     own coordinates, so a BC's last point is where the episode ended."""
