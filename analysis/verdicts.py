@@ -164,6 +164,8 @@ def family(rows: list[dict], expects: list[str]) -> pd.DataFrame:
         n, lo, hi = r.pop("_power", (None, None, None))
         if e != "=" and r.get("test") != "no data" and not r.get("identical"):
             rough = " (rough: < 5 seeds)" if r["n"] < stats.MIN_SEEDS else ""
+            if np.isfinite(r["difference"]) and (r["difference"] < 0) == (e == ">") and r["difference"] != 0:
+                rough += " (to show the opposite of the claim)"
             r["seeds_needed"] = ("> 1000" if n is None else f"{n} [{lo or '>1000'}-{hi or '>1000'}]") + rough \
                 if np.isfinite(r["difference"]) and r["n"] >= 2 else "unknown"
         else:

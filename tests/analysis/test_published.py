@@ -30,6 +30,8 @@ def test_each_committed_figure_table_is_what_the_bundle_gives(regenerated, figur
     if done[figure] == stem:
         assert committed.exists(), f"{figure} is publishable from the bundle: run make publish and commit {stem}.*"
         assert (out / f"{stem}.csv").read_bytes() == committed.read_bytes(), f"docs/{stem}.csv drifted: make publish"
-    else:  # its runs are not (all) in the bundle yet: the README must say it is not from the bundle
-        readme = (ROOT / "README.md").read_text()
-        assert f"{stem}.png" not in readme or f"`{stem}` is not yet from the published bundle" in readme, done[figure]
+    else:  # its runs are not (all) in the bundle yet: every page that shows it must say so
+        for page in [ROOT / "README.md", *sorted(DOCS.rglob("*.md"))]:
+            text = page.read_text()
+            assert f"{stem}.png" not in text or f"`{stem}` is not yet from the published bundle" in text, \
+                f"{page.relative_to(ROOT)} shows {stem}.png: {done[figure]}"
