@@ -23,7 +23,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 from nsbench.analysis import data, fig_aggregate, report
 
-from nsbench import bundle
+from nsbench import bundle, packing
 
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze"]
 BUNDLE_COMMANDS = ("pack", "merge", "unpack", "publish")
@@ -91,7 +91,8 @@ def _scale(parts: dict):
     """The normalisation anchors of every task these runs cover (aggregates.anchors)."""
     from nsbench.analysis import aggregates
 
-    frames = [r[r["generation"] == 0] for r in parts.values() if len(r)]
+    frames = [r[r["generation"] == 0] for r in ([parts["methods"]] if len(parts["methods"]) else parts.values())
+              if len(r)]  # the methods sweep's, as the aggregates use, where it ran
     if not frames:
         return None
     return aggregates.anchors(data.pd.concat(frames, ignore_index=True), data.reference_configurations())
@@ -130,11 +131,11 @@ def bundle_main(argv) -> None:
         _error(f"-o {out}: a bundle's name ends in {bundle.SUFFIX}")
     try:
         if args.command == "pack":
-            path = bundle.pack(args.sources, out, onto=not args.fresh, include=args.include)
+            path = packing.pack(args.sources, out, onto=not args.fresh, include=args.include)
         elif args.command == "merge":
-            path = bundle.merge(args.bundles, out)
+            path = packing.merge(args.bundles, out)
         else:
-            n = bundle.unpack(args.bundle, out)
+            n = packing.unpack(args.bundle, out)
             print(f"unpack: {n} run folders written under {out}")
             return
     except (bundle.BundleError, ValueError) as exc:

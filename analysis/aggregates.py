@@ -71,6 +71,7 @@ def performance_profile(scores: np.ndarray, taus: np.ndarray, reps: int = N_RESA
 
 # The most one control step can earn (an upper bound of the task's reward), where the task has one:
 # a run's return can never exceed it times the episode cap.
+AUTHORS_CAP = 1000  # the authors' episode cap on the locomotion tasks (their configs' max_episode_steps)
 BEST_STEP_REWARD = {"inverted_pendulum": 1.0, "inverted_double_pendulum": 10.0}  # gymnasium: 1 alive; 10 alive bonus less penalties
 
 
@@ -87,6 +88,9 @@ def anchors(metrics: pd.DataFrame, reference: pd.DataFrame) -> pd.DataFrame:
         bound = BEST_STEP_REWARD.get(task)
         if bound is not None and cap is not None and bound * cap < ref:
             ref, source = bound * cap, f"authors' ES final ({es[task]:g}) clipped to {bound:g} x {cap} steps"
+        elif bound is None and cap is not None and cap != AUTHORS_CAP:
+            ref, source = float("nan"), (f"none: the authors' ES final is for {AUTHORS_CAP}-step episodes and this "
+                                         f"task has no per-step bound to rescale it to {cap}")
         rows.append({"task": task, "random": float(g.loc[g["generation"] == 0, "centre_return"].mean()),
                      "reference": ref, "reference from": source, "episode cap": cap})
     return pd.DataFrame(rows)
@@ -96,6 +100,7 @@ def normalised_matrices(finals: pd.DataFrame, random_scores: dict, anchors: dict
     """{method: (seeds, tasks) normalised scores, rows = the seeds every method has on every task},
     the tasks every method has, and the (method, task) pairs left out because a method lacks
     them. Two runs of one (method, task, seed) are an error."""
+    anchors = {t: v for t, v in anchors.items() if np.isfinite(v)}  # a task with no reference on this cap: out
     tasks_by_method = {m: set(g["env.name"]) for m, g in finals.groupby("method.name")}
     tasks = sorted(set.intersection(*tasks_by_method.values()) & set(anchors) & set(random_scores)) \
         if tasks_by_method else []

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from nsbench import bundle, results
+from nsbench import bundle, packing, results
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
 TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]
@@ -108,7 +108,7 @@ class Results:
         if self.bundle:
             g = bundle.metadata(self.bundle)["grids"].get(self.folder(sweep, budget))
         else:
-            g = bundle.recorded_grid(self.root / self.folder(sweep, budget))
+            g = packing.recorded_grid(self.root / self.folder(sweep, budget))
         return (g["points"], g["overrides"]) if g else None
 
     def complete_points(self, sweep: str, budget: str) -> set[str]:

@@ -22,10 +22,11 @@ def scores(metrics: pd.DataFrame, final: str = "paper"):
     return aggregates.normalised_matrices(finals, anchor["random"].to_dict(), anchor["reference"].to_dict())
 
 
-def tables(metrics: pd.DataFrame, final: str = "paper") -> tuple[pd.DataFrame, pd.DataFrame]:
-    """(IQM and mean per method with intervals, P(X > Y) per pair with intervals). Every method
-    ran the same seeds, so P(X > Y) is the paired form: seed against seed, resampled jointly."""
-    mats, tasks, _ = scores(metrics, final)
+def tables(metrics: pd.DataFrame, final: str = "paper") -> tuple[pd.DataFrame, pd.DataFrame, list]:
+    """(IQM and mean per method with intervals, P(X > Y) per pair with intervals, the (method,
+    task) pairs left out because a method lacks the task). Every method ran the same seeds, so
+    P(X > Y) is the paired form: seed against seed, resampled jointly."""
+    mats, tasks, missing = scores(metrics, final)
     rows = []
     for m, s in mats.items():
         if s.size == 0:
@@ -40,12 +41,12 @@ def tables(metrics: pd.DataFrame, final: str = "paper") -> tuple[pd.DataFrame, p
             est, lo, hi = aggregates.paired_interval(aggregates.paired_probability_of_improvement, mats[x], mats[y])
             pairs.append({"comparison": f"P({METHOD_LABEL[x]} > {METHOD_LABEL[y]})", "estimate": est, "ci_low": lo,
                           "ci_high": hi})
-    return pd.DataFrame(rows), pd.DataFrame(pairs)
+    return pd.DataFrame(rows), pd.DataFrame(pairs), missing
 
 
 def make(metrics, reference=None, final="paper"):
     mats, tasks, _ = scores(metrics, final)
-    agg, _ = tables(metrics, final)
+    agg, _, _ = tables(metrics, final)
     fig, (left, right) = plots.grid(2, width=5.0)
     iq = agg[agg["statistic"] == "IQM"].reset_index(drop=True)
     for i, r in iq.iterrows():

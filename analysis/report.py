@@ -20,11 +20,14 @@ from nsbench.results import FINAL_DEFINITIONS
 # the margin a fraction of the task's normalised range (reference - random, aggregates.anchors).
 EQUIVALENCE_MARGIN = {"5. AE buffer size": 0.10}
 
+CLAIM_TEXT = {1: "1. Pure novelty with AE beats kNN on HalfCheetah, Hopper and InvertedPendulum.",
+              "2a": "2a. NSR methods beat reward-only ES.", "2b": "2b. NSR-AE beats NSR-KNN on three of four tasks.",
+              3: "3. Sparse encodings (0.25, 0.5) beat dense (1.0) in most settings."}
 FAMILIES = ("1 (3 tasks, NS-AE vs NS-KNN)", "2a (NSR-KNN and NSR-AE vs ES, 4 tasks)",
             "2b (NSR-AE vs NSR-KNN, 4 tasks)", "3 (sparse vs dense, 2 methods x 4 tasks)",
             "4 (longest vs shortest L, kNN and AE)", "5 (largest vs smallest archive, kNN and AE)")
 COLUMNS = ["comparison", "test", "seeds", "runs", "difference", "ci_low", "ci_high", "p", "p_holm",
-           "p_holm_other_way", "verdict", "seeds_needed"]
+           "p_other_way", "p_holm_other_way", "verdict", "seeds_needed"]
 
 
 def _finals(metrics: pd.DataFrame, keys: list[str], final: str) -> pd.DataFrame:
@@ -32,8 +35,9 @@ def _finals(metrics: pd.DataFrame, keys: list[str], final: str) -> pd.DataFrame:
 
 
 def _table(rows: list[dict], expects: list[str]) -> pd.DataFrame:
-    t = verdicts.family(rows, expects)
-    cols = [c for c in COLUMNS if c in t] + [c for c in ("margin", "excluded (not finite)") if c in t]
+    t = verdicts.family(rows, expects).rename(columns={"p_other": "p_other_way"})
+    cols = [c for c in COLUMNS if c in t] + [c for c in ("margin", "excluded (not finite)",
+                                                         "seeds in one arm only (left out)") if c in t]
     return t[cols]
 
 
@@ -60,19 +64,21 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
         rows = [verdicts.compare(fm, {"method.name": "ns_ae"}, {"method.name": "ns_knn"}, ">",
                                  f"{TASK_LABEL.get(t, t)}: NS-AE - NS-KNN", {"env.name": t}, family_size=len(tasks))
                 for t in tasks]
-        out.append(("1. Pure novelty with AE beats kNN on HalfCheetah, Hopper and InvertedPendulum.",
-                    _table(rows, [">"] * len(rows))))
+        out.append((CLAIM_TEXT[1], _table(rows, [">"] * len(rows))))
         tasks = tasks_in(methods)
         rows = [verdicts.compare(fm, {"method.name": nsr}, {"method.name": "es"}, ">",
                                  f"{TASK_LABEL.get(t, t)}: {METHOD_LABEL[nsr]} - ES", {"env.name": t},
                                  family_size=2 * len(tasks))
                 for t in tasks for nsr in ("nsr_knn", "nsr_ae")]
-        out.append(("2a. NSR methods beat reward-only ES.", _table(rows, [">"] * len(rows))))
+        out.append((CLAIM_TEXT["2a"], _table(rows, [">"] * len(rows))))
         rows = [verdicts.compare(fm, {"method.name": "nsr_ae"}, {"method.name": "nsr_knn"}, ">",
                                  f"{TASK_LABEL.get(t, t)}: NSR-AE - NSR-KNN", {"env.name": t}, family_size=len(tasks))
                 for t in tasks]
-        out.append(("2b. NSR-AE beats NSR-KNN on three of four tasks.",
-                    _three_of_four(_table(rows, [">"] * len(rows)))))
+        out.append((CLAIM_TEXT["2b"], _three_of_four(_table(rows, [">"] * len(rows)))))
+    if not len(methods):
+        out += [(CLAIM_TEXT[1], None), (CLAIM_TEXT["2a"], None), (CLAIM_TEXT["2b"], None)]
+    if not len(sparsity):
+        out.append((CLAIM_TEXT[3], None))
     if len(sparsity):
         fs = _finals(sparsity, ["env.name", "method.name", "novelty.sparsity", "novelty.hidden", "seed"], final)
         pairs = [(t, m) for t in tasks_in(sparsity) for m in ("ns_ae", "nsr_ae")]
@@ -81,15 +87,14 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
                                  {"env.name": t, "method.name": m}, pooled=("novelty.sparsity", "novelty.hidden"),
                                  family_size=len(pairs))
                 for t, m in pairs]
-        out.append(("3. Sparse encodings (0.25, 0.5) beat dense (1.0) in most settings.",
-                    _table(rows, [">"] * len(rows))))
+        out.append((CLAIM_TEXT[3], _table(rows, [">"] * len(rows))))
     for text, df, key, name, expect_knn, expect_ae, margin_key in (
             ("4. kNN degrades with longer sequences; AE improves with longer sequences (Hopper).",
              seq, "behavior.length", "L", "<", ">", None),
             ("5. kNN improves with archive size; AE is insensitive to buffer size (Hopper).",
              arch, "novelty.archive_size", "size", ">", "=", "5. AE buffer size")):
-        if len(df):
-            out.append((text, _ablation(df, key, name, expect_knn, expect_ae, final, margin_key, scale)))
+        out.append((text, _ablation(df, key, name, expect_knn, expect_ae, final, margin_key, scale) if len(df)
+                    else None))
     return out
 
 
@@ -98,6 +103,8 @@ def margin_of(task: str, key: str, scale: pd.DataFrame | None) -> float:
     if scale is None or task not in set(scale["task"]):
         raise ValueError(f"no normalisation anchors for {task}: the equivalence margin of claim {key!r} needs them")
     row = scale.set_index("task").loc[task]
+    if not np.isfinite(row["reference"]):
+        raise ValueError(f"{task}: {row['reference from']}, so claim {key!r} has no equivalence margin on these runs")
     return EQUIVALENCE_MARGIN[key] * abs(row["reference"] - row["random"])
 
 
@@ -134,7 +141,7 @@ def side_by_side(claims_by_variant: dict) -> pd.DataFrame:
     frames = []
     for variant, tables in claims_by_variant.items():
         for text, table in tables:
-            if len(table):
+            if table is not None and len(table):
                 frames.append(table.assign(claim=text.split(".")[0], variant=variant)[
                     ["claim", "comparison", "variant", "difference", "verdict"]])
     if not frames:
@@ -201,25 +208,36 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "How a verdict is reached (analysis/verdicts.py):", "",
              "- **The seed is the unit.** Each arm's runs are averaged per seed over the configurations a claim "
              "pools (layouts in claim 3, NS and NSR in claims 4-5), so `seeds` counts independent replicates and "
-             f"`runs` the runs behind them. A verdict needs {stats.MIN_SEEDS} seeds per arm; below, *too few seeds*.",
+             f"`runs` the runs behind them. A verdict needs {stats.MIN_SEEDS} seeds per arm; below, *too few seeds*. "
+             "A seed with a run whose final performance is not finite is left out whole, its run named.",
+             "- **How many seeds can decide a family.** With n paired seeds the exact test's smallest one-sided p "
+             "is 2^-n, and Holm multiplies the smallest by the family's size m: 5 seeds can decide a family of 1, "
+             "6 a family of up to 3, 7 up to 6, 8 up to 12. Below that every row of the family is *inconclusive* "
+             "whatever the data, and `seeds_needed` says how many would do.",
              "- **Paired where seeds are shared.** Every method of a sweep runs each seed from the same initial "
              "policy and noise, so arms with the same seeds are compared seed by seed: the p-value is the exact "
              "sign-flip permutation test of the per-seed differences (all 2^n flips), the interval the paired t "
              "interval. Arms without shared seeds: the exact relabelling permutation test, Welch's interval. Where "
              f"every pair is identical the row says *{verdicts.IDENTICAL}*.",
              "- **Directional claims are tested one-sided** in the claimed direction (`p`); *holds* when its "
-             "Holm-adjusted p (`p_holm`) is below 0.05, *fails* when the one-sided test the other way is, else "
-             "*inconclusive*. **Equivalence claims** (\"insensitive\") get two one-sided tests against a margin "
-             "(TOST): *equivalent within +-m*, *different*, or *not shown equivalent*.",
+             "Holm-adjusted p (`p_holm`) is below 0.05, *fails* when the one-sided test the other way is "
+             "(`p_other_way`, adjusted `p_holm_other_way`), else *inconclusive*. Each direction is controlled at 5% "
+             "family-wise: a wrong *holds* happens at most 5% of the time; where the true difference is 0, a verdict "
+             "of either kind at most 10%. **Equivalence claims** (\"insensitive\") get two one-sided tests against "
+             "a margin (TOST): *equivalent within +-m*, *different*, or *not shown equivalent*.",
              "- **Families.** Holm-Bonferroni within each claim's table: " + "; ".join(FAMILIES) + ".",
              "- **`seeds_needed`**: seeds per arm for 80% power at the family's Bonferroni alpha (one-sided, "
              "noncentral t), if the effect and spread are what was measured here, and at least as many as the exact "
              "test needs to reach that alpha at all; in brackets, the range from the spread's own 95% interval. "
              "From fewer than 5 seeds it is rough.",
-             "- **What the intervals do not promise.** The permutation p-values are exact for any distribution "
-             "(tests/analysis/test_verdicts.py simulates normal, heavy-tailed and two-valued arms). The t "
-             "intervals are the effect's size, not the test: where a task is solved by a few seeds only (a "
-             "two-valued outcome) they cover far less than 95% at 3-5 seeds.", ""]
+             "- **What the tests and intervals promise.** The permutation p-values are exact under the null that "
+             "the two arms are exchangeable (the same distribution), whatever that distribution is "
+             "(tests/analysis/test_verdicts.py simulates normal, heavy-tailed and two-valued arms); for a "
+             "difference of means between arms of different shapes they are approximate (an arm that solves a "
+             "task in 20% of its seeds against one of the same mean that never does: rejected about 30% of the "
+             "time at 5 seeds). The intervals are unadjusted 95% t intervals of the effect's size, not the test: "
+             "a row can exclude 0 and still be *inconclusive* after Holm, and where a task is solved by a few seeds "
+             "only (a two-valued outcome) they cover far less than 95% at 3-5 seeds.", ""]
     if scale is not None and len(scale):
         lines += ["Normalised scores (aggregates, equivalence margins) put every task on one scale: "
                   "(final - random) / (reference - random), with these anchors:", "",
@@ -233,7 +251,8 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                       f"{'it' if len(short) == 1 else 'them'} are missing or rest on fewer runs than the sweep "
                       "defines. Re-running the same `make report` runs only what is missing.", ""]
     for text, table in claim_tables:
-        lines += [f"## {text}", "", _md(table), ""]
+        lines += [f"## {text}", "", _md(table) if table is not None else
+                  "_Not run: none of its sweep's runs are in these results (the coverage table above)._", ""]
     if cost is None:
         lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
                   f"_Not measured: no {cost_source}. `make bench` (or `make report`) writes it._", ""]
@@ -246,7 +265,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                   f"archived behaviours: kNN {knn:.2f} (linear: 0.8-1.2), AE {ae:.2f} (flat: |slope| < 0.1): "
                   f"**{v}** (timings from {cost_source}).", ""]
     if agg is not None and len(agg):
-        lines += ["## Final performance per task and method", "", _md(agg), ""]
+        lines += ["## Final performance per task and method", "",
+                  "Mean over seeds with its 95% t interval (the claims' intervals); IQM from 4 seeds on.", "",
+                  _md(agg), ""]
     if both is not None and len(both):
         lines += ["## The paper's text and the authors' code, side by side", "",
                   "Each comparison's verdict with `variant=paper` and with `variant=authors` (README, \"The paper's "
@@ -259,6 +280,10 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                   "its paired form (seed against seed, seeds resampled jointly: every method ran the same seeds) "
                   "(analysis/aggregates.py; `make fig-aggregate` draws them with performance profiles).", "",
                   _md(aggregate[0]), "", _md(aggregate[1]), ""]
+        if len(aggregate) > 2 and aggregate[2]:
+            lines += ["Left out (a method lacks the task): " + ", ".join(f"{METHOD_LABEL.get(m, m)} on "
+                                                                         f"{TASK_LABEL.get(t, t)}" for m, t in aggregate[2])
+                      + ".", ""]
     if bias is not None and len(bias):
         lines += ["## Selection bias: the authors' runs", "",
                   "Each AE method had many configurations (5 runs each), ES and kNN one or two, and the paper "

@@ -29,12 +29,13 @@ IDENTICAL = "identical runs: these methods have not diverged at this budget"
 
 @dataclasses.dataclass
 class Arms:
-    """Per-seed values of the two arms (NaN runs removed), and what was left out."""
+    """Per-seed values of the two arms, and what was left out (and why)."""
     a: pd.Series               # seed -> value
     b: pd.Series
     runs_a: int
     runs_b: int
     excluded: list             # run folders whose final performance was not finite
+    unshared: list             # seeds in one arm only (dropped where the others pair)
 
     @property
     def paired(self) -> bool:
@@ -42,8 +43,9 @@ class Arms:
 
 
 def per_seed(finals: pd.DataFrame, cond: dict, pooled: tuple = ()) -> tuple[pd.Series, int, list]:
-    """One value per seed: the mean of that seed's runs over the pooled configuration keys.
-    Two runs of one (seed, configuration) are an error naming both."""
+    """One value per seed: the mean of that seed's runs over the pooled configuration keys. A
+    seed with a non-finite run is left out whole (its mean over the rest would be biased), and
+    its run is named. Two runs of one (seed, configuration) are an error naming both."""
     m = np.ones(len(finals), dtype=bool)
     for k, v in cond.items():
         m &= finals[k].isin(v if isinstance(v, (list, tuple, set)) else [v]).to_numpy()
@@ -54,18 +56,23 @@ def per_seed(finals: pd.DataFrame, cond: dict, pooled: tuple = ()) -> tuple[pd.S
         first = dup.sort_values("run_dir").groupby(keys)["run_dir"].apply(list).iloc[0]
         raise ValueError(f"two runs of one seed and configuration ({', '.join(map(str, first[:2]))}): "
                          "remove one (or pack them apart)")
-    bad = rows[~np.isfinite(rows["final"].to_numpy(dtype=np.float64))]
-    rows = rows[np.isfinite(rows["final"].to_numpy(dtype=np.float64))]
+    finite = np.isfinite(rows["final"].to_numpy(dtype=np.float64))
+    bad = rows[~finite]
+    rows = rows[~rows["seed"].isin(set(bad["seed"]))]
     return rows.groupby("seed")["final"].mean(), len(rows), sorted(bad["run_dir"].astype(str))
 
 
 def arms(finals: pd.DataFrame, a: dict, b: dict, pooled: tuple = ()) -> Arms:
+    """The two arms, paired on the seeds they share (every method of a sweep runs each seed from
+    the same initial policy and noise); seeds in one arm only are named and left out. Without a
+    shared seed: two independent samples."""
     xa, ra, ba = per_seed(finals, a, pooled)
     xb, rb, bb = per_seed(finals, b, pooled)
     common = sorted(set(xa.index) & set(xb.index))
-    if common and (len(common) >= stats.MIN_SEEDS or set(xa.index) == set(xb.index)):
-        xa, xb = xa.loc[common], xb.loc[common]  # shared seeds: paired on them
-    return Arms(xa, xb, ra, rb, ba + bb)
+    unshared = sorted(set(xa.index) ^ set(xb.index)) if common else []
+    if common:
+        xa, xb = xa.loc[common], xb.loc[common]
+    return Arms(xa, xb, ra, rb, ba + bb, unshared)
 
 
 # --- the tests ------------------------------------------------------------------------------
@@ -133,8 +140,35 @@ def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 
         return floor, floor, floor
     lo_var = var * df / stats.stats.chi2.ppf(0.975, df)
     hi_var = var * df / stats.stats.chi2.ppf(0.025, df)
-    n = [max(floor, stats.t_power_n(effect, v, paired, alpha, power, most) or most + 1) for v in (var, lo_var, hi_var)]
-    return tuple(None if k > most else k for k in n)
+    n = [exact_power_n(effect, v, paired, alpha, power,
+                       max(floor, stats.t_power_n(effect, v, paired, alpha, power, most) or most + 1), most)
+         for v in (var, lo_var, hi_var)]
+    return tuple(None if k is None or k > most else k for k in n)
+
+
+def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: float, start: int, most: int,
+                  sims: int = 300) -> int | None:
+    """From the t test's n up: the first n at which the exact test itself (its discreteness
+    matters near its floor) has `power` on normal data of this effect and variance, by a seeded
+    simulation. Beyond EXACT_FLIPS seeds the t test's n stands (the two agree there)."""
+    if start > most:
+        return None
+    n = start
+    while n <= min(most, stats.EXACT_FLIPS):
+        rng = np.random.default_rng(n)
+        sd = np.sqrt(var)
+        if paired:
+            signs = stats._signs(n)
+            d = rng.normal(abs(effect), sd, size=(sims, n))
+            perm = d @ signs.T                                   # (sims, 2^n)
+            p = (perm >= d.sum(axis=1, keepdims=True) - 1e-12).mean(axis=1)
+        else:
+            p = np.array([stats.permutation_p(rng.normal(abs(effect), sd, n), rng.normal(0.0, sd, n), "greater",
+                                              n_resamples=500) for _ in range(sims)])
+        if (p <= alpha).mean() >= power:
+            return n
+        n += 1
+    return n
 
 
 def verdict(row: dict, p_adj: float, p_other_adj: float, expect: str) -> str:
@@ -154,7 +188,10 @@ def verdict(row: dict, p_adj: float, p_other_adj: float, expect: str) -> str:
 
 
 def family(rows: list[dict], expects: list[str]) -> pd.DataFrame:
-    """Holm within the family, then each row's verdict and the seeds a decision would need."""
+    """Holm within the family, one direction at a time: "holds" (the claimed direction) is
+    controlled at ALPHA family-wise, and "fails" (the other way) likewise, so a wrong "holds" is at
+    most 5% and at a true difference of 0 a verdict of either kind at most 10% (the report says
+    so). Then each row's verdict and the seeds a decision would need."""
     p = holm([r.get("p", np.nan) for r in rows])
     q = holm([r.get("p_other", np.nan) for r in rows])
     out = []
@@ -183,6 +220,8 @@ def compare(finals: pd.DataFrame, a: dict, b: dict, expect: str, label: str, ext
         row["margin"] = margin
     if ar.excluded:
         row["excluded (not finite)"] = "; ".join(ar.excluded)
+    if ar.unshared:
+        row["seeds in one arm only (left out)"] = ", ".join(map(str, ar.unshared))
     if expect != "=":
         row["_power"] = power_seeds(ar.a.to_numpy(), ar.b.to_numpy(), ar.paired, row["difference"],
                                     ALPHA / family_size)

@@ -53,7 +53,7 @@ def make_evaluator(cfg: dict):
                   backend=cfg["backend"], characteristic=b["characteristic"], sampling=b["sampling"],
                   early_stop_return=cfg["env"]["early_stop_return"])
     if cfg["backend"] == "mjx":
-        from nsbench.envs.vec_mjx import MJXEvaluator
+        from nsbench.envs.eval_mjx import MJXEvaluator
         return MJXEvaluator(task, **kwargs)
     workers = resolve_workers(cfg)
     if workers > 1:

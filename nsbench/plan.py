@@ -39,7 +39,7 @@ def _group(name: str) -> str:
 def point_costs(config, compose) -> list[Point]:
     """Every grid point of a sweep config with its most steps; `compose(overrides)` -> the plain
     config of one point (one composition per group: seeds do not change the cost)."""
-    from nsbench.sweep_summary import grid_points, point_names
+    from nsbench.sweep_grid import grid_points, point_names
 
     out, by_group = [], {}
     for point, name in zip(grid_points(config), point_names(config)):

@@ -11,39 +11,20 @@ running (its folder's lock is held by a live process, e.g. another launch), inco
 
 from __future__ import annotations
 
-import itertools
 import json
 import logging
 import time
 from pathlib import Path
 
 import pandas as pd
-from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from nsbench import results
 from nsbench.lock import is_held
+from nsbench.sweep_grid import LAUNCHES_FILE, dirname, grid_points, point_names  # noqa: F401 (re-exported)
 
 log = logging.getLogger("nsbench")
-
-
-def grid_points(config: DictConfig) -> list[list[str]]:
-    """Each grid point's overrides, `key=value` strings, in the sweeper's order."""
-    params = [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
-    choices = {}
-    for o in OverridesParser.create().parse_overrides(params + list(config.hydra.overrides.task)):
-        key = o.get_key_element()
-        values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
-        choices[key] = [f"{key}={v}" for v in values]
-    return [list(point) for point in itertools.product(*choices.values())]
-
-
-def dirname(point: list[str], exclude_keys, item_sep: str = ",", kv_sep: str = "=") -> str:
-    """The folder name Hydra gives a grid point (hydra.job.override_dirname)."""
-    parsed = OverridesParser.create().parse_overrides(point)
-    lines = sorted(o.input_line for o in parsed if o.key_or_group not in set(exclude_keys))
-    return item_sep.join(lines).replace("=", kv_sep)
 
 
 def expected_points(sweep: str, budget: str, overrides=()) -> list[str]:
@@ -58,12 +39,6 @@ def expected_points(sweep: str, budget: str, overrides=()) -> list[str]:
         config = compose(config_name="config", overrides=[f"+sweep={sweep}", f"budget={budget}", *overrides],
                          return_hydra_config=True)
     return point_names(config)
-
-
-def point_names(config: DictConfig) -> list[str]:
-    """Every grid point's run folder name, as Hydra's override_dirname settings make it."""
-    od = config.hydra.job.config.override_dirname
-    return [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]
 
 
 def summarize(config: DictConfig) -> pd.DataFrame:
@@ -99,7 +74,6 @@ class SweepSummary(Callback):
 
 
 PROGRESS_FILE = ".progress.json"
-LAUNCHES_FILE = "launches.jsonl"  # one line per launch of a sweep folder: its grid and overrides
 FINISHED = ("complete", "failed")
 
 

@@ -17,10 +17,11 @@ FLOORS = [
     ["nsbench.envs"],  # the backends and the evaluators
     ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.behavior_log", "nsbench.progress",
      "nsbench.viz.curve",
-     "nsbench.viz.rerun_recorder", "nsbench.viz.bodies", "nsbench.viz.plots", "nsbench.config"],
+     "nsbench.viz.rerun_recorder", "nsbench.viz.bodies", "nsbench.viz.plots", "nsbench.config", "nsbench.bundle",
+     "nsbench.packing", "nsbench.sweep_grid"],
     ["nsbench.build"],
     ["nsbench.runner", "nsbench.fleet"],  # one run in one folder; many runs of one task stepped together
-    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.folders", "nsbench.bench"],
+    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.plan", "nsbench.folders", "nsbench.bench"],
     ["nsbench.analysis"],
 ]
 

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nsbench import bundle, results
+from nsbench import bundle, packing, results
 from tests.helpers import ROOT, run_cli
 
 SWEEP = ("-m", "+sweep=methods", "budget=smoke", "rerun=off", "quiet=true", "budget.sweep_envs=inverted_pendulum")
@@ -46,14 +46,14 @@ def _relative(df: pd.DataFrame, root: Path) -> pd.DataFrame:
 
 def test_the_same_runs_pack_to_the_same_bytes(roots, tmp_path):
     a, _ = roots
-    bundle.pack([a], tmp_path / "one.parquet")
-    bundle.pack([a], tmp_path / "two.parquet")
+    packing.pack([a], tmp_path / "one.parquet")
+    packing.pack([a], tmp_path / "two.parquet")
     assert _digest(tmp_path / "one.parquet") == _digest(tmp_path / "two.parquet")
 
 
 def test_a_bundle_loads_as_the_folders_do(roots, tmp_path):
     a, _ = roots
-    path = bundle.pack([a], tmp_path / "a.parquet")
+    path = packing.pack([a], tmp_path / "a.parquet")
     for per in ("generation", "run"):
         folders = _relative(results.load(a, per=per), a)
         packed = results.load(path, per=per)
@@ -64,7 +64,7 @@ def test_a_bundle_loads_as_the_folders_do(roots, tmp_path):
 
 def test_the_bundle_keeps_what_the_issue_lists(roots, tmp_path):
     a, _ = roots
-    rows, meta = bundle.read_table(bundle.pack([a], tmp_path / "a.parquet"))
+    rows, meta = bundle.read_table(packing.pack([a], tmp_path / "a.parquet"))
     run = rows[rows["grid_point"] == "env=inverted_pendulum,method=ns_ae,seed=0"]
     assert len(run) == 3 and run["sweep"].eq("methods").all() and run["budget"].eq("smoke").all()
     info = json.loads((a / "sweeps/methods/smoke" / run["grid_point"].iloc[0] / "run.json").read_text())
@@ -79,12 +79,12 @@ def test_the_bundle_keeps_what_the_issue_lists(roots, tmp_path):
 def test_end_points_travel_with_the_bundle_and_back(roots, tmp_path):
     a, _ = roots
     run_dir = a / "sweeps/maze/smoke/env=point_maze,method=ns_knn,seed=0"
-    path = bundle.pack([a], tmp_path / "a.parquet")
+    path = packing.pack([a], tmp_path / "a.parquet")
     kept = results.load(path, behaviors=True)
     kept = kept[kept["run_dir"] == "sweeps/maze/smoke/env=point_maze,method=ns_knn,seed=0"]
     original = results.read_behaviors(run_dir)
     np.testing.assert_array_equal(np.stack(kept[bundle.END_POINTS].to_list()), original["final"])
-    bundle.unpack(path, tmp_path / "fresh")
+    packing.unpack(path, tmp_path / "fresh")
     back = results.read_behaviors(tmp_path / "fresh" / run_dir.relative_to(a))
     for k in ("generation", "final", "returns"):
         np.testing.assert_array_equal(back[k], original[k])
@@ -92,17 +92,17 @@ def test_end_points_travel_with_the_bundle_and_back(roots, tmp_path):
 
 def test_merging_two_bundles_equals_packing_both_folders_at_once(roots, tmp_path):
     a, b = roots
-    bundle.pack([a], tmp_path / "a.parquet")
-    bundle.pack([b], tmp_path / "b.parquet")
-    bundle.merge([tmp_path / "a.parquet", tmp_path / "b.parquet"], tmp_path / "merged.parquet")
-    bundle.pack([a, b], tmp_path / "both.parquet")
+    packing.pack([a], tmp_path / "a.parquet")
+    packing.pack([b], tmp_path / "b.parquet")
+    packing.merge([tmp_path / "a.parquet", tmp_path / "b.parquet"], tmp_path / "merged.parquet")
+    packing.pack([a, b], tmp_path / "both.parquet")
     assert _digest(tmp_path / "merged.parquet") == _digest(tmp_path / "both.parquet")
-    bundle.merge([tmp_path / "b.parquet", tmp_path / "a.parquet"], tmp_path / "other_order.parquet")
+    packing.merge([tmp_path / "b.parquet", tmp_path / "a.parquet"], tmp_path / "other_order.parquet")
     assert _digest(tmp_path / "other_order.parquet") == _digest(tmp_path / "both.parquet")
     grid = bundle.metadata(tmp_path / "both.parquet")["grids"]["sweeps/methods/smoke"]["points"]
     assert len(grid) == 4  # the union of both machines' launches
     # packing onto an existing bundle adds to it
-    bundle.pack([b], tmp_path / "a.parquet")
+    packing.pack([b], tmp_path / "a.parquet")
     assert _digest(tmp_path / "a.parquet") == _digest(tmp_path / "both.parquet")
 
 
@@ -114,7 +114,7 @@ def test_an_identical_rerun_is_kept_once(roots, tmp_path):
     df = pd.read_csv(metrics)
     df["wall_time"] += 1.0  # a rerun: same numbers, other timings
     df.to_csv(metrics, index=False)
-    bundle.pack([a, again], tmp_path / "both.parquet")
+    packing.pack([a, again], tmp_path / "both.parquet")
     assert bundle.tidy(tmp_path / "both.parquet", per="run")["run_dir"].nunique() == 3
 
 
@@ -128,22 +128,22 @@ def test_two_different_results_for_one_run_are_an_error_naming_both(roots, tmp_p
     df.to_csv(metrics, index=False)
     with pytest.raises(bundle.BundleError, match=rf"two different results .*{a.name}.*{other.name}|"
                                                    rf"two different results .*{other.name}.*{a.name}"):
-        bundle.pack([a, other], tmp_path / "both.parquet")
+        packing.pack([a, other], tmp_path / "both.parquet")
     assert not (tmp_path / "both.parquet").exists()
 
 
 def test_an_unpacked_bundle_lets_a_relaunched_sweep_skip_its_runs(roots, tmp_path):
     a, _ = roots
-    path = bundle.pack([a], tmp_path / "a.parquet")
+    path = packing.pack([a], tmp_path / "a.parquet")
     fresh = tmp_path / "fresh"
-    assert bundle.unpack(path, fresh) == 3
+    assert packing.unpack(path, fresh) == 3
     proc = _sweep(fresh, "method=es,ns_ae", "budget.method_seeds=0")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         again = _relative(results.load(fresh / "sweeps/methods/smoke"), fresh)
     assert proc and len(again) == 6
-    repacked = bundle.pack([fresh], tmp_path / "re.parquet", include=["sweeps/methods/*"])
-    original = bundle.pack([a], tmp_path / "a_methods.parquet", include=["sweeps/methods/*"])
+    repacked = packing.pack([fresh], tmp_path / "re.parquet", include=["sweeps/methods/*"])
+    original = packing.pack([a], tmp_path / "a_methods.parquet", include=["sweeps/methods/*"])
     pd.testing.assert_frame_equal(results.load(repacked), results.load(original))
 
 

@@ -26,7 +26,8 @@ COSTLIEST = {"inverted_pendulum": "hopper", "inverted_double_pendulum": "hopper"
 def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int, repeats: int) -> list[dict]:
     """One generation's episodes of k runs (k x 51 worlds, every episode `horizon` steps long)."""
     from nsbench.envs.tasks import TaskSpec
-    from nsbench.envs.vec_mjx import MJXEvaluator, peak_device_mib
+    from nsbench.envs.eval_mjx import MJXEvaluator
+    from nsbench.envs.vec_mjx import peak_device_mib
 
     bc = "forward_offset_xz"
     task = TaskSpec(task_name, gym_id, horizon, bc, "root_xz", {}, kwargs)

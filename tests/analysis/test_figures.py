@@ -135,5 +135,5 @@ def test_aggregate_figure_normalises_by_random_and_the_authors_es():
     iqm = table[table["statistic"] == "IQM"].set_index("method")["estimate"]
     # random (generation 0) = 0, the authors' ES = 1: ES lands at 1, half of it at 0.5
     assert iqm["ES"] == pytest.approx(1.0, abs=0.01) and iqm["NSR-AE"] == pytest.approx(0.5, abs=0.01)
-    _, pairs = fig_aggregate.tables(pd.DataFrame(rows))
+    _, pairs, _ = fig_aggregate.tables(pd.DataFrame(rows))
     assert pairs.set_index("comparison").loc["P(NSR-AE > ES)", "estimate"] == 0.0

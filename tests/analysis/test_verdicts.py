@@ -211,3 +211,33 @@ def test_per_task_table_uses_t_intervals_and_iqm_only_from_four_seeds():
     assert t.loc["ES", "iqm"] == "-" and t.loc["NS-AE", "iqm"] == pytest.approx(2.0)
     mean, lo, hi = stats.paired_t_ci(np.arange(5.0))
     assert (t.loc["NS-AE", "ci_low"], t.loc["NS-AE", "ci_high"]) == (lo, hi)
+
+
+def test_near_the_exact_tests_floor_the_recommended_seeds_still_have_80_percent_power():
+    """Hopper's NSR-AE - ES shape (effect 6.63, spread 3.82, a family of 8): the t test would say 8
+    seeds, where the exact sign-flip test has about 73% power; the recommendation is checked
+    against the exact test itself, and one seed fewer falls short."""
+    effect, sd, alpha = 6.63, 3.82, 0.05 / 8
+    z = np.array([-1.2, -0.5, 0.1, 0.6, 1.0])
+    d = effect + sd * (z - z.mean()) / z.std(ddof=1)
+    n, lo, hi = verdicts.power_seeds(d, np.zeros(5), True, effect, alpha)
+    assert stats.t_power_n(effect, sd**2, True, alpha) < n and lo <= n <= hi
+
+    def power(k, sims=2000):
+        rng = np.random.default_rng(99)
+        x = rng.normal(effect, sd, size=(sims, k))
+        perm = x @ stats._signs(k).T
+        return ((perm >= x.sum(axis=1, keepdims=True) - 1e-12).mean(axis=1) <= alpha).mean()
+
+    assert power(n) >= 0.75 and power(n - 1) < 0.8
+
+
+def test_a_seed_with_a_nan_run_among_its_pooled_runs_is_left_out_whole():
+    rows = [{"m": m, "layout": lay, "seed": s, "final": 50.0 + (m == "a"), "run_dir": f"{m}/{lay}/{s}"}
+            for m in "ab" for lay in ("x", "y") for s in range(6)]
+    f = pd.DataFrame(rows)
+    f.loc[(f["m"] == "a") & (f["layout"] == "x") & (f["seed"] == 0), "final"] = np.nan
+    f.loc[(f["m"] == "a") & (f["layout"] == "y") & (f["seed"] == 0), "final"] = 1.0  # would bias seed 0
+    row = verdicts.compare(f, {"m": "a"}, {"m": "b"}, ">", "a - b", pooled=("layout",))
+    assert row["seeds"] == "5 paired" and row["difference"] == 1.0
+    assert row["excluded (not finite)"] == "a/x/0" and row["seeds in one arm only (left out)"] == "0"

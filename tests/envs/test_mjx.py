@@ -16,7 +16,8 @@ pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
 
 from nsbench.envs import vec_mujoco  # noqa: E402
 from nsbench.envs.evaluator import PopulationEvaluator  # noqa: E402
-from nsbench.envs.vec_mjx import MJXEvaluator, MJXVecEnv  # noqa: E402
+from nsbench.envs.eval_mjx import MJXEvaluator  # noqa: E402
+from nsbench.envs.vec_mjx import MJXVecEnv  # noqa: E402
 from tests.envs.test_parity import spec  # noqa: E402
 
 # max |obs| and |reward| deviation over 60 steps of random actions, about 10x the measured one

@@ -1,0 +1,276 @@
+"""Writing results bundles (nsbench/bundle.py reads them): pack the complete runs of results
+folders (and bundles) into one, merge bundles, and unpack one into run folders again so that a
+relaunched sweep on a fresh machine skips what it holds.
+
+A run is identified by (config_hash, seed). Packing or merging keeps an identical duplicate once
+(identical: every metric equal but the timing columns) and refuses two different results for one
+identity. The same runs always give the same bytes.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from nsbench import results
+from nsbench.behavior_log import BEHAVIORS_FILE
+from nsbench.bundle import BENCH_FILES, FORMAT, META_KEY, BundleError, is_bundle, read_table
+from nsbench.metrics import COLUMNS, TIMING
+
+MULTIRUN_FILE = "multirun.yaml"
+
+
+def _launch_overrides(overrides) -> list[str]:
+    """A launch's task overrides without those that change only how it is shown or where it runs."""
+    from nsbench.config.schema import PRESENTATION_KEYS
+
+    skip = {*PRESENTATION_KEYS, "launcher", "rerun"}
+    return sorted(o for o in overrides if o.lstrip("+~").partition("=")[0].split(".")[0] not in skip)
+
+
+def recorded_grid(sweep_dir: Path) -> dict | None:
+    """The grid points every recorded launch of a sweep folder asked for (their union:
+    sweep_summary's launches.jsonl, and Hydra's multirun.yaml of the last launch), with the
+    launches' overrides; None if nothing was ever launched there."""
+    from omegaconf import OmegaConf
+
+    from nsbench.sweep_grid import LAUNCHES_FILE, point_names
+
+    sweep_dir = Path(sweep_dir)
+    points, overrides, found = set(), set(), False
+    log = sweep_dir / LAUNCHES_FILE
+    if log.exists():
+        for line in log.read_text().splitlines():
+            if line.strip():
+                launch = json.loads(line)
+                points.update(launch["points"])
+                overrides.add(" ".join(_launch_overrides(launch["overrides"])))
+                found = True
+    p = sweep_dir / MULTIRUN_FILE
+    if p.exists():
+        try:
+            config = OmegaConf.load(p)
+            points.update(point_names(config))
+            overrides.add(" ".join(_launch_overrides(config.hydra.overrides.task)))
+            found = True
+        except Exception as exc:  # noqa: BLE001 -- any unreadable record is named, not guessed at
+            raise BundleError(f"{p}: unreadable sweep record ({type(exc).__name__}: {exc})") from exc
+    return {"points": sorted(points), "overrides": sorted(overrides)} if found else None
+
+
+def _grids(root: Path) -> dict:
+    from nsbench.sweep_grid import LAUNCHES_FILE
+
+    out = {}
+    folders = {p.parent for p in [*root.rglob(MULTIRUN_FILE), *root.rglob(LAUNCHES_FILE)]}
+    for folder in sorted(folders):
+        grid = recorded_grid(folder)
+        if grid:
+            out[folder.relative_to(root).as_posix()] = grid
+    return out
+
+
+def _run_rows(root: Path, run_dir: Path) -> pd.DataFrame:
+    info = results.read_run_json(run_dir)
+    cfg = results.read_config(run_dir)
+    metrics = results.check_metrics(run_dir, info)
+    rel = run_dir.relative_to(root).as_posix()
+    parts = rel.split("/")
+    in_sweep = len(parts) >= 4 and parts[0] == "sweeps"
+    flat_info = results.flatten({k: v for k, v in info.items()}, "run.")
+    rows = metrics.assign(
+        run_dir=rel,
+        sweep=results.sweep_of(run_dir),
+        budget=(cfg.get("budget") or {}).get("name"),
+        grid_point=parts[-1] if in_sweep else None,
+        config_hash=info.get("config_hash"),
+        config_json=json.dumps(cfg, sort_keys=True, default=str),
+        run_json=json.dumps(info, sort_keys=True, default=str),
+        **{f"cfg.{k}": _cell(v) for k, v in results.flatten(cfg).items()},
+        **{k: _cell(v) for k, v in flat_info.items()},
+    )
+    behaviors = run_dir / BEHAVIORS_FILE
+    if behaviors.exists():
+        b = results.read_behaviors(run_dir)
+        by_gen = dict(zip(b["generation"].tolist(), range(len(b["generation"]))))
+        rows["end_points"] = [b["final"][by_gen[g]].reshape(-1).tolist() if g in by_gen else None
+                              for g in rows["generation"]]
+        rows["end_returns"] = [b["returns"][by_gen[g]].tolist() if g in by_gen else None for g in rows["generation"]]
+        rows["end_dim"] = int(b["final"].shape[-1])
+    return rows
+
+
+def _cell(v):
+    """A config or run.json value as a Parquet cell: numbers and text as they are, anything else as text."""
+    if v is None or isinstance(v, (bool, int, float, str)):
+        return v
+    return str(v)
+
+
+def _identity(rows: pd.DataFrame) -> tuple:
+    return rows["config_hash"].iloc[0], int(rows["cfg.seed"].iloc[0])
+
+
+def _same_result(a: pd.DataFrame, b: pd.DataFrame) -> bool:
+    cols = [c for c in COLUMNS if c not in TIMING]
+    if len(a) != len(b):
+        return False
+    x, y = a[cols].to_numpy(dtype=np.float64), b[cols].to_numpy(dtype=np.float64)
+    return bool(np.array_equal(x, y, equal_nan=True))
+
+
+def _deduplicate(runs: list[tuple[str, pd.DataFrame]]) -> list[pd.DataFrame]:
+    """One frame per identity. `runs`: (source, frame) pairs. The kept copy of identical ones is
+    the first by (run_dir, run.started), whatever order the sources came in."""
+    by_id: dict[tuple, tuple[str, pd.DataFrame]] = {}
+    for source, rows in sorted(runs, key=lambda r: (r[1]["run_dir"].iloc[0], str(r[1]["run.started"].iloc[0]), r[0])):
+        key = _identity(rows)
+        if key not in by_id:
+            by_id[key] = (source, rows)
+            continue
+        kept_source, kept = by_id[key]
+        if not _same_result(kept, rows):
+            raise BundleError(
+                f"two different results for run config_hash={key[0]} seed={key[1]}: "
+                f"{kept_source}:{kept['run_dir'].iloc[0]} and {source}:{rows['run_dir'].iloc[0]}")
+    return [rows for _, rows in sorted(by_id.values(), key=lambda r: r[1]["run_dir"].iloc[0])]
+
+
+def _merge_meta(metas: list[dict]) -> dict:
+    grids: dict = {}
+    bench: dict = {}
+    for meta in metas:
+        for folder, grid in meta.get("grids", {}).items():
+            g = grids.setdefault(folder, {"points": [], "overrides": []})
+            g["points"] = sorted(set(g["points"]) | set(grid["points"]))
+            g["overrides"] = sorted(set(g["overrides"]) | set(grid["overrides"]))
+        for name, text in meta.get("bench", {}).items():
+            if name in bench and bench[name] != text:
+                raise BundleError(f"two different bench results '{name}' among the inputs: keep one (pack its root "
+                                  "without the other's bench/ folder)")
+            bench[name] = text
+    return {"format": FORMAT, "grids": grids, "bench": bench}
+
+
+def _write(frames: list[pd.DataFrame], meta: dict, out: Path) -> Path:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    if not frames:
+        raise BundleError("no complete run to pack")
+    df = pd.concat(frames, ignore_index=True)
+    df = df[sorted(df.columns)].sort_values(["run_dir", "generation"], kind="stable").reset_index(drop=True)
+    for c in df.columns:  # a column of mixed kinds (numbers beside text) is kept as text
+        if df[c].dtype == object and c not in ("end_points", "end_returns"):
+            kinds = {type(v) for v in df[c] if v is not None and not (isinstance(v, float) and np.isnan(v))}
+            if len(kinds) > 1:
+                df[c] = [None if v is None else str(v) for v in df[c]]
+    table = pa.Table.from_pandas(df, preserve_index=False)
+    table = table.replace_schema_metadata({META_KEY: json.dumps(meta, sort_keys=True).encode()})
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    pq.write_table(table, tmp, compression="zstd", use_dictionary=True, write_statistics=False)
+    tmp.replace(out)  # never a half-written bundle under the real name
+    return out
+
+
+def _included(rel: str, include) -> bool:
+    return not include or any(fnmatch.fnmatchcase(rel, pattern) for pattern in include)
+
+
+def _from_folder(root: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
+    root = Path(root)
+    if not root.is_dir():
+        raise BundleError(f"{root}: no such results folder")
+    runs = []
+    for d in results.run_dirs(root):
+        info = results.read_run_json(d)
+        if (info or {}).get("status") == "complete" and _included(d.relative_to(root).as_posix(), include):
+            runs.append((str(root), _run_rows(root, d)))
+    bench = {}
+    for name, rel in BENCH_FILES.items():
+        if (root / rel).exists():
+            bench[name] = (root / rel).read_text()
+    grids = {k: v for k, v in _grids(root).items() if _included(k + "/", include)}
+    return runs, {"grids": grids, "bench": bench}
+
+
+def _from_bundle(path: Path) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
+    df, meta = read_table(path)
+    return [(str(path), g.reset_index(drop=True)) for _, g in df.groupby("run_dir", sort=True)], meta
+
+
+def _gather(sources, include=()) -> tuple[list, list]:
+    runs, metas = [], []
+    for s in sources:
+        r, m = _from_bundle(Path(s)) if is_bundle(s) else _from_folder(Path(s), include)
+        runs += r
+        metas.append(m)
+    return runs, metas
+
+
+def pack(sources, out, onto: bool = True, include=()) -> Path:
+    """Every complete run of the folders (and bundles) in `sources` into the bundle `out`; an
+    existing `out` is merged in first when `onto`. `include`: glob patterns of run folders
+    relative to their root (e.g. "sweeps/*/quick/*"); none: every run."""
+    sources = list(sources)
+    if onto and Path(out).exists():
+        sources = [out, *sources]
+    runs, metas = _gather(sources, include)
+    return _write(_deduplicate(runs), _merge_meta(metas), Path(out))
+
+
+def merge(bundles, out) -> Path:
+    """The bundles' runs in one bundle (identical duplicates once; conflicts are an error)."""
+    bad = [str(b) for b in bundles if not is_bundle(b)]
+    if bad:
+        raise BundleError(f"not a bundle (*.parquet): {', '.join(bad)}")
+    return pack(bundles, out, onto=False)
+
+
+# --- unpacking -----------------------------------------------------------------------------
+
+def unpack(path, root) -> int:
+    """Run folders under `root` again (config, metrics.csv, run.json, behaviors.npz), so that a
+    relaunched sweep on a fresh machine skips what the bundle already holds. Existing folders
+    are left alone. Returns how many run folders were written."""
+    import yaml
+
+    from nsbench.atomic import atomic_write_text
+
+    df, meta = read_table(path)
+    root = Path(root)
+    written = 0
+    for run_dir, g in df.groupby("run_dir", sort=True):
+        d = root / run_dir
+        if (d / results.RUN_FILE).exists():
+            continue
+        (d / ".hydra").mkdir(parents=True, exist_ok=True)
+        cfg = json.loads(g["config_json"].iloc[0])
+        (d / results.CONFIG_FILE).write_text(yaml.safe_dump(cfg, sort_keys=False))
+        sweep = g["sweep"].iloc[0]
+        point = g["grid_point"].iloc[0]
+        overrides = ([f"+sweep={sweep}"] if sweep else []) + (point.split(",") if point else [])
+        (d / results.OVERRIDES_FILE).write_text(yaml.safe_dump(overrides))
+        g[[c for c in COLUMNS if c in g]].to_csv(d / results.METRICS_FILE, index=False)
+        if "end_points" in g and g["end_points"].notna().any():
+            kept = g[g["end_points"].notna()]
+            dim = int(kept["end_dim"].iloc[0])
+            arrays = {"generation": kept["generation"].to_numpy(),
+                      "final": np.stack([np.asarray(p, np.float32).reshape(-1, dim) for p in kept["end_points"]]),
+                      "returns": np.stack([np.asarray(r, np.float32) for r in kept["end_returns"]])}
+            with open(d / BEHAVIORS_FILE, "wb") as f:
+                np.savez(f, **arrays)
+        atomic_write_text(d / results.RUN_FILE, g["run_json"].iloc[0])  # last: the folder is complete only now
+        written += 1
+    for name, rel in BENCH_FILES.items():
+        text = meta["bench"].get(name)
+        if text is not None and not (root / rel).exists():
+            (root / rel).parent.mkdir(parents=True, exist_ok=True)
+            (root / rel).write_text(text)
+    return written

@@ -1,0 +1,38 @@
+"""A sweep's grid as Hydra's basic sweeper expands it: each grid point's overrides, and the run
+folder name Hydra gives it (hydra.job.override_dirname). Pure functions of a composed config,
+below everything that records, packs or reports sweeps (sweep_summary.py, bundle.py, plan.py).
+Only Hydra's public override parser is used.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig
+
+LAUNCHES_FILE = "launches.jsonl"  # one line per launch of a sweep folder: its grid and overrides
+
+
+def grid_points(config: DictConfig) -> list[list[str]]:
+    """Each grid point's overrides, `key=value` strings, in the sweeper's order."""
+    params = [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
+    choices = {}
+    for o in OverridesParser.create().parse_overrides(params + list(config.hydra.overrides.task)):
+        key = o.get_key_element()
+        values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
+        choices[key] = [f"{key}={v}" for v in values]
+    return [list(point) for point in itertools.product(*choices.values())]
+
+
+def dirname(point: list[str], exclude_keys, item_sep: str = ",", kv_sep: str = "=") -> str:
+    """The folder name Hydra gives a grid point (hydra.job.override_dirname)."""
+    parsed = OverridesParser.create().parse_overrides(point)
+    lines = sorted(o.input_line for o in parsed if o.key_or_group not in set(exclude_keys))
+    return item_sep.join(lines).replace("=", kv_sep)
+
+
+def point_names(config: DictConfig) -> list[str]:
+    """Every grid point's run folder name, as Hydra's override_dirname settings make it."""
+    od = config.hydra.job.config.override_dirname
+    return [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]
