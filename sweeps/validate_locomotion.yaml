@@ -1,6 +1,6 @@
 # @package _global_
 # Does nsbench reproduce the reference code? HalfCheetah and Hopper, ES and NSR-AE, the paper's
-# text and the authors' code, 5 seeds. `make fig-validate` runs it for 250 generations.
+# text and the authors' code, 5 seeds. `make fig-validate` runs it for 251 generations (iteration 250).
 hydra:
   mode: MULTIRUN
   sweep:

@@ -1,7 +1,7 @@
 # @package _global_
 # Does nsbench reproduce the reference code? InvertedPendulum, ES and NSR-AE, the paper's text
 # and the authors' code (variant=authors: 5000-step episodes), 5 seeds. `make fig-validate`
-# runs it for 300 generations and draws it against the authors' logged runs.
+# runs it for 301 generations (iteration 300 of either centre order) and draws it against the authors' logged runs.
 defaults:
   - override /env: inverted_pendulum
 hydra:

@@ -206,5 +206,6 @@ def test_the_authors_preset_composes_each_tasks_policy_as_their_runs_had_it():
     for row in settings.itertuples():
         cfg = compose_config(["variant=authors", f"env={row.env}"])
         assert cfg["policy"]["stochastic"] == row.stochastic, row.env
+        assert cfg["policy"]["centre_action"] == ("sample" if row.stochastic else "mean"), row.env
         assert cfg["es"]["centre_eval"] == "after_update"
         assert compose_config([f"env={row.env}"])["es"]["centre_eval"] == "with_population"

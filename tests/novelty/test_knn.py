@@ -89,3 +89,12 @@ def test_zero_until_k_counts_every_behaviour_ever_archived():
     assert knn.score(np.array([[3.0]])).tolist() == [0.0]  # 2 seen, not more than k
     knn.add(np.array([[2.0]]))
     assert knn.score(np.array([[3.0]])).tolist() == [1.5]  # mean of the distances to 2 and 1
+
+
+def test_the_authors_order_when_the_centre_comes_after_the_update():
+    """es.centre_eval=after_update (es_trainer.py run_epoch at 612a1c7): the members go in first,
+    +eps block then -eps block (add(..., centre=False)), and the updated centre alone afterwards."""
+    knn = KNNNovelty(1, k=1, archive_size=10, sequential=True)
+    knn.add(np.array([[1.0], [5.0], [2.0], [10.0]]), centre=False)  # +0, -0, +1, -1
+    knn.add(np.array([[7.0]]), centre=True)
+    assert knn.archive.ordered().ravel().tolist() == [1.0, 2.0, 5.0, 10.0, 7.0] and knn.seen == 5
