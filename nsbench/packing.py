@@ -124,20 +124,25 @@ def _same_result(a: pd.DataFrame, b: pd.DataFrame) -> bool:
 
 
 def _deduplicate(runs: list[tuple[str, pd.DataFrame]]) -> list[pd.DataFrame]:
-    """One frame per identity. `runs`: (source, frame) pairs. The kept copy of identical ones is
-    the first by (run_dir, run.started), whatever order the sources came in."""
-    by_id: dict[tuple, tuple[str, pd.DataFrame]] = {}
+    """One frame per run folder. `runs`: (source, frame) pairs. A run is identified by
+    (config_hash, seed): every copy of one identity must hold the same result (else an error
+    naming both), and copies in one run folder are kept once, the first by run.started whatever
+    order the sources came in. Copies in different folders (one configuration that two sweeps
+    share: Fig 5's seq_length L=50 is archive_size 1000) are all kept, so each sweep keeps its grid."""
+    first_of: dict[tuple, tuple[str, pd.DataFrame]] = {}
+    by_folder: dict[tuple, pd.DataFrame] = {}
     for source, rows in sorted(runs, key=lambda r: (r[1]["run_dir"].iloc[0], str(r[1]["run.started"].iloc[0]), r[0])):
         key = _identity(rows)
-        if key not in by_id:
-            by_id[key] = (source, rows)
-            continue
-        kept_source, kept = by_id[key]
-        if not _same_result(kept, rows):
-            raise BundleError(
-                f"two different results for run config_hash={key[0]} seed={key[1]}: "
-                f"{kept_source}:{kept['run_dir'].iloc[0]} and {source}:{rows['run_dir'].iloc[0]}")
-    return [rows for _, rows in sorted(by_id.values(), key=lambda r: r[1]["run_dir"].iloc[0])]
+        if key in first_of:
+            kept_source, kept = first_of[key]
+            if not _same_result(kept, rows):
+                raise BundleError(
+                    f"two different results for run config_hash={key[0]} seed={key[1]}: "
+                    f"{kept_source}:{kept['run_dir'].iloc[0]} and {source}:{rows['run_dir'].iloc[0]}")
+        else:
+            first_of[key] = (source, rows)
+        by_folder.setdefault((*key, rows["run_dir"].iloc[0]), rows)
+    return [rows for _, rows in sorted(by_folder.items(), key=lambda kv: kv[0][2])]
 
 
 def _merge_meta(metas: list[dict]) -> dict:

@@ -182,3 +182,24 @@ def test_bad_input_is_one_line_naming_it(args, message, tmp_path):
     assert proc.returncode != 0
     assert proc.stderr.strip().splitlines() == [f"analysis: error: {message}"]
     assert not (tmp_path / "x.parquet").exists()
+
+
+def test_one_configuration_in_two_sweeps_keeps_both_folders(roots, tmp_path):
+    """Fig 5's seq_length at L=50 and archive_size at 1000 are one configuration: each sweep keeps
+    its grid point (the same result under both folders), and a different result under the other
+    folder is still an error."""
+    a, _ = roots
+    root = tmp_path / "root"
+    shutil.copytree(a, root)
+    src = root / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0"
+    shutil.copytree(src, root / "sweeps/other/smoke/env=inverted_pendulum,method=es,seed=0")
+    runs = packing.pack([root], tmp_path / "both.parquet")
+    dirs = set(bundle.tidy(runs, per="run")["run_dir"])
+    assert {"sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0",
+            "sweeps/other/smoke/env=inverted_pendulum,method=es,seed=0"} <= dirs
+    metrics = root / "sweeps/other/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
+    df = pd.read_csv(metrics)
+    df.loc[0, "centre_return"] += 1.0
+    df.to_csv(metrics, index=False)
+    with pytest.raises(bundle.BundleError, match="two different results"):
+        packing.pack([root], tmp_path / "bad.parquet")
