@@ -117,7 +117,7 @@ def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expec
     rows, expects = [], []
     for kind, kind_label, expect in (("knn", "kNN", expect_knn), ("ae", "AE", expect_ae)):
         margin = margin_of(tasks_in(f)[0], margin_key, scale) if expect == "=" else None
-        rows.append(verdicts.compare(f, {key: hi}, {key: lo}, expect, f"{kind_label}: {name}={hi} - {name}={lo}",
+        rows.append(verdicts.compare(f, {key: hi}, {key: lo}, expect, f"{kind_label}: {name}={hi:g} - {name}={lo:g}",
                                      {"novelty.kind": kind}, pooled=("method.name",), margin=margin, family_size=2))
         expects.append(expect)
     return _table(rows, expects)
