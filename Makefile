@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish browse browse-web clean-venv
+.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 # One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
@@ -40,9 +40,10 @@ clean-venv:
 SITE ?= $(RESULTS)/site
 docs: $(BIN)/.installed         ## the manual as a site in results/site (open results/site/index.html)
 	@$(PYTHON) -c "import mkdocs, material" 2>/dev/null || { echo "install: mkdocs, mkdocs-material"; \
-	  $(PYTHON) -m pip install -q mkdocs mkdocs-material; }
-	$(PYTHON) -m nsbench.config.reference > docs/manual/config.md.tmp && mv docs/manual/config.md.tmp docs/manual/config.md
+	  $(PYTHON) -m pip install -q "mkdocs==1.6.1" "mkdocs-material==9.*"; }
 	NO_MKDOCS_2_WARNING=1 $(PYTHON) -m mkdocs build --strict --clean -d $(SITE)
+config-reference: $(BIN)/.installed  ## regenerate docs/manual/config.md from the schema (tests/test_docs.py checks it)
+	$(PYTHON) -m nsbench.config.reference > docs/manual/config.md.tmp && mv docs/manual/config.md.tmp docs/manual/config.md
 
 RUN ?= results
 browse: $(BIN)/.installed       ## open saved recordings: make browse RUN=results/sweeps/sparsity/quick

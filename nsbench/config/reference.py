@@ -1,7 +1,7 @@
 """The config reference page, generated from the schema: every key with its default, allowed
 values, meaning and whether it is part of a run's identity.
 
-    python -m nsbench.config.reference > docs/manual/config.md     (make docs does it)
+    python -m nsbench.config.reference > docs/manual/config.md     (make config-reference does it)
 
 tests/test_docs.py checks that the committed page is what this gives and names any schema key
 the page lacks, so a key added to schema.py without regenerating the page fails the tests.
@@ -152,7 +152,7 @@ def render() -> str:
         "never what it computes. *when not at its default*: a key added after the first release; runs that",
         "leave it at its default keep the identity they had before it existed.",
         "",
-        "This page is generated: `python -m nsbench.config.reference > docs/manual/config.md` (or `make docs`).",
+        "This page is generated: `python -m nsbench.config.reference > docs/manual/config.md` (or `make config-reference`).",
         "",
     ]
     lines += _catalogue() + [""]
