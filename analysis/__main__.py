@@ -38,7 +38,8 @@ def _error(message: str):
 def load_metrics(source: data.Results, sweeps, budget: str, behaviors: bool = False) -> "data.pd.DataFrame":
     missing = [source.folder(s, budget) for s in sweeps if not source.has(s, budget)]
     if missing:
-        _error(f"no results at {', '.join(missing)} in {source.where()} (run the sweep first, e.g. make fig1)")
+        _error(f"no results at {', '.join(missing)} in {source.where()}"
+               + ("" if source.bundle else " (run the sweep first, e.g. make fig1)"))
     frames = [source.runs(s, budget, behaviors=behaviors) for s in sweeps]
     frames = [f for f in frames if len(f)]
     return data.pd.concat(frames, ignore_index=True) if frames else data.pd.DataFrame()
@@ -123,7 +124,12 @@ def bundle_main(argv) -> None:
 
         if not Path(args.bundle).exists():
             _error(f"--from {args.bundle}: no such file")
-        for figure, what in publish.publish(Path(args.bundle), Path(args.docs), args.budget).items():
+        try:
+            bundle.metadata(args.bundle)  # a plain Parquet file or a damaged one: one line, nothing written
+            done = publish.publish(Path(args.bundle), Path(args.docs), args.budget)
+        except bundle.BundleError as exc:
+            _error(str(exc))
+        for figure, what in done.items():
             print(f"publish: {figure}: {what}")
         return
     out = getattr(args, "out", None)

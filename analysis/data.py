@@ -73,8 +73,9 @@ class Results:
         self._rows = None
 
     def _bundle_rows(self) -> pd.DataFrame:
+        """The bundle's table as stored (read once)."""
         if self._rows is None:
-            self._rows = results.load(self.bundle, per="generation", behaviors=True)
+            self._rows = bundle.read_table(self.bundle)[0]
         return self._rows
 
     @staticmethod
@@ -94,11 +95,7 @@ class Results:
     def runs(self, sweep: str, budget: str, behaviors: bool = False) -> pd.DataFrame:
         """Every complete run of a sweep's folder at a budget, one row per generation."""
         if self.bundle:
-            rows = self._bundle_rows()
-            if not len(rows):
-                return rows
-            rows = rows[rows["run_dir"].str.startswith(self.folder(sweep, budget) + "/")].reset_index(drop=True)
-            return rows if behaviors else rows.drop(columns=[bundle.END_POINTS])
+            return bundle.tidy_rows(self._bundle_rows(), "generation", behaviors, under=self.folder(sweep, budget))
         d = self.root / self.folder(sweep, budget)
         return results.load(d, per="generation", behaviors=behaviors) if d.exists() else pd.DataFrame()
 

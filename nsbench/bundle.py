@@ -10,7 +10,8 @@ each sweep folder's recorded grid (from Hydra's multirun.yaml) and the bench's n
 
 A run is identified by (config_hash, seed). Packing or merging keeps an identical duplicate once
 (identical: every metric equal but the timing columns) and refuses two different results for one
-identity. The same runs always give the same bytes.
+identity. The same runs give the same bytes with the same pyarrow and pandas (the file records
+the writer's version, and pandas' string type decides a column's Parquet type).
 """
 
 from __future__ import annotations
@@ -64,12 +65,26 @@ def read_table(path) -> tuple[pd.DataFrame, dict]:
 def metadata(path) -> dict:
     import pyarrow.parquet as pq
 
-    return json.loads(pq.read_schema(path).metadata[META_KEY])
+    try:
+        raw = (pq.read_schema(path).metadata or {}).get(META_KEY)
+    except Exception as exc:  # noqa: BLE001 -- pyarrow raises several kinds for a damaged file
+        raise BundleError(f"{path}: unreadable bundle ({type(exc).__name__}: {exc})") from exc
+    if raw is None:
+        raise BundleError(f"{path}: a Parquet file, but not an nsbench bundle (no '{META_KEY.decode()}' metadata)")
+    return json.loads(raw)
 
 
-def tidy(path, per: str = "generation", behaviors: bool = False) -> pd.DataFrame:
-    """What `results.load` returns for the same runs in folders (run_dir relative to the packed root)."""
-    df, _ = read_table(path)
+def tidy(path, per: str = "generation", behaviors: bool = False, under: str | None = None) -> pd.DataFrame:
+    """What `results.load` returns for the same runs in folders (run_dir relative to the packed
+    root); under: only the runs of that folder (e.g. "sweeps/fig5/quick"), typed as loading that
+    folder alone types them (no columns of other sweeps' configs)."""
+    return tidy_rows(read_table(path)[0], per, behaviors, under)
+
+
+def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False, under: str | None = None):
+    """tidy() over a bundle's table as read_table gives it."""
+    if under is not None:
+        df = df[df["run_dir"].str.startswith(under.rstrip("/") + "/")]
     frames = []
     for run_dir, g in df.groupby("run_dir", sort=True):
         cfg = json.loads(g["config_json"].iloc[0])

@@ -89,6 +89,8 @@ def _run_rows(root: Path, run_dir: Path) -> pd.DataFrame:
         grid_point=parts[-1] if in_sweep else None,
         config_hash=info.get("config_hash"),
         config_json=json.dumps(cfg, sort_keys=True, default=str),
+        overrides_yaml=(run_dir / results.OVERRIDES_FILE).read_text() if (run_dir / results.OVERRIDES_FILE).exists()
+        else None,
         run_json=json.dumps(info, sort_keys=True, default=str),
         **{f"cfg.{k}": _cell(v) for k, v in results.flatten(cfg).items()},
         **{k: _cell(v) for k, v in flat_info.items()},
@@ -141,7 +143,12 @@ def _deduplicate(runs: list[tuple[str, pd.DataFrame]]) -> list[pd.DataFrame]:
                     f"{kept_source}:{kept['run_dir'].iloc[0]} and {source}:{rows['run_dir'].iloc[0]}")
         else:
             first_of[key] = (source, rows)
-        by_folder.setdefault((*key, rows["run_dir"].iloc[0]), rows)
+        folder = rows["run_dir"].iloc[0]
+        other = next((k for k in by_folder if k[2] == folder and k[:2] != key), None)
+        if other is not None:  # one grid point, two computations (a config changed between two packs)
+            raise BundleError(f"{folder} holds two different runs: config_hash={other[0]} seed={other[1]} and "
+                              f"config_hash={key[0]} seed={key[1]} ({source}); pack one of them")
+        by_folder.setdefault((*key, folder), rows)
     return [rows for _, rows in sorted(by_folder.items(), key=lambda kv: kv[0][2])]
 
 
@@ -179,8 +186,11 @@ def _write(frames: list[pd.DataFrame], meta: dict, out: Path) -> Path:
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
-    pq.write_table(table, tmp, compression="zstd", use_dictionary=True, write_statistics=False)
-    tmp.replace(out)  # never a half-written bundle under the real name
+    try:
+        pq.write_table(table, tmp, compression="zstd", use_dictionary=True, write_statistics=False)
+        tmp.replace(out)  # never a half-written bundle under the real name
+    finally:
+        tmp.unlink(missing_ok=True)
     return out
 
 
@@ -252,16 +262,18 @@ def unpack(path, root) -> int:
     root = Path(root)
     written = 0
     for run_dir, g in df.groupby("run_dir", sort=True):
+        if Path(run_dir).is_absolute() or ".." in Path(run_dir).parts:
+            raise BundleError(f"{path}: run folder {run_dir!r} is outside the root; refusing to unpack it")
         d = root / run_dir
         if (d / results.RUN_FILE).exists():
             continue
         (d / ".hydra").mkdir(parents=True, exist_ok=True)
         cfg = json.loads(g["config_json"].iloc[0])
         (d / results.CONFIG_FILE).write_text(yaml.safe_dump(cfg, sort_keys=False))
+        recorded = g["overrides_yaml"].iloc[0] if "overrides_yaml" in g else None
         sweep = g["sweep"].iloc[0]
-        point = g["grid_point"].iloc[0]
-        overrides = ([f"+sweep={sweep}"] if sweep else []) + (point.split(",") if point else [])
-        (d / results.OVERRIDES_FILE).write_text(yaml.safe_dump(overrides))
+        (d / results.OVERRIDES_FILE).write_text(recorded if isinstance(recorded, str) else
+                                                yaml.safe_dump([f"+sweep={sweep}"] if sweep else []))
         g[[c for c in COLUMNS if c in g]].to_csv(d / results.METRICS_FILE, index=False)
         if "end_points" in g and g["end_points"].notna().any():
             kept = g[g["end_points"].notna()]
@@ -273,6 +285,14 @@ def unpack(path, root) -> int:
                 np.savez(f, **arrays)
         atomic_write_text(d / results.RUN_FILE, g["run_json"].iloc[0])  # last: the folder is complete only now
         written += 1
+    from nsbench.sweep_grid import LAUNCHES_FILE
+
+    for folder, grid in meta["grids"].items():  # the launches the bundle recorded, so a report reads the same grids
+        log = root / folder / LAUNCHES_FILE
+        if not log.exists():
+            log.parent.mkdir(parents=True, exist_ok=True)
+            log.write_text("".join(json.dumps({"points": grid["points"], "overrides": o.split(" ") if o else []}) + "\n"
+                                   for o in (grid["overrides"] or [""])))
     for name, rel in BENCH_FILES.items():
         text = meta["bench"].get(name)
         if text is not None and not (root / rel).exists():

@@ -103,6 +103,10 @@ class Speeds:
         for task, g in here.groupby("task") if len(here) else []:
             self.rate[task] = float(g["env_steps"].sum() / g["wall_seconds"].sum())
             self.source[task] = f"this sweep ({len(g)} runs)"
+        self.group_rate = {}  # a group's own speed where one of its runs is done (an AE run's steps cost more)
+        for r in here.itertuples() if len(here) else []:
+            steps, secs = self.group_rate.get(_group(r.name), (0.0, 0.0))
+            self.group_rate[_group(r.name)] = (steps + r.env_steps, secs + r.wall_seconds)
         self.fill, self.group_fill = {}, {}
         for r in here.itertuples() if len(here) else []:
             cap = caps.get(r.name)
@@ -116,7 +120,8 @@ class Speeds:
         return p.steps_cap * (statistics.median(share) if share else self.fill_before.get(p.task, 1.0))
 
     def seconds(self, p: Point) -> float | None:
-        rate = self.rate.get(p.task)
+        steps, secs = self.group_rate.get(p.group, (0.0, 0.0))
+        rate = steps / secs if secs > 0 else self.rate.get(p.task)
         return None if not rate else self.expected_steps(p) / rate
 
 

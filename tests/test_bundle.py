@@ -7,7 +7,6 @@ import json
 import shutil
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -115,7 +114,8 @@ def test_an_identical_rerun_is_kept_once(roots, tmp_path):
     df["wall_time"] += 1.0  # a rerun: same numbers, other timings
     df.to_csv(metrics, index=False)
     packing.pack([a, again], tmp_path / "both.parquet")
-    assert bundle.tidy(tmp_path / "both.parquet", per="run")["run_dir"].nunique() == 3
+    rows = results.load(tmp_path / "both.parquet")
+    assert len(rows) == 3 * 3 and rows.groupby("run_dir")["generation"].apply(list).map(lambda g: g == [0, 1, 2]).all()
 
 
 def test_two_different_results_for_one_run_are_an_error_naming_both(roots, tmp_path):
@@ -137,11 +137,9 @@ def test_an_unpacked_bundle_lets_a_relaunched_sweep_skip_its_runs(roots, tmp_pat
     path = packing.pack([a], tmp_path / "a.parquet")
     fresh = tmp_path / "fresh"
     assert packing.unpack(path, fresh) == 3
-    proc = _sweep(fresh, "method=es,ns_ae", "budget.method_seeds=0")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        again = _relative(results.load(fresh / "sweeps/methods/smoke"), fresh)
-    assert proc and len(again) == 6
+    proc = run_cli(*SWEEP, "method=es,ns_ae", "budget.method_seeds=0", f"hydra.sweep.dir={fresh}/sweeps/methods/smoke")
+    text = proc.stdout + proc.stderr
+    assert text.count("already complete") == 2 and "complete: final performance" not in text  # nothing trained
     repacked = packing.pack([fresh], tmp_path / "re.parquet", include=["sweeps/methods/*"])
     original = packing.pack([a], tmp_path / "a_methods.parquet", include=["sweeps/methods/*"])
     pd.testing.assert_frame_equal(results.load(repacked), results.load(original))
@@ -203,3 +201,28 @@ def test_one_configuration_in_two_sweeps_keeps_both_folders(roots, tmp_path):
     df.to_csv(metrics, index=False)
     with pytest.raises(bundle.BundleError, match="two different results"):
         packing.pack([root], tmp_path / "bad.parquet")
+
+
+def test_one_sweep_from_a_bundle_is_typed_as_its_folder_alone(roots, tmp_path):
+    """The figures read one sweep at a time: from a bundle that also holds other sweeps (the maze,
+    with other config keys), a sweep's frame has the columns and dtypes its folder alone gives."""
+    from nsbench.analysis.data import Results
+
+    a, _ = roots
+    path = packing.pack([a], tmp_path / "a.parquet")
+    folders, packed = Results(a).runs("methods", "smoke"), Results(a, path).runs("methods", "smoke")
+    folders = _relative(folders, a)
+    pd.testing.assert_frame_equal(folders, packed[folders.columns])
+    assert set(packed.columns) == set(folders.columns)
+
+
+def test_one_run_folder_holding_two_different_runs_is_an_error(roots, tmp_path):
+    a, _ = roots
+    other = tmp_path / "other"
+    shutil.copytree(a, other)
+    info_path = other / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0/run.json"
+    info = json.loads(info_path.read_text())
+    info["config_hash"] = "0" * 16  # as if its config changed between two packs
+    info_path.write_text(json.dumps(info))
+    with pytest.raises(bundle.BundleError, match="env=inverted_pendulum,method=es,seed=0 holds two different runs"):
+        packing.pack([a, other], tmp_path / "both.parquet")

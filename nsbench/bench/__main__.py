@@ -118,7 +118,7 @@ def run_mjx(args) -> list[dict]:
             print(f"{name:<14}{r['runs']:>6}{r['worlds']:>8}{r['s_per_gen']:>8.2f}s{r['member_steps_per_s']:>16,.0f}"
                   f"{r['compile_s']:>8.0f}s{peak:>14}")
             rows.append(r)
-    share = mjx.fleet_share("hopper", fleets[-1], horizon)
+    share = mjx.fleet_share("hopper", fleets[-1], horizon, fixed_length=True)
     print(f"# a real fleet of {share['runs']} Hopper NSR-AE runs: {share['fleet_generation_s']:.2f}s per generation, "
           f"{100 * share['outside_physics_share']:.1f}% outside the physics (ES, novelty, AE, logging; target <= 20%)")
     proj = mjx.project(rows, share["outside_physics_share"])

@@ -23,8 +23,10 @@ FIGS12 = [("inverted_pendulum", 25, 1, 1000), ("inverted_double_pendulum", 25, 1
 COSTLIEST = {"inverted_pendulum": "hopper", "inverted_double_pendulum": "hopper"}  # not measured: an upper bound
 
 
-def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int, repeats: int) -> list[dict]:
-    """One generation's episodes of k runs (k x 51 worlds, every episode `horizon` steps long)."""
+def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int, repeats: int,
+                 worlds: bool = False) -> list[dict]:
+    """One generation's episodes of k runs (k x 51 worlds; worlds=True: k worlds), every episode
+    `horizon` steps long."""
     from nsbench.envs.tasks import TaskSpec
     from nsbench.envs.eval_mjx import MJXEvaluator
     from nsbench.envs.vec_mjx import peak_device_mib
@@ -33,8 +35,9 @@ def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int
     task = TaskSpec(task_name, gym_id, horizon, bc, "root_xz", {}, kwargs)
     ev = MJXEvaluator(task, behavior_length=min(50, horizon), horizon=horizon)
     rows = []
+    per_world = worlds
     for k in fleets:
-        worlds = k * (POPULATION + 1)
+        worlds = k if per_world else k * (POPULATION + 1)
         rng = np.random.default_rng(k)
         params = np.stack([ev.policy.init_params(rng) for _ in range(worlds)])
         seeds = np.arange(worlds)
@@ -48,16 +51,19 @@ def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int
             times.append(time.perf_counter() - t0)
         s = statistics.median(times)
         steps = int(out.steps.sum())
-        rows.append({"task": task_name, "runs": k, "worlds": worlds, "horizon": horizon, "s_per_gen": s,
+        rows.append({"task": task_name, "runs": worlds / (POPULATION + 1), "worlds": worlds, "horizon": horizon,
+                     "s_per_gen": s,
                      "member_steps_per_s": steps / s, "compile_s": max(first - s, 0.0),
                      "peak_device_mib": peak_device_mib(), "rss_mib": tree_rss_mib()})
     return rows
 
 
-def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4) -> dict:
+def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4, fixed_length: bool = False) -> dict:
     """A real fleet: `runs` NSR-AE runs at the paper's settings on backend=mjx, `generations`
     generations; the median share of a fleet generation spent outside its evaluator call (ES,
-    novelty, AE updates, metrics, checkpoints), the first generation (compilation) left out."""
+    novelty, AE updates, metrics, checkpoints), the first generation (compilation) left out.
+    fixed_length: Hopper without its termination, so every episode is `horizon` steps (what the
+    share is applied to: 1000-step physics, not Hopper's short early episodes)."""
     from nsbench.config.store import compose_config
     from nsbench.fleet import FleetJob, run_fleet
 
@@ -66,7 +72,9 @@ def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4) -
         jobs = [FleetJob(compose_config([f"env={task_name}", "method=nsr_ae", "budget=paper", "backend=mjx",
                                          "rerun=off", "quiet=true", "plot=false", f"seed={s}",
                                          f"generations={generations}", f"env.max_episode_steps={horizon}",
-                                         f"behavior.length={min(50, horizon)}"]), Path(tmp) / str(s))
+                                         f"behavior.length={min(50, horizon)}",
+                                         *(["+env.kwargs.terminate_when_unhealthy=false"] if fixed_length else [])]),
+                             Path(tmp) / str(s))
                 for s in range(runs)]
         run_fleet(jobs, timings=timings)
     later = timings[1:] or timings

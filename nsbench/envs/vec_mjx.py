@@ -34,6 +34,9 @@ def import_jax():
         from mujoco import mjx
     except ImportError as exc:
         raise ValueError(f"{EXTRA_HINT} ({exc})") from None
+    # float32 matmuls in full precision on every device (no TF32 on an H100): the parity tolerances,
+    # measured against the float64 C physics on JAX's CPU backend, then hold on a GPU too
+    jax.config.update("jax_default_matmul_precision", "highest")
     if not jax.config.jax_compilation_cache_dir:  # compiled episode programs survive the process
         jax.config.update("jax_compilation_cache_dir",
                           os.environ.get("NSBENCH_JAX_CACHE", os.path.expanduser("~/.cache/nsbench/jax")))

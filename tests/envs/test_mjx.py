@@ -9,10 +9,15 @@ when only its reset state is rounded to float32: MJX may not drift further than 
 itself does from a float32-sized nudge.
 """
 
+import os
+
 import numpy as np
 import pytest
 
-pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
+if os.environ.get("NSBENCH_REQUIRE_MJX") == "1":  # scripts/gpu_check.sh: a missing package fails, never skips
+    import mujoco.mjx  # noqa: F401
+else:
+    pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
 
 from nsbench.envs import vec_mujoco  # noqa: E402
 from nsbench.envs.evaluator import PopulationEvaluator  # noqa: E402

@@ -1,0 +1,106 @@
+"""The steps of scripts/gpu_check.sh, each writing its result as one JSON line the moment it has
+one (OUT/gpu_check.jsonl), so a step cut off by its time limit still leaves every earlier line:
+
+  python -m nsbench.bench.gpu_check versions OUT   one world, one jitted MJX step: a mismatch fails here
+  python -m nsbench.bench.gpu_check worlds OUT     Hopper and HalfCheetah at fleet sizes, 1000-step episodes
+  python -m nsbench.bench.gpu_check fleet OUT      a real launcher=fleet backend=mjx fleet (Fig 5's 60 Hopper runs)
+
+GPU_CHECK_TINY=1 picks sizes a 2-core CPU runs in seconds (the rehearsal in the test suite).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+
+TINY = os.environ.get("GPU_CHECK_TINY") == "1"
+WORLDS = (1,) if TINY else (1, 10, 100, 1020)       # 1020 worlds: a 20-run fleet (Fig 5's seq_length fleets)
+HORIZON = 20 if TINY else 1000
+FLEET_RUNS, FLEET_GENERATIONS = (2, 2) if TINY else (60, 3)
+PACKAGES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "gymnasium", "hydra-core", "numpy", "torch")
+
+
+def emit(out: Path, record: dict) -> None:
+    """Append one JSON line and flush it to disk at once."""
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "gpu_check.jsonl", "a") as f:
+        f.write(json.dumps(record, default=str) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+    print(json.dumps(record, default=str), flush=True)
+
+
+def _versions() -> dict:
+    out = {"python": platform.python_version()}
+    for name in PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def versions(out: Path) -> None:
+    """Versions, the device, and one world stepped once through a jitted MJX call."""
+    record = {"step": "versions", **_versions()}
+    try:
+        import jax
+        import mujoco
+        from mujoco import mjx
+
+        model = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><joint type='slide'/><geom size='.1'/>"
+                                               "</body></worldbody></mujoco>")
+        t0 = time.perf_counter()
+        m = mjx.put_model(model)
+        d = jax.jit(mjx.step)(m, mjx.make_data(m))
+        jax.block_until_ready(d.qpos)
+        record.update(ok=True, device=str(jax.devices()[0]), backend=jax.default_backend(),
+                      one_step_s=time.perf_counter() - t0)
+    except Exception as exc:  # noqa: BLE001 -- a version mismatch of any kind: named in one line
+        record.update(ok=False, error=f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
+    emit(out, record)
+    if not record["ok"]:
+        print(f"gpu_check: versions: {record['error']} (jax {record['jax']}, mujoco {record['mujoco']}, "
+              f"mujoco-mjx {record['mujoco-mjx']})", file=sys.stderr)
+        sys.exit(3)
+
+
+def worlds(out: Path) -> None:
+    """Member control-steps per second of one generation's episodes, compile apart, per size."""
+    from nsbench.bench import mjx
+    from nsbench.bench.__main__ import TASKS
+
+    for name in ("hopper", "half_cheetah"):
+        for w in WORLDS:
+            row = mjx.bench_worlds(name, *TASKS[name], [w], HORIZON, repeats=1 if TINY else 3, worlds=True)[0]
+            emit(out, {"step": "worlds", **row})
+
+
+def fleet(out: Path) -> None:
+    """End to end: a fleet of Hopper NSR-AE runs, fixed-length episodes; steps/s and the share of a
+    generation outside the physics."""
+    from nsbench.bench import mjx
+
+    share = mjx.fleet_share("hopper", FLEET_RUNS, HORIZON, generations=FLEET_GENERATIONS, fixed_length=True)
+    steps = FLEET_RUNS * (mjx.POPULATION + 1) * HORIZON
+    emit(out, {"step": "fleet", **share, "member_steps_per_s": steps / share["fleet_generation_s"]})
+
+
+STEPS = {"versions": versions, "worlds": worlds, "fleet": fleet}
+
+
+def main(argv=None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2 or argv[0] not in STEPS:
+        print(f"usage: python -m nsbench.bench.gpu_check {{{','.join(STEPS)}}} OUT_DIR", file=sys.stderr)
+        sys.exit(2)
+    STEPS[argv[0]](Path(argv[1]))
+
+
+if __name__ == "__main__":
+    main()
