@@ -76,9 +76,10 @@ def final_performance(centre_returns, definition: str = "paper") -> float:
     return float(x[-k:].mean())
 
 
-def _versions() -> dict:
+def versions(packages=PACKAGES) -> dict:
+    """Python's and each package's installed version (None where it is not installed)."""
     out = {"python": platform.python_version()}
-    for name in PACKAGES:
+    for name in packages:
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
@@ -114,7 +115,7 @@ class RunWriter:
         self.generations, self.config_hash = generations, config_hash
         self.started = time.time()
         self.info = {"status": "running", "config_hash": config_hash, "generations": generations,
-                     "started": self.started, "versions": _versions(), "git_commit": _git_commit(),
+                     "started": self.started, "versions": versions(), "git_commit": _git_commit(),
                      "host": platform.node()}
         self._write_info()
         self._file = open(self.dir / METRICS_FILE, "w", newline="")

@@ -105,27 +105,30 @@ def test_merging_two_bundles_equals_packing_both_folders_at_once(roots, tmp_path
     assert _digest(tmp_path / "a.parquet") == _digest(tmp_path / "both.parquet")
 
 
+def _copy_with_metrics(root: Path, to: Path, change) -> Path:
+    """A copy of a results root whose ES seed-0 run's metrics.csv is change(df)."""
+    shutil.copytree(root, to)
+    metrics = to / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
+    change(pd.read_csv(metrics)).to_csv(metrics, index=False)
+    return to
+
+
 def test_an_identical_rerun_is_kept_once(roots, tmp_path):
     a, _ = roots
-    again = tmp_path / "again"
-    shutil.copytree(a, again)
-    metrics = again / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
-    df = pd.read_csv(metrics)
-    df["wall_time"] += 1.0  # a rerun: same numbers, other timings
-    df.to_csv(metrics, index=False)
-    packing.pack([a, again], tmp_path / "both.parquet")
+    again = _copy_with_metrics(a, tmp_path / "again", lambda df: df.assign(wall_time=df["wall_time"] + 1.0))
+    packing.pack([a, again], tmp_path / "both.parquet")  # a rerun: same numbers, other timings
     rows = results.load(tmp_path / "both.parquet")
     assert len(rows) == 3 * 3 and rows.groupby("run_dir")["generation"].apply(list).map(lambda g: g == [0, 1, 2]).all()
 
 
 def test_two_different_results_for_one_run_are_an_error_naming_both(roots, tmp_path):
     a, _ = roots
-    other = tmp_path / "other"
-    shutil.copytree(a, other)
-    metrics = other / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
-    df = pd.read_csv(metrics)
-    df.loc[1, "centre_return"] += 1e-9
-    df.to_csv(metrics, index=False)
+
+    def nudge(df):
+        df.loc[1, "centre_return"] += 1e-9
+        return df
+
+    other = _copy_with_metrics(a, tmp_path / "other", nudge)
     with pytest.raises(bundle.BundleError, match=rf"two different results .*{a.name}.*{other.name}|"
                                                    rf"two different results .*{other.name}.*{a.name}"):
         packing.pack([a, other], tmp_path / "both.parquet")

@@ -12,10 +12,8 @@ from __future__ import annotations
 
 import json
 import os
-import platform
 import sys
 import time
-from importlib import metadata
 from pathlib import Path
 
 TINY = os.environ.get("GPU_CHECK_TINY") == "1"
@@ -35,19 +33,11 @@ def emit(out: Path, record: dict) -> None:
     print(json.dumps(record, default=str), flush=True)
 
 
-def _versions() -> dict:
-    out = {"python": platform.python_version()}
-    for name in PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = None
-    return out
-
-
 def versions(out: Path) -> None:
     """Versions, the device, and one world stepped once through a jitted MJX call."""
-    record = {"step": "versions", **_versions()}
+    from nsbench.results import versions as installed
+
+    record = {"step": "versions", **installed(PACKAGES)}
     try:
         import jax
         import mujoco
