@@ -11,6 +11,7 @@ import json
 import numpy as np
 import pandas as pd
 from nsbench.analysis import stats, verdicts
+from nsbench.analysis.bias import grid_selection, selection_bias  # noqa: F401 (the report's tables)
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
 
 from nsbench.results import FINAL_DEFINITIONS
@@ -149,39 +150,6 @@ def side_by_side(claims_by_variant: dict) -> pd.DataFrame:
     long = pd.concat(frames, ignore_index=True)
     wide = long.pivot_table(index=["claim", "comparison"], columns="variant", values="verdict", aggfunc="first")
     return wide.reset_index().rename_axis(columns=None)
-
-
-def selection_bias(configs: pd.DataFrame) -> pd.DataFrame:
-    """The authors' AE-vs-kNN difference judged by the AE's best configuration (what their
-    figures show) and by its median one, with how many configurations each method had."""
-    c = configs.set_index(["env", "method"])
-    rows = []
-    for task in _reference_tasks(configs):
-        for ae, knn in (("ns_ae", "ns_knn"), ("nsr_ae", "nsr_knn")):
-            if (task, ae) not in c.index or (task, knn) not in c.index:
-                continue
-            a, k = c.loc[(task, ae)], c.loc[(task, knn)]
-            rows.append({"task": TASK_LABEL.get(task, task), "comparison": f"{METHOD_LABEL[ae]} - {METHOD_LABEL[knn]}",
-                         "configurations": f"{int(a.configurations)} vs {int(k.configurations)}",
-                         "by best AE configuration": a.best_final_mean - k.best_final_mean,
-                         "by median AE configuration": a.median_final_mean - k.median_final_mean})
-    return pd.DataFrame(rows)
-
-
-def grid_selection(sparsity: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
-    """nsbench's own AE grid (the sparsity sweep): the best and the median configuration per
-    task and method, i.e. how much picking the best of k moves the number a figure shows."""
-    f = final_per_run(sparsity, ["env.name", "method.name", "novelty.sparsity", "novelty.hidden", "seed"], final)
-    per = f.groupby(["env.name", "method.name", "novelty.sparsity", "novelty.hidden"])["final"].mean().reset_index()
-    rows = []
-    for (t, m), g in per.groupby(["env.name", "method.name"]):
-        rows.append({"task": TASK_LABEL.get(t, t), "method": METHOD_LABEL.get(m, m), "configurations": len(g),
-                     "best configuration": g["final"].max(), "median configuration": g["final"].median()})
-    return pd.DataFrame(rows)
-
-
-def _reference_tasks(df: pd.DataFrame) -> list[str]:
-    return tasks_in(df.rename(columns={"env": "env.name"}))
 
 
 def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:

@@ -1,10 +1,6 @@
 """Writing results bundles (nsbench/bundle.py reads them): pack the complete runs of results
 folders (and bundles) into one, merge bundles, and unpack one into run folders again so that a
-relaunched sweep on a fresh machine skips what it holds.
-
-A run is identified by (config_hash, seed). Packing or merging keeps an identical duplicate once
-(identical: every metric equal but the timing columns) and refuses two different results for one
-identity. The same runs always give the same bytes.
+relaunched sweep on a fresh machine skips what it holds. Identities and duplicates: _deduplicate.
 """
 
 from __future__ import annotations
@@ -108,9 +104,7 @@ def _run_rows(root: Path, run_dir: Path) -> pd.DataFrame:
 
 def _cell(v):
     """A config or run.json value as a Parquet cell: numbers and text as they are, anything else as text."""
-    if v is None or isinstance(v, (bool, int, float, str)):
-        return v
-    return str(v)
+    return v if v is None or isinstance(v, (bool, int, float, str)) else str(v)
 
 
 def _identity(rows: pd.DataFrame) -> tuple:
