@@ -154,9 +154,10 @@ def test_nan_runs_are_excluded_and_named():
     assert out["seeds"] == "5 paired" and out["excluded (not finite)"] == "a/5"
 
 
-def test_two_runs_of_one_seed_and_configuration_are_an_error():
+def test_two_runs_of_one_seed_and_configuration_are_an_error_naming_both():
     f = _finals([1.0, 2, 3, 4, 5], [0.0, 1, 2, 3, 4], seeds_a=[0, 1, 2, 3, 3])
-    with pytest.raises(ValueError, match=r"two runs of one seed and configuration \(a/3, a/3\)"):
+    f.loc[4, "run_dir"] = "elsewhere/a/3"
+    with pytest.raises(ValueError, match=r"two runs of one seed and configuration \(a/3, elsewhere/a/3\)"):
         _one(f)
 
 
