@@ -114,12 +114,17 @@ class Trainer:
                       **({"keep_qpos": True} if self._wants_qpos(g) else {}))
         return Pending(g, t0, eps, (params, reset_seeds[rows]), kwargs)
 
-    def _seeds(self, g: int):
+    def _seeds(self, g: int, centre_only: bool = False):
+        """Generation g's reset and action-noise seeds: every member's and the centre's (last), or
+        the centre's alone (its episode after the update)."""
         n = self.es.population
-        reset_seeds = seeding.member_seeds(self.seed, g, n, seeding.ENV_RESET)
-        noise_seeds = None
+        if centre_only:
+            seeds = lambda stream: np.array([seeding.int_seed(self.seed, g, seeding.CENTRE, stream)])  # noqa: E731
+        else:
+            seeds = lambda stream: seeding.member_seeds(self.seed, g, n, stream)  # noqa: E731
+        reset_seeds, noise_seeds = seeds(seeding.ENV_RESET), None
         if self.stochastic:
-            noise_seeds = seeding.member_seeds(self.seed, g, n, seeding.ACTION_NOISE)
+            noise_seeds = seeds(seeding.ACTION_NOISE)
             if self.centre_action == "mean":
                 noise_seeds[-1] = -1  # the centre acts with its mean action (its curve is deterministic)
         return reset_seeds, noise_seeds
@@ -150,11 +155,11 @@ class Trainer:
         """centre_eval=after_update: the episode of the centre the generation's update produced
         (with the centre's seeds of that generation)."""
         g = self._updated.pending.generation
-        reset_seeds, noise_seeds = self._seeds(g)
-        kwargs = dict(noise_seeds=None if noise_seeds is None else noise_seeds[-1:], obs_norm=self.normalizer.stats(),
+        reset_seeds, noise_seeds = self._seeds(g, centre_only=True)
+        kwargs = dict(noise_seeds=noise_seeds, obs_norm=self.normalizer.stats(),
                       track_obs=self.normalizer.enabled, generation=g,
                       **({"keep_qpos": True} if self._wants_qpos(g) else {}))
-        return Pending(g, time.perf_counter(), None, (self.es.theta[None, :].copy(), reset_seeds[-1:]), kwargs)
+        return Pending(g, time.perf_counter(), None, (self.es.theta[None, :].copy(), reset_seeds), kwargs)
 
     def tell_centre(self, pending: "Pending", out: Rollouts, t_eval: float, loss=_NOT_TRAINED) -> dict:
         """The authors' order (es_trainer.py run_epoch at 612a1c7): the updated centre's return is

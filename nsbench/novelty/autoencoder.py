@@ -52,7 +52,7 @@ def _sigmoid(z: torch.Tensor) -> torch.Tensor:
     and where the split falls depends on the whole tensor's size: applied to R models at once, an
     element could be a lane in one case and a leftover in the other. Slice by slice, each model's
     tensor has the shape it has alone, so stacked and alone agree bit for bit (test_together)."""
-    if z.dim() < 3:
+    if z.dim() < 3 or z.shape[0] == 1:  # one model: its tensor is already the shape it has alone
         return torch.sigmoid(z)
     return torch.stack([torch.sigmoid(one) for one in z.unbind(0)])
 
