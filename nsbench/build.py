@@ -3,7 +3,6 @@ Hydra in here, so tests and notebooks can build a run from a dict."""
 
 from __future__ import annotations
 
-import functools
 import os
 from pathlib import Path
 
@@ -15,7 +14,7 @@ from nsbench.normalizer import NoNormalizer, ObsNormalizer
 from nsbench.novelty.base import NoNovelty
 from nsbench.optim import OPTIMIZERS
 from nsbench.pressure import RewardPressure
-from nsbench.shaping import authors_centred_ranks, centred_ranks, mirrored_order
+from nsbench.shaping import authors_centred_ranks, centred_ranks
 from nsbench.trainer import Trainer
 
 AUTO_MIN_MEMBER_STEPS = 10_000  # below this per generation, starting workers costs more than they save
@@ -96,12 +95,11 @@ def make_scorer(cfg: dict, dim: int):
 
 
 def make_ranks(cfg: dict):
-    """Centred ranks with ties averaged, or the authors' tie rule in their member order."""
+    """Centred ranks with ties averaged, or the authors' tie rule."""
     es = cfg["es"]
     if es["ranks"] == "average":
         return centred_ranks
-    order = mirrored_order(es["population"]) if es["mirrored"] else None
-    return functools.partial(authors_centred_ranks, order=order)
+    return authors_centred_ranks
 
 
 def make_trainer(cfg: dict, evaluator=None, callbacks=()) -> Trainer:
@@ -130,9 +128,10 @@ def make_recorder(cfg: dict, run_dir: Path, evaluator):
         return None
     from nsbench.viz.rerun_recorder import RerunRecorder, sanitize
 
+    from nsbench.run_paths import sweep_group
+
     run_dir = Path(run_dir)
-    parts = run_dir.resolve().parts
-    group = "_".join(parts[parts.index("sweeps") + 1: -1]) if "sweeps" in parts else "runs"
+    group = sweep_group(run_dir)
     opts = cfg["rerun"]
     return RerunRecorder(run_dir=run_dir, application_id=sanitize(f"nsbench_{group}"),
                          recording_id=sanitize(run_dir.name), bc_dim=evaluator.bc_dim,

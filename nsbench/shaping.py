@@ -9,10 +9,10 @@ from scipy.stats import rankdata
 def centred_ranks(x: np.ndarray) -> np.ndarray:
     """Ranks scaled to [-0.5, 0.5]; ties share their average rank, so an all-equal input
     (e.g. novelty against an empty archive) gives all zeros and no update."""
-    x = np.asarray(x, dtype=np.float64)
+    x = np.asarray(x)
     if x.size < 2:
-        return np.zeros_like(x)
-    return (rankdata(x, method="average") - 1.0) / (x.size - 1) - 0.5
+        return np.zeros(x.shape)
+    return (rankdata(x) - 1.0) / (x.size - 1) - 0.5  # rankdata's default: ties share their average rank
 
 
 def mirrored_order(n: int) -> np.ndarray:
@@ -21,24 +21,22 @@ def mirrored_order(n: int) -> np.ndarray:
     return np.r_[np.arange(0, n, 2), np.arange(1, n, 2)]
 
 
-def authors_centred_ranks(x: np.ndarray, order: np.ndarray | None = None) -> np.ndarray:
+def authors_centred_ranks(x: np.ndarray) -> np.ndarray:
     """The authors' centred ranks (rajcscw/novelty-guided-rl at 612a1c7, core_components/
-    estimators.py, _fit_rank_scaler): ranks by argsort in their member order, then a dict from
-    value to rank, so every tied value gets the rank of its last occurrence (a defect: tied
-    members do not share their average rank, and the scores no longer sum to zero); float32.
+    estimators.py, _fit_rank_scaler): ranks by argsort, then a dict from value to rank, so every
+    tied value gets the rank of its last occurrence (a defect: tied members do not share their
+    average rank, and the scores no longer sum to zero); float32.
     Ties are ordered by a stable sort: their numpy quicksort's order among ties is an
     implementation detail (it differs between numpy versions and CPUs), so a stable sort is
-    the one way to make this rule give the same numbers on every machine."""
-    x = np.asarray(x, dtype=np.float64)
-    order = np.arange(len(x)) if order is None else np.asarray(order)
-    xo = x[order]
-    ranks = np.empty(len(xo), dtype=int)
-    ranks[xo.argsort(kind="stable")] = np.arange(len(xo))
-    centred = ranks.astype(np.float32) / np.float32(max(len(xo) - 1, 1)) - np.float32(0.5)
-    by_value = dict(zip(xo.tolist(), centred))
-    out = np.empty(len(x))
-    out[order] = [by_value[v] for v in xo.tolist()]
-    return out
+    the one way to make this rule give the same numbers on every machine. Under a stable sort
+    the last occurrence of a value holds the highest rank of its ties, whatever order the
+    members come in, so their member order (+eps members first) need not be replayed."""
+    x = np.asarray(x)
+    ranks = np.empty(len(x), dtype=np.float32)
+    ranks[x.argsort(kind="stable")] = np.arange(len(x))  # pragma: no mutate ("STABLE" is the same sort)
+    centred = ranks / np.float32(max(len(x) - 1, 1)) - np.float32(0.5)
+    by_value = dict(zip(x.tolist(), centred))
+    return np.array([by_value[v] for v in x.tolist()], dtype=np.float64)
 
 
 def combine_ranks(returns: np.ndarray, novelty: np.ndarray, w: float, ranks=centred_ranks) -> tuple[np.ndarray,

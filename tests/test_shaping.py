@@ -7,6 +7,10 @@ def test_centred_ranks():
     np.testing.assert_allclose(centred_ranks([3.0, 1.0, 2.0]), [0.5, -0.5, 0.0])
     assert centred_ranks([1.0, 1.0, 1.0]).tolist() == [0.0, 0.0, 0.0]  # ties: no preference
     assert centred_ranks([-np.inf, 0.0, 1.0])[0] == -0.5
+    assert centred_ranks([2.0, 1.0]).tolist() == [0.5, -0.5]  # two members already rank
+    for few in ([], [7.0]):  # fewer than two: nothing to prefer, in the input's shape
+        got = centred_ranks(few)
+        assert got.shape == (len(few),) and got.dtype == np.float64 and not got.any()
 
 
 def test_combine_ranks_weights_reward_and_novelty_ranks():
@@ -14,6 +18,8 @@ def test_combine_ranks_weights_reward_and_novelty_ranks():
     np.testing.assert_allclose(combine_ranks(returns, novelty, 1.0)[0], [-0.5, 0.0, 0.5])
     np.testing.assert_allclose(combine_ranks(returns, novelty, 0.0)[0], [0.5, 0.0, -0.5])
     np.testing.assert_allclose(combine_ranks(returns, novelty, 0.25)[0], [0.25, 0.0, -0.25])
+    # integer inputs (e.g. a task's step counts) are ranked the same, not refused
+    np.testing.assert_allclose(combine_ranks([1, 2, 3], [3, 2, 1], 0.25)[0], [0.25, 0.0, -0.25])
 
 
 def test_a_nonfinite_member_gets_the_worst_rank_in_both_and_inputs_are_kept():
@@ -25,15 +31,24 @@ def test_a_nonfinite_member_gets_the_worst_rank_in_both_and_inputs_are_kept():
 
 
 def test_authors_ranks_give_ties_the_rank_of_their_last_occurrence():
-    """core_components/estimators.py ES._fit_rank_scaler at 612a1c7: argsort ranks in their
-    member order (+eps members first), then a dict from value to centred rank."""
+    """core_components/estimators.py ES._fit_rank_scaler at 612a1c7: argsort ranks, then a dict
+    from value to centred rank, in float32."""
     from nsbench.shaping import authors_centred_ranks, mirrored_order
 
     np.testing.assert_allclose(authors_centred_ranks(np.array([1.0, 1.0, 2.0])), [0.0, 0.0, 0.5])
-    # members (+eps0, -eps0, +eps1, -eps1) = (3, 1, 3, 2): their order is (3, 3, 1, 2), argsort ranks
-    # (2, 3, 0, 1) -> centred (1/6, 1/2, -1/2, -1/6); the two 3s both take 1/2 (the dict's last write)
-    got = authors_centred_ranks(np.array([3.0, 1.0, 3.0, 2.0]), mirrored_order(4))
-    np.testing.assert_allclose(got, [0.5, -0.5, 0.5, -1 / 6], rtol=1e-6)
-    assert mirrored_order(6).tolist() == [0, 2, 4, 1, 3, 5]
+    # (3, 1, 3, 2): argsort ranks (2, 0, 3, 1) -> centred (1/6, -1/2, 1/2, -1/6); the two 3s both
+    # take 1/2 (the dict's last write), computed in float32 as theirs was
+    got = authors_centred_ranks(np.array([3.0, 1.0, 3.0, 2.0]))
+    want = np.array([3, 0, 3, 1], dtype=np.float32) / np.float32(3) - np.float32(0.5)
+    assert got.tolist() == want.astype(np.float64).tolist()
+    # their member order (+eps members first) gives every member the same rank: under a stable
+    # sort a tie's last occurrence holds its highest rank in any order
+    x = np.array([3.0, 1.0, 3.0, 2.0, 1.0, 3.0])
+    order = mirrored_order(6)
+    assert order.tolist() == [0, 2, 4, 1, 3, 5]
+    in_their_order = np.empty(6)
+    in_their_order[order] = authors_centred_ranks(x[order])
+    assert in_their_order.tolist() == authors_centred_ranks(x).tolist()
+    assert authors_centred_ranks([2, 1]).tolist() == [0.5, -0.5]  # two members; integers too
     x = np.random.default_rng(0).normal(size=8)  # no ties: the same as average ranks
-    np.testing.assert_allclose(authors_centred_ranks(x, mirrored_order(8)), centred_ranks(x), atol=1e-6)
+    np.testing.assert_allclose(authors_centred_ranks(x), centred_ranks(x), atol=1e-6)
