@@ -22,6 +22,7 @@ nav:
       - The replica and its validation: manual/replica.md
       - The deceptive maze: manual/maze.md
       - Recordings: manual/recordings.md
+      - Experiment trackers: manual/trackers.md
       - Performance and the GPU path: manual/performance.md
       - Reliability: manual/reliability.md
       - Extending nsbench: manual/extending.md

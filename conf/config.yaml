@@ -1,8 +1,8 @@
 # nsbench: the root config. Every key's default, allowed values and meaning are declared once, in
 # nsbench/config/schema.py (`python -m nsbench --cfg job` prints the composed config).
 # Groups: env, method (composed of novelty: knn | ae and pressure: reward | novelty | adaptive),
-# variant (paper | authors), budget, rerun (off | save | spawn | connect | serve), launcher (basic | local | slurm |
-# submitit_local | ray); +sweep=NAME picks a sweep from the top-level sweeps/ folder
+# variant (paper | authors), budget, rerun (off | save | spawn | connect | serve), tracker (a list of
+# tensorboard | mlflow | wandb), launcher (basic | local | slurm | submitit_local | ray); +sweep=NAME picks a sweep from the top-level sweeps/ folder
 # (conf/sweep links to it).
 defaults:
   - nsbench_defaults
@@ -13,6 +13,7 @@ defaults:
   - optional variant_task: ${variant}_${env}
   - budget: quick
   - rerun: save
+  - tracker: []               # experiment trackers beside metrics.csv: tracker=[tensorboard,mlflow,wandb]
   - launcher: basic
   - override hydra/job_logging: nsbench
 

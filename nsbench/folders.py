@@ -33,3 +33,4 @@ class FolderCheck(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
         check_writable("hydra.sweep.dir", str(config.hydra.sweep.dir))
+

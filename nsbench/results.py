@@ -136,6 +136,7 @@ class RunWriter:
         row = dict(record.metrics)
         row["wall_time"] = time.time() - self.started
         self._csv.writerow(row)
+        self.last_row = row  # what the trackers log (nsbench/trackers)
         self._file.flush()
 
     def finish(self, history: list[dict]) -> dict:

@@ -27,6 +27,10 @@ def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
     for notice in notices:
         log.warning(f"{label}{notice}")
     validate(cfg)
+    if cfg.get("tracker"):
+        from nsbench import trackers
+
+        trackers.check(cfg)  # a missing library or an unreachable store: one line, before training
     run_dir = Path(run_dir)
     with RunLock(run_dir):  # one owner per folder: a second launch gets RunLocked
         return _run(cfg, run_dir, label, extra_callbacks)
@@ -78,6 +82,12 @@ class RunSession:
             self.writer.rewrite(trainer.history)
         self.recorder = build.make_recorder(cfg, run_dir, evaluator)
         callbacks = [self.writer, self.checkpoints] + ([self.recorder] if self.recorder else [])
+        self.trackers = None
+        if cfg.get("tracker"):  # after the writer: they log the row it wrote
+            from nsbench.trackers import Trackers
+
+            self.trackers = Trackers(cfg, run_dir, self.writer, digest, start=len(trainer.history))
+            callbacks.append(self.trackers)
         self.behaviors = None
         if cfg.get("save_behaviors"):
             self.behaviors = BehaviorLog(run_dir, evaluator.bc_dim, int(cfg["checkpoint_every"]),
@@ -111,6 +121,8 @@ class RunSession:
                 self.writer.fail(f"{type(exc).__name__}: {exc}")
         finally:
             self._close()
+            if self.trackers is not None:
+                self.trackers.finish("interrupted" if isinstance(exc, (Interrupted, KeyboardInterrupt)) else "failed")
 
     def complete(self) -> dict:
         self._close()
@@ -122,6 +134,8 @@ class RunSession:
 
             plot_run(run_dir, f"{cfg['env']['name']} / {cfg['method']['name']} / seed {cfg['seed']} "
                               f"({cfg['generations']} generations)")
+        if self.trackers is not None:
+            self.trackers.finish("complete")
         log.info(f"{self.label}complete: final performance {info['final_performance']:.1f} "
                  f"({results.FINAL_DEFINITION}); results in {run_dir}")
         return info

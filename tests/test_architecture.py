@@ -12,14 +12,14 @@ from tests.helpers import ROOT
 FLOORS = [
     ["nsbench", "nsbench.seeding", "nsbench.records", "nsbench.atomic", "nsbench.metrics", "nsbench.optim",
      "nsbench.shaping", "nsbench.normalizer", "nsbench.pressure", "nsbench.policy", "nsbench.viz", "nsbench.lock",
-     "nsbench.stopping"],
+     "nsbench.stopping", "nsbench.run_paths"],
     ["nsbench.es", "nsbench.novelty", "nsbench.envs.behaviors", "nsbench.envs.tasks"],
     ["nsbench.envs"],  # the backends and the evaluators
     ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.behavior_log", "nsbench.progress",
      "nsbench.viz.curve",
      "nsbench.viz.rerun_recorder", "nsbench.viz.bodies", "nsbench.viz.plots", "nsbench.config", "nsbench.bundle",
      "nsbench.packing", "nsbench.sweep_grid"],
-    ["nsbench.build"],
+    ["nsbench.build", "nsbench.trackers"],  # trackers: sinks the runner adds as callbacks
     ["nsbench.runner", "nsbench.fleet"],  # one run in one folder; many runs of one task stepped together
     ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.plan", "nsbench.folders", "nsbench.bench"],
     ["nsbench.analysis"],

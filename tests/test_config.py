@@ -32,19 +32,20 @@ def test_presentation_keys_are_left_out_of_identity_and_folder_names():
 
     cfg = smoke_config()
     changed = {**cfg, "quiet": not cfg["quiet"], "workers": 7, "progress_every": 3, "checkpoint_every": 0,
-               "plot": False, "rerun": {**cfg["rerun"], "mode": "save", "bodies": 0}, "save_behaviors": True}
+               "plot": False, "rerun": {**cfg["rerun"], "mode": "save", "bodies": 0}, "save_behaviors": True,
+               "tracker": smoke_config(tracker="[tensorboard,mlflow]")["tracker"]}
     assert config_hash(changed) == config_hash(cfg)
     assert config_hash({**cfg, "seed": 1}) != config_hash(cfg)
     assert set(schema.PRESENTATION_KEYS) == {"quiet", "plot", "progress_every", "workers", "checkpoint_every", "rerun",
-                                             "save_behaviors"}
+                                             "save_behaviors", "tracker"}
     assert set(schema.PRESENTATION_KEYS) <= set(OVERRIDE_DIRNAME_EXCLUDES)
 
 
 def test_every_schema_key_has_a_meaning_and_a_check():
-    for section in [schema.Run, *schema.SECTIONS.values(), *schema.NOVELTY_KINDS.values()]:
+    for section in [schema.Run, *schema.SECTIONS.values(), *schema.NOVELTY_KINDS.values(), *schema.TRACKERS.values()]:
         for f in dataclasses.fields(section):
             assert f.metadata["meaning"], (section.__name__, f.name)
-            is_section = f.name in schema.SECTIONS or f.name == "novelty"
+            is_section = f.name in schema.SECTIONS or f.name in ("novelty", "tracker")
             assert (f.metadata["check"] is None) == is_section, (section.__name__, f.name)
 
 

@@ -19,8 +19,8 @@ from nsbench.bench.novelty import bench_novelty, bench_novelty_fleet
 from nsbench.bench.peers import evotorch, stop_ray
 
 TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
-PARTS = ("generation", "evaluation", "novelty", "fleet", "mjx")
-DEFAULT_PARTS = ("generation", "evaluation", "novelty", "fleet")  # mjx: make bench-gpu (the gpu extra)
+PARTS = ("generation", "evaluation", "novelty", "fleet", "trackers", "mjx")
+DEFAULT_PARTS = ("generation", "evaluation", "novelty", "fleet", "trackers")  # mjx: make bench-gpu (the gpu extra)
 
 
 def write_json(out: Path, part: str, rows, args) -> Path:
@@ -97,6 +97,20 @@ def run_fleet_part(args) -> list[dict]:
     return [row]
 
 
+def run_trackers(args) -> list[dict]:
+    from nsbench.bench.trackers import bench_trackers
+
+    r = bench_trackers(workers=args.workers)
+    print(f"\n# tracker cost per generation beside a HalfCheetah NSR-AE generation at the paper's settings "
+          f"({r['generation_s']:.2f}s, median): logging one metrics row, medians (target <= 2% each)")
+    for name in ("tensorboard", "mlflow", "wandb"):
+        print(f"{name:<12} {1e3 * r[f'{name}_log_s']:7.2f} ms = {100 * r[f'{name}_share']:.2f}% of a generation "
+              f"(start, once per run: {r[f'{name}_start_s']:.1f}s)")
+    print(f"all three   {100 * r['all_share']:.2f}%")
+    print(json.dumps(r))
+    return [r]
+
+
 def run_mjx(args) -> list[dict]:
     from nsbench.bench import mjx
 
@@ -162,6 +176,8 @@ def main(argv=None):
         print(f"# written to {write_json(out, 'novelty_fleet', run_novelty_fleet(args), args)}")
     if "fleet" in parts:
         write_json(out, "fleet", run_fleet_part(args), args)
+    if "trackers" in parts:
+        write_json(out, "trackers", run_trackers(args), args)
     if "mjx" in parts:
         print(f"# written to {write_json(out, 'mjx', run_mjx(args), args)}")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024

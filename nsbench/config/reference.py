@@ -107,6 +107,9 @@ def sections() -> list[tuple[str, str, type, object]]:
         if f.name == "novelty":
             for kind, section in schema.NOVELTY_KINDS.items():
                 out.append((f"novelty={kind}", "novelty.", section, f))
+        elif f.name == "tracker":
+            for name, section in schema.TRACKERS.items():
+                out.append((f"tracker={name}", f"tracker.{name}.", section, f))
         elif f.name in schema.SECTIONS:
             out.append((f.name, f"{f.name}.", schema.SECTIONS[f.name], f))
     return out
@@ -163,7 +166,12 @@ def render() -> str:
             lines += ["The sections below (`behavior`, `es`, ...) hold the other keys.", ""]
         else:
             meaning = meanings[holder.name]
-            if heading.startswith("novelty="):
+            if heading.startswith("tracker="):
+                name = heading.split("=")[1]
+                meaning = (f"the {name} tracker, when `tracker=` lists it (e.g. `tracker=[{name}]`; several: "
+                           "`tracker=[tensorboard,mlflow,wandb]`); presentation, never identity; see "
+                           "[Experiment trackers](trackers.md)")
+            elif heading.startswith("novelty="):
                 kind = heading.split("=")[1]
                 methods = ", ".join(f"`{m}`" for m, k in method_options().items() if k == kind)
                 meaning = f"the novelty scorer of {methods} (set by the method)"

@@ -191,6 +191,32 @@ class Rerun:  # groups rerun=off | save | spawn | connect | serve
 
 
 @dataclass
+class TensorBoardTracker:  # tracker=[tensorboard]
+    dir: str = key("tb", Text(), "the event files' folder, inside the run folder (tensorboard --logdir results)")
+
+
+@dataclass
+class MLflowTracker:  # tracker=[mlflow]
+    tracking_uri: str = key(None, Optional(Text()), "where the runs go: any MLflow tracking URI (sqlite:///..., "
+                            "http://host:5000); default: sqlite:///<results>/mlflow.db beside the sweeps")
+    experiment: str = key(None, Optional(Text()), "the experiment; default: one per sweep (its folder, as the "
+                          "recordings' application id), 'runs' for single runs")
+    artifacts: bool = key(True, Bool(), "at the end, log the learning curve, metrics.csv and the recording (when saved)")
+
+
+@dataclass
+class WandBTracker:  # tracker=[wandb]
+    mode: str = key("offline", Choice(("offline", "online", "disabled")),
+                    "offline: no account, no network (wandb sync uploads it later); online needs wandb login")
+    project: str = key("nsbench", Text(), "the W&B project")
+    entity: str = key(None, Optional(Text()), "the W&B entity (team or user); default: your default entity")
+    group: str = key(None, Optional(Text()), "the run group; default: the sweep (as MLflow's experiment)")
+
+
+TRACKERS = {"tensorboard": TensorBoardTracker, "mlflow": MLflowTracker, "wandb": WandBTracker}
+
+
+@dataclass
 class Variant:  # options: conf/variant/*.yaml
     name: str = key("paper", Choice(("paper", "authors")),
                     "paper: the paper's text; authors: every behaviour of the authors' code at once")
@@ -233,6 +259,8 @@ class Run:
     budget: Budget = key(None, None, "the budget (group budget)")
     rerun: Rerun = key(None, None, "Rerun recording (group rerun)", identity=False)
     variant: Variant = key(Variant(), None, "paper text or the authors' code (group variant)", added="0.2")
+    tracker: object = key(None, None, "experiment trackers the metrics also go to (group tracker, a list: "
+                          "tracker=[tensorboard,mlflow,wandb]; default none)", identity=False, added="0.5")
 
 
 SECTIONS = {"behavior": Behavior, "policy": Policy, "es": ES, "env": Env, "method": Method, "pressure": Pressure,

@@ -26,7 +26,9 @@ CONF_DIR = _PACKAGE / "conf" if (_PACKAGE / "conf" / "config.yaml").exists() els
 # Hydra matches these keys exactly: a budget's own keys (e.g. budget.method_seeds=0,1 given to choose a
 # sweep's seeds) are listed one by one, so a run's folder is the same whichever way its seeds were chosen.
 OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "budget", "launcher", "hydra.launcher.n_jobs",
-                             *(f"budget.{f.name}" for f in dataclasses.fields(schema.Budget))]
+                             *(f"budget.{f.name}" for f in dataclasses.fields(schema.Budget)),
+                             *(f"tracker.{name}.{f.name}" for name, section in schema.TRACKERS.items()
+                               for f in dataclasses.fields(section))]
 
 
 def register() -> None:
@@ -45,6 +47,8 @@ def register() -> None:
         cs.store(group="pressure", name=rule, node=schema.defaults(pressure))
     for mode in schema.RERUN_MODES:
         cs.store(group="rerun", name=mode, node=schema.defaults(schema.Rerun(mode=mode)))
+    for name, section in schema.TRACKERS.items():  # tracker=[tensorboard,mlflow]: each under tracker.<name>
+        cs.store(group="tracker", name=name, node={name: schema.defaults(section)})
 
 
 def compose_config(overrides=(), config_dir: Path = CONF_DIR) -> dict:

@@ -41,6 +41,7 @@ def validate(cfg: Mapping) -> None:
         if not isinstance(cfg[name], Mapping):
             fail(name, cfg[name], f"must be a mapping of the {name} keys")
         _walk(cfg[name], section, f"{name}.", name)
+    _trackers(cfg.get("tracker"))
     horizon = cfg["env"]["max_episode_steps"]
     Int(2, horizon, allowed=f"must be an integer in [2, {horizon}] (env.max_episode_steps is {horizon})")(
         "behavior.length", cfg["behavior"]["length"])
@@ -49,6 +50,21 @@ def validate(cfg: Mapping) -> None:
         fail("es.population", n, "must be even with es.mirrored=true (mirrored pairs)")
     _options(complete(cfg))
     _novelty(cfg)
+
+
+def _trackers(node) -> None:
+    """tracker: none, or a mapping of sinks (tracker=[tensorboard,mlflow]), each its own keys."""
+    if node is None:
+        return
+    if not isinstance(node, Mapping):
+        fail("tracker", node, f"must be a list of trackers, e.g. tracker=[tensorboard,mlflow] (known: "
+             f"{', '.join(schema.TRACKERS)})")
+    for name, sink in node.items():
+        if name not in schema.TRACKERS:
+            fail("tracker", name, f"allowed are {', '.join(schema.TRACKERS)}")
+        if not isinstance(sink, Mapping):
+            fail(f"tracker.{name}", sink, f"must be a mapping of the {name} keys")
+        _walk(sink, schema.TRACKERS[name], f"tracker.{name}.", f"the {name} tracker")
 
 
 def _options(cfg: Mapping) -> None:
