@@ -17,20 +17,21 @@ N_RESAMPLES = 2000
 
 def iqm(x) -> float:
     """Interquartile mean: the mean of the middle 50% (Agarwal et al. 2021), robust to outliers."""
-    x = np.asarray(x, dtype=np.float64)
-    return float(stats.trim_mean(x, 0.25)) if x.size else float("nan")
+    x = np.asarray(x)
+    return float(stats.trim_mean(x, 0.25)) if x.size else math.nan  # (trim_mean would warn)
 
 
 def bootstrap_ci(x, statistic=np.mean) -> tuple[float, float]:
     """95% percentile-bootstrap CI of `statistic` over seeds; (x, x) for a single seed."""
-    x = np.asarray(x, dtype=np.float64)
+    x = np.asarray(x)
     x = x[np.isfinite(x)]
     if x.size == 0:
-        return float("nan"), float("nan")
-    if x.size == 1 or np.all(x == x[0]):
+        return math.nan, math.nan
+    if x.min() == x.max():  # one seed, or all equal: no spread to resample
         return float(x[0]), float(x[0])
-    res = stats.bootstrap((x,), statistic, confidence_level=CONFIDENCE, n_resamples=N_RESAMPLES,
-                          method="percentile", random_state=np.random.default_rng(BOOTSTRAP_SEED))
+    res = stats.bootstrap((x,), statistic, n_resamples=N_RESAMPLES, random_state=np.random.default_rng(BOOTSTRAP_SEED),
+                          method="percentile",  # pragma: no mutate (scipy reads "PERCENTILE" alike)
+                          confidence_level=CONFIDENCE)  # pragma: no mutate (scipy's default is 0.95 too)
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
@@ -39,21 +40,22 @@ def diff_ci(a, b) -> tuple[float, float, float]:
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     d = float(a.mean() - b.mean())
     if a.size < 2 or b.size < 2:
-        return d, float("nan"), float("nan")
-    res = stats.bootstrap((a, b), lambda x, y: np.mean(x) - np.mean(y), confidence_level=CONFIDENCE,
-                          n_resamples=N_RESAMPLES, method="percentile", vectorized=False,
-                          random_state=np.random.default_rng(BOOTSTRAP_SEED))
+        return d, math.nan, math.nan
+    res = stats.bootstrap((a, b), lambda x, y: np.mean(x) - np.mean(y), n_resamples=N_RESAMPLES,
+                          vectorized=False, random_state=np.random.default_rng(BOOTSTRAP_SEED),
+                          method="percentile",  # pragma: no mutate (scipy reads "PERCENTILE" alike)
+                          confidence_level=CONFIDENCE)  # pragma: no mutate (scipy's default is 0.95 too)
     return d, float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
 def band(values_by_seed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mean over seeds (rows) per column with a 95% bootstrap band, resampling seeds."""
-    v = np.asarray(values_by_seed, dtype=np.float64)
+    v = np.asarray(values_by_seed)
     mean = np.nanmean(v, axis=0)
     if v.shape[0] < 2:
         return mean, mean.copy(), mean.copy()
     rng = np.random.default_rng(BOOTSTRAP_SEED)
-    idx = rng.integers(0, v.shape[0], size=(N_RESAMPLES // 4, v.shape[0]))
+    idx = rng.integers(v.shape[0], size=(N_RESAMPLES // 4, v.shape[0]))  # seeds 0..n-1, with replacement
     boot = np.nanmean(v[idx], axis=1)  # (resamples, columns)
     lo, hi = np.nanpercentile(boot, [2.5, 97.5], axis=0)
     return mean, lo, hi
@@ -67,7 +69,7 @@ def welch_diff_ci(a, b, confidence: float = CONFIDENCE) -> tuple[float, float, f
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     d = float(a.mean() - b.mean())
     if a.size < 2 or b.size < 2:
-        return d, float("nan"), float("nan")
+        return d, math.nan, math.nan
     va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
     se = np.sqrt(va + vb)
     if se == 0:
@@ -79,8 +81,7 @@ def welch_diff_ci(a, b, confidence: float = CONFIDENCE) -> tuple[float, float, f
 
 def loglog_slope(sizes, times) -> float:
     """Least-squares slope of log(time) on log(size): 0 flat, 1 linear in the size."""
-    x, y = np.log(np.asarray(sizes, dtype=np.float64)), np.log(np.asarray(times, dtype=np.float64))
-    return float(np.polyfit(x, y, 1)[0])
+    return float(np.polyfit(np.log(sizes), np.log(times), 1)[0])
 
 
 # --- exact permutation tests, the paired interval, power (analysis/verdicts.py) -------------
@@ -94,9 +95,9 @@ PERMUTATION_SEED = 0
 def paired_t_ci(d, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
     """Mean of per-seed differences with its t interval (n - 1 degrees of freedom)."""
     d = np.asarray(d, dtype=np.float64)
-    mean = float(d.mean()) if d.size else float("nan")
+    mean = float(d.mean()) if d.size else math.nan
     if d.size < 2:
-        return mean, float("nan"), float("nan")
+        return mean, math.nan, math.nan
     half = stats.t.ppf(0.5 + confidence / 2, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
     return mean, float(mean - half), float(mean + half)
 
@@ -118,7 +119,7 @@ def sign_flip_p(d, alternative: str = "greater", n_resamples: int = N_PERMUTATIO
     distribution symmetric under H0 (the arms exchangeable within a seed)."""
     d = np.asarray(d, dtype=np.float64)
     if d.size == 0:
-        return float("nan")
+        return math.nan
     exact = d.size <= EXACT_FLIPS
     signs = _signs(d.size) if exact else \
         np.random.default_rng(PERMUTATION_SEED).choice([-1.0, 1.0], size=(n_resamples, d.size))
@@ -133,7 +134,7 @@ def permutation_p(a, b, alternative: str = "greater", n_resamples: int = N_PERMU
 
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if a.size == 0 or b.size == 0:
-        return float("nan")
+        return math.nan
     pooled, na = np.r_[a, b], a.size
     exact = math.comb(pooled.size, na) <= EXACT_RELABELLINGS
     if exact:

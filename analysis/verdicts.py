@@ -116,7 +116,7 @@ def holm(p) -> np.ndarray:
     p = np.asarray(p, dtype=np.float64)
     out = np.full(p.shape, np.nan)
     ok = np.flatnonzero(np.isfinite(p))
-    order = ok[np.argsort(p[ok], kind="stable")]
+    order = ok[np.argsort(p[ok])]  # tied p-values come out with one adjusted value in either order
     m, running = len(order), 0.0
     for i, j in enumerate(order):
         running = max(running, min(1.0, (m - i) * p[j]))
@@ -147,7 +147,7 @@ def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 
 
 
 def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: float, start: int, most: int,
-                  sims: int = 300) -> int | None:
+                  sims: int = 300) -> int | None:  # pragma: no mutate (301 draws are as right as 300)
     """From the t test's n up: the first n at which the exact test itself (its discreteness
     matters near its floor) has `power` on normal data of this effect and variance, by a seeded
     simulation. Beyond EXACT_FLIPS seeds the t test's n stands (the two agree there)."""
@@ -155,7 +155,7 @@ def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: 
         return None
     n = start
     while n <= min(most, stats.EXACT_FLIPS):
-        rng = np.random.default_rng(n)
+        rng = np.random.default_rng(n)  # pragma: no mutate (any fixed seed; the report's regeneration pins it)
         sd = np.sqrt(var)
         if paired:
             signs = stats._signs(n)
@@ -164,7 +164,8 @@ def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: 
             p = (perm >= d.sum(axis=1, keepdims=True) - 1e-12).mean(axis=1)
         else:
             p = np.array([stats.permutation_p(rng.normal(abs(effect), sd, n), rng.normal(0.0, sd, n), "greater",
-                                              n_resamples=500) for _ in range(sims)])
+                                              n_resamples=500)  # pragma: no mutate (501 are as right as 500)
+                          for _ in range(sims)])
         if (p <= alpha).mean() >= power:
             return n
         n += 1
@@ -192,8 +193,8 @@ def family(rows: list[dict], expects: list[str]) -> pd.DataFrame:
     controlled at ALPHA family-wise, and "fails" (the other way) likewise, so a wrong "holds" is at
     most 5% and at a true difference of 0 a verdict of either kind at most 10% (the report says
     so). Then each row's verdict and the seeds a decision would need."""
-    p = holm([r.get("p", np.nan) for r in rows])
-    q = holm([r.get("p_other", np.nan) for r in rows])
+    p = holm([r["p"] for r in rows])
+    q = holm([r["p_other"] for r in rows])
     out = []
     for r, pa, qa, e in zip(rows, p, q, expects):
         r = dict(r)
@@ -203,7 +204,7 @@ def family(rows: list[dict], expects: list[str]) -> pd.DataFrame:
             rough = " (rough: < 5 seeds)" if r["n"] < stats.MIN_SEEDS else ""
             if np.isfinite(r["difference"]) and (r["difference"] < 0) == (e == ">") and r["difference"] != 0:
                 rough += " (to show the opposite of the claim)"
-            r["seeds_needed"] = ("> 1000" if n is None else f"{n} [{lo or '>1000'}-{hi or '>1000'}]") + rough \
+            r["seeds_needed"] = ("> 1000" if n is None else f"{n} [{lo}-{hi or '>1000'}]") + rough \
                 if np.isfinite(r["difference"]) and r["n"] >= 2 else "unknown"
         else:
             r["seeds_needed"] = "-"

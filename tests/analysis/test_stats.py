@@ -51,3 +51,107 @@ def test_aggregates_follow_rliables_definitions():
     assert est == 4.5 and lo < est < hi
     share, lo, hi = aggregates.performance_profile(x, np.array([0.0, 4.5, 10.0]))
     assert share.tolist() == [1.0, 0.5, 0.0] and (lo <= share).all() and (share <= hi).all()
+
+
+# --- each statistic against an independent computation (what the figures and report print) ---
+
+def _percentile_bootstrap(samples, statistic, seed=stats.BOOTSTRAP_SEED, n=stats.N_RESAMPLES, level=95.0):
+    """The percentile bootstrap by hand: each sample resampled with replacement, in turn, from one
+    seeded generator (the order scipy.stats.bootstrap draws in)."""
+    rng = np.random.default_rng(seed)
+    idx = [rng.integers(0, len(s), (n, len(s))) for s in samples]
+    values = np.array([statistic(*(s[i[r]] for s, i in zip(samples, idx))) for r in range(n)])
+    return tuple(np.percentile(values, [50 - level / 2, 50 + level / 2]))
+
+
+def test_iqm_is_the_mean_of_the_middle_half_and_nan_without_a_warning_when_empty():
+    import warnings
+
+    assert stats.iqm([8, 1, 7, 2, 6, 3, 5, 4]) == pytest.approx(4.5)  # (3 + 4 + 5 + 6) / 4
+    assert stats.iqm([1, 2, 3, 1000]) == pytest.approx(2.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(stats.iqm([]))
+
+
+def test_bootstrap_ci_is_the_95_percent_percentile_bootstrap_of_the_mean_over_finite_seeds():
+    x = np.random.default_rng(7).normal(10.0, 3.0, 7)
+    assert stats.bootstrap_ci(x) == pytest.approx(_percentile_bootstrap([x], np.mean), abs=1e-12)
+    assert stats.bootstrap_ci(np.r_[x, np.nan, np.inf]) == stats.bootstrap_ci(x)
+    assert stats.bootstrap_ci(x, np.median) == pytest.approx(_percentile_bootstrap([x], np.median), abs=1e-12)
+    pair = np.array([1.0, 3.0])  # two seeds already have an interval
+    assert stats.bootstrap_ci(pair) == pytest.approx(_percentile_bootstrap([pair], np.mean), abs=1e-12)
+    assert stats.bootstrap_ci([4.0]) == (4.0, 4.0) and stats.bootstrap_ci([2.5, 2.5, 2.5]) == (2.5, 2.5)
+    assert all(np.isnan(v) for v in stats.bootstrap_ci([np.nan])) and all(np.isnan(v) for v in stats.bootstrap_ci([]))
+
+
+def test_diff_ci_is_the_percentile_bootstrap_of_the_difference_of_means():
+    rng = np.random.default_rng(8)
+    a, b = rng.normal(5.0, 2.0, 6), rng.normal(3.0, 1.0, 5)
+    d, lo, hi = stats.diff_ci(a, b)
+    assert d == pytest.approx(a.mean() - b.mean())
+    assert (lo, hi) == pytest.approx(_percentile_bootstrap([a, b], lambda x, y: x.mean() - y.mean()), abs=1e-12)
+    d, lo, hi = stats.diff_ci([1.0], [0.0, 2.0])
+    assert d == 0.0 and np.isnan(lo) and np.isnan(hi)
+
+
+def test_band_is_the_seed_mean_with_a_bootstrap_over_seeds_per_column():
+    v = np.random.default_rng(9).normal(0.0, 1.0, (5, 3))
+    v[1, 2] = np.nan  # a seed missing a generation: left out of that column's mean
+    mean, lo, hi = stats.band(v)
+    np.testing.assert_allclose(mean, np.nanmean(v, axis=0))
+    rng = np.random.default_rng(stats.BOOTSTRAP_SEED)
+    idx = rng.integers(0, 5, size=(stats.N_RESAMPLES // 4, 5))
+    want = np.nanpercentile(np.nanmean(v[idx], axis=1), [2.5, 97.5], axis=0)
+    np.testing.assert_allclose(lo, want[0]) and np.testing.assert_allclose(hi, want[1])
+    assert np.all(lo < mean) and np.all(mean < hi)
+    column = v[:, :1]  # one generation: still a band over the seeds
+    assert stats.band(column)[1][0] == pytest.approx(want[0][0]) and stats.band(column)[2][0] == pytest.approx(want[1][0])
+    two = v[:2]  # two seeds already make a band
+    assert np.all(stats.band(two)[1] <= stats.band(two)[0]) and np.any(stats.band(two)[1] < stats.band(two)[0])
+    one = np.array([[1.0, 2.0, 3.0]])
+    for got in stats.band(one):
+        np.testing.assert_array_equal(got, one[0])
+    m, lo1, hi1 = stats.band(one)
+    lo1[0] = 99.0
+    assert m[0] == 1.0 and hi1[0] == 1.0  # three arrays, not one shared
+
+
+def test_paired_t_ci_is_the_t_interval_of_the_mean_difference():
+    from scipy import stats as sp
+
+    d = np.array([2.0, 1.0, 3.5, 0.5, 2.5])
+    mean, lo, hi = stats.paired_t_ci(d)
+    want = sp.t.interval(0.95, d.size - 1, loc=d.mean(), scale=sp.sem(d))
+    assert mean == pytest.approx(d.mean()) and (lo, hi) == pytest.approx(want)
+    assert stats.paired_t_ci(d, 0.5)[1:] == pytest.approx(sp.t.interval(0.5, d.size - 1, loc=d.mean(), scale=sp.sem(d)))
+    mean, lo, hi = stats.paired_t_ci([3.0])
+    assert mean == 3.0 and np.isnan(lo) and np.isnan(hi)
+    assert all(np.isnan(v) for v in stats.paired_t_ci([]))
+
+
+def test_welch_interval_against_scipy_and_its_edges():
+    from scipy import stats as sp
+
+    a, b = np.array([3.0, 9.0, 5.0, 6.0]), np.array([1.0, 2.0, 2.0, 5.0, 4.0])
+    d, lo, hi = stats.welch_diff_ci(a, b)
+    res = sp.ttest_ind(a, b, equal_var=False).confidence_interval(0.95)
+    assert d == pytest.approx(a.mean() - b.mean()) and (lo, hi) == pytest.approx((res.low, res.high))
+    assert stats.welch_diff_ci([2.0, 2.0], [1.0, 1.0]) == (1.0, 1.0, 1.0)  # no spread: a point
+    d, lo, hi = stats.welch_diff_ci([2.0], [1.0, 3.0])
+    assert d == 0.0 and np.isnan(lo) and np.isnan(hi)
+
+
+def test_loglog_slope_is_the_power_of_a_power_law():
+    sizes = np.array([10.0, 100.0, 1000.0])
+    assert stats.loglog_slope(sizes, 3.0 * sizes**0.5) == pytest.approx(0.5)
+    assert stats.loglog_slope(sizes, 2.0 * sizes**2) == pytest.approx(2.0)
+    assert stats.loglog_slope([10, 100, 1000], [1, 10, 100]) == pytest.approx(1.0)  # integers too
+
+
+@pytest.mark.parametrize("alpha, paired, n", [(0.05, True, 5), (0.0625, True, 4), (0.0624, True, 5),
+                                              (0.05, False, 3), (0.0499, False, 4), (0.1, False, 3), (1 / 70, False, 4),
+                                              (0.0142, False, 5), (1.0, True, 1)])
+def test_the_exact_tests_floor_is_the_fewest_seeds_that_can_reach_alpha(alpha, paired, n):
+    """Paired: the smallest p of n seeds is 1/2^n; two samples of n: 1/C(2n, n)."""
+    assert stats.permutation_floor(alpha, paired) == n

@@ -242,3 +242,236 @@ def test_a_seed_with_a_nan_run_among_its_pooled_runs_is_left_out_whole():
     row = verdicts.compare(f, {"m": "a"}, {"m": "b"}, ">", "a - b", pooled=("layout",))
     assert row["seeds"] == "5 paired" and row["difference"] == 1.0
     assert row["excluded (not finite)"] == "a/x/0" and row["seeds in one arm only (left out)"] == "0"
+
+
+# --- every field of a comparison's row, against an independent computation -------------------
+
+def _all_sign_flips_p(d, alternative):
+    import itertools
+
+    d, observed = np.asarray(d, float), float(np.sum(d))
+    sums = [float(np.dot(s, d)) for s in itertools.product((1, -1), repeat=len(d))]
+    hits = [s >= observed - 1e-12 if alternative == "greater" else s <= observed + 1e-12 for s in sums]
+    return sum(hits) / len(sums)
+
+
+def _all_relabellings_p(a, b, alternative):
+    import itertools
+
+    pooled, na = np.r_[a, b], len(a)
+    observed = np.mean(a) - np.mean(b)
+    diffs = []
+    for idx in itertools.combinations(range(len(pooled)), na):
+        mask = np.zeros(len(pooled), bool)
+        mask[list(idx)] = True
+        diffs.append(pooled[mask].mean() - pooled[~mask].mean())
+    diffs = np.array(diffs)
+    hits = diffs >= observed - 1e-12 if alternative == "greater" else diffs <= observed + 1e-12
+    return hits.mean()
+
+
+def test_a_paired_row_holds_every_field_a_report_prints():
+    from scipy import stats as sp
+
+    a, b = np.array([3.0, 4.0, 5.0, 6.0, 7.0]), np.array([1.0, 2.0, 2.0, 5.0, 4.0])
+    row = verdicts.test(verdicts.arms(_finals(a, b), {"m": "a"}, {"m": "b"}), ">")
+    d = a - b
+    lo, hi = sp.t.interval(0.95, len(d) - 1, loc=d.mean(), scale=sp.sem(d))
+    assert set(row) == {"seeds", "runs", "n", "paired", "identical", "difference", "ci_low", "ci_high", "p",
+                        "p_other", "test"}
+    assert (row["seeds"], row["runs"], row["n"], row["paired"], row["identical"]) == ("5 paired", "5 vs 5", 5,
+                                                                                        True, False)
+    assert row["difference"] == pytest.approx(d.mean()) and (row["ci_low"], row["ci_high"]) == pytest.approx((lo, hi))
+    assert row["p"] == pytest.approx(_all_sign_flips_p(d, "greater"))
+    assert row["p_other"] == pytest.approx(_all_sign_flips_p(d, "less"))
+    assert row["test"] == "paired sign-flip (exact)"
+    other_way = verdicts.test(verdicts.arms(_finals(a, b), {"m": "a"}, {"m": "b"}), "<")
+    assert (other_way["p"], other_way["p_other"]) == (row["p_other"], row["p"])
+
+
+def test_an_unpaired_row_uses_welch_and_every_relabelling():
+    from scipy import stats as sp
+
+    a, b = np.array([3.0, 9.0, 5.0, 6.0, 7.0]), np.array([1.0, 2.0, 2.0, 5.0, 4.0, 0.0])
+    ar = verdicts.arms(_finals(a, b, seeds_a=range(5), seeds_b=range(5, 11)), {"m": "a"}, {"m": "b"})
+    row = verdicts.test(ar, ">")
+    va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
+    df = (va + vb) ** 2 / (va ** 2 / (a.size - 1) + vb ** 2 / (b.size - 1))
+    half = sp.t.ppf(0.975, df) * np.sqrt(va + vb)
+    diff = a.mean() - b.mean()
+    assert (row["seeds"], row["runs"], row["n"], row["paired"], row["identical"]) == ("5 vs 6", "5 vs 6", 5,
+                                                                                        False, False)
+    assert row["difference"] == pytest.approx(diff)
+    assert (row["ci_low"], row["ci_high"]) == pytest.approx((diff - half, diff + half))
+    assert row["p"] == pytest.approx(_all_relabellings_p(a, b, "greater"))
+    assert row["p_other"] == pytest.approx(_all_relabellings_p(a, b, "less"))
+    assert row["test"] == "permutation (exact)"
+
+
+def test_an_arm_without_runs_is_no_data_in_every_field():
+    for a, b in (([1.0, 2.0], []), ([], [1.0, 2.0])):
+        ar = verdicts.arms(_finals(a, b), {"m": "a"}, {"m": "b"})
+        row = verdicts.test(ar, ">")
+        assert row["test"] == "no data" and row["paired"] is False
+        assert all(np.isnan(row[k]) for k in ("difference", "ci_low", "ci_high", "p", "p_other"))
+        out = verdicts.family([row], [">"]).iloc[0]
+        assert out["verdict"] == "no data" and out["seeds_needed"] == "-"
+
+
+def test_equivalence_reads_the_larger_of_the_two_shifted_p_values():
+    a, b = np.array([10.0, 11.0, 9.0, 10.5, 9.5, 10.0]), np.array([10.2, 10.6, 9.4, 10.0, 9.9, 10.3])
+    margin = 2.0
+    row = verdicts.test(verdicts.arms(_finals(a, b), {"m": "a"}, {"m": "b"}), "=", margin)
+    d = a - b
+    want = max(_all_sign_flips_p(d + margin, "greater"), _all_sign_flips_p(d - margin, "less"))
+    assert row["p"] == pytest.approx(want)
+    assert row["p_other"] == pytest.approx(2 * min(_all_sign_flips_p(d, "greater"), _all_sign_flips_p(d, "less")))
+    assert row["test"] == "TOST +-2, paired sign-flip (exact)"
+    out = verdicts.family([{**row, "margin": margin}], ["="]).iloc[0]
+    assert out["verdict"] == "equivalent within +-2" and out["seeds_needed"] == "-"
+
+
+@pytest.mark.parametrize("expect, p, q, word", [(">", 0.01, 0.9, "holds"), (">", 0.9, 0.01, "fails"),
+                                                (">", 0.2, 0.3, "inconclusive"), (">", 0.05, 0.9, "inconclusive"),
+                                                ("=", 0.01, 0.9, "equivalent within +-3"),
+                                                ("=", 0.9, 0.01, "different"), ("=", 0.05, 0.05, "not shown equivalent")])
+def test_each_verdict_at_its_boundary(expect, p, q, word):
+    row = {"test": "x", "n": 5, "seeds": "5 paired", "identical": False, "margin": 3.0}
+    assert verdicts.verdict(row, p, q, expect) == word
+
+
+def test_the_seeds_a_decision_needs_say_when_they_are_rough_or_against_the_claim():
+    rng = np.random.default_rng(3)
+    b = rng.normal(0, 1, 4)
+    short = _one(_finals(b + 0.5, b + rng.normal(0, 0.5, 4)))
+    assert short["verdict"].startswith("too few seeds") and short["seeds_needed"].endswith("(rough: < 5 seeds)")
+    b = rng.normal(0, 1, 6)
+    a = b - 0.3 + rng.normal(0, 0.5, 6)
+    against = _one(_finals(a, b))
+    assert against["difference"] < 0 and against["seeds_needed"].endswith("(to show the opposite of the claim)")
+    n, lo, hi = verdicts.power_seeds(a, b, True, against["difference"], 0.05)
+    assert against["seeds_needed"] == f"{n} [{lo}-{hi or '>1000'}] (to show the opposite of the claim)"
+    one = _one(_finals([1.0], [0.0]))
+    assert one["seeds_needed"].startswith("unknown")
+
+
+def test_a_family_adds_both_directions_holm_adjusted_and_keeps_the_rows_fields():
+    rows = [{"test": "x", "n": 5, "seeds": "5 paired", "identical": False, "difference": 1.0, "p": p, "p_other": q,
+             "label": i} for i, (p, q) in enumerate([(0.01, 0.9), (0.04, 0.02), (0.03, 0.6)])]
+    out = verdicts.family(rows, [">", ">", ">"])
+    np.testing.assert_allclose(out["p_holm"], verdicts.holm([0.01, 0.04, 0.03]))
+    np.testing.assert_allclose(out["p_holm_other_way"], verdicts.holm([0.9, 0.02, 0.6]))
+    assert list(out["verdict"]) == ["holds", "inconclusive", "inconclusive"]  # 0.02 * 3 = 0.06: not "fails"
+    assert list(out["label"]) == [0, 1, 2] and "_power" not in out
+    assert list(out["seeds_needed"]) == ["> 1000"] * 3  # no power computed: no n reaches 80%
+
+
+def _nct_n(effect, var, paired, alpha, power=0.8):
+    """Seeds per arm for a one-sided t test to reach `power` (noncentral t), by hand."""
+    from scipy import stats as sp
+
+    for n in range(2, 100_000):
+        df = n - 1 if paired else 2 * n - 2
+        se = np.sqrt(var / n) if paired else np.sqrt(2 * var / n)
+        if sp.nct.sf(sp.t.ppf(1 - alpha, df), df, abs(effect) / se) >= power:
+            return n
+
+
+@pytest.mark.parametrize("paired", [True, False])
+def test_beyond_the_exact_range_the_seeds_needed_are_the_t_tests_with_a_chi_square_range(paired):
+    """A small effect against a large spread needs more than EXACT_FLIPS seeds, where the t test's
+    n stands; the range is that n at the ends of the variance's 95% chi-square interval."""
+    from scipy import stats as sp
+
+    rng = np.random.default_rng(4)
+    a, b = rng.normal(0.3, 1.0, 8), rng.normal(0.0, 1.3, 8)
+    effect, alpha = 0.3, 0.05 / 3
+    if paired:
+        var, df = (a - b).var(ddof=1), a.size - 1
+    else:
+        var, df = (a.var(ddof=1) + b.var(ddof=1)) / 2, a.size + b.size - 2
+    want = [_nct_n(effect, v, paired, alpha) for v in (var, var * df / sp.chi2.ppf(0.975, df),
+                                                        var * df / sp.chi2.ppf(0.025, df))]
+    assert min(want) > stats.EXACT_FLIPS and want[1] < want[0] < 1000
+    want = tuple(None if k > 1000 else k for k in want)  # beyond 1000 seeds: None, printed "> 1000"
+    assert verdicts.power_seeds(a, b, paired, effect, alpha) == tuple(want)
+    assert verdicts.power_seeds(a, b, paired, -effect, alpha) == tuple(want)  # the size of the effect, either sign
+    assert verdicts.power_seeds(list(a), list(b), paired, effect, alpha) == tuple(want)
+    capped = verdicts.power_seeds(a, b, paired, effect, alpha, most=want[0])  # beyond `most`: None
+    assert capped[0] == want[0] and capped[1] == want[1] and capped[2] is None
+
+
+def test_the_seeds_needed_are_unknown_without_an_effect_or_two_seeds_and_the_floor_without_spread():
+    a, b = np.array([1.0, 2.0, 3.0]), np.array([0.0, 1.0, 2.5])
+    for effect in (0.0, np.nan, np.inf):
+        assert verdicts.power_seeds(a, b, True, effect, 0.05) == (None, None, None)
+    assert verdicts.power_seeds(a[:1], b[:1], True, 1.0, 0.05) == (None, None, None)
+    assert verdicts.power_seeds(a[:2], b[:2], True, 1.0, 0.05)[0] is not None  # two seeds: an estimate
+    floor = stats.permutation_floor(0.05, True)
+    assert verdicts.power_seeds(a + 1, a, True, 1.0, 0.05) == (floor, floor, floor)  # constant difference
+    floor = stats.permutation_floor(0.05, False)
+    assert verdicts.power_seeds(np.ones(3) * 2, np.ones(3), False, 1.0, 0.05) == (floor, floor, floor)
+    one = np.array([5.0, 5.0, 5.0])
+    assert verdicts.power_seeds(one + np.array([0.0, 1.0, 0.0]), one, True, 0.3, 0.05)[0] > floor
+
+
+def test_for_two_independent_arms_the_recommended_seeds_have_the_exact_tests_power():
+    """Within the exact range: the relabelling test itself, simulated apart (another seed, more
+    draws), has about 80% power at the n recommended and less one seed below."""
+    effect, sd, alpha = 2.0, 1.5, 0.05
+    z = np.array([-1.2, -0.5, 0.1, 0.6, 1.0])
+    a, b = effect + sd * (z - z.mean()) / z.std(ddof=1), sd * (z[::-1] - z.mean()) / z.std(ddof=1)
+    n, lo, hi = verdicts.power_seeds(a, b, False, effect, alpha)
+    assert n <= stats.EXACT_FLIPS and lo <= n <= hi
+
+    def power(k, sims=600):
+        rng = np.random.default_rng(123)
+        return np.mean([stats.permutation_p(rng.normal(effect, sd, k), rng.normal(0.0, sd, k), "greater",
+                                            n_resamples=1000) <= alpha for _ in range(sims)])
+
+    assert power(n) >= 0.74 and power(n - 1) < 0.8
+
+
+def test_the_exact_power_search_starts_where_told_and_stops_at_most():
+    assert verdicts.exact_power_n(2.0, 1.0, True, 0.05, 0.8, start=20, most=19) is None
+    assert verdicts.exact_power_n(2.0, 1.0, True, 0.05, 0.8, start=19, most=19) == 19  # past the exact range
+    assert verdicts.exact_power_n(50.0, 1.0, True, 0.05, 0.8, start=5, most=5) == 5  # the floor, at once
+    assert verdicts.exact_power_n(50.0, 1.0, True, 0.05, 0.8, start=4, most=10) == 5  # 4 seeds cannot reach 5%
+    assert verdicts.exact_power_n(50.0, 1.0, False, 0.05, 0.8, start=2, most=10) == 3  # 1/C(6, 3) = 5%
+
+
+def test_holm_reads_a_missing_p_as_nan_and_caps_at_one():
+    np.testing.assert_allclose(verdicts.holm([0.01, None, 0.02]), [0.02, np.nan, 0.02])
+    np.testing.assert_allclose(verdicts.holm([0.6, 0.7]), [1.0, 1.0])
+    np.testing.assert_allclose(verdicts.holm([0.3, 0.3, 0.01]), [0.6, 0.6, 0.03])  # ties: one value
+
+
+@pytest.mark.parametrize("expect, p, q, word", [(">", 0.9, 0.05, "inconclusive"), ("<", 0.049, 0.9, "holds")])
+def test_a_verdict_needs_p_strictly_below_alpha(expect, p, q, word):
+    row = {"test": "x", "n": 5, "seeds": "5 paired", "identical": False}
+    assert verdicts.verdict(row, p, q, expect) == word
+
+
+def test_what_a_comparison_row_names_and_the_seeds_needed_in_each_case():
+    x = [10.0, 20.0, 30.0, 40.0, 50.0]
+    assert _one(_finals(x, x))["seeds_needed"] == "-"  # identical arms: nothing to decide
+    finals = _finals([1.0, np.nan, 3.0, 4.0, 5.0, 6.0], [0.0, 1.0, np.nan, 2.0, 3.0], seeds_b=[0, 1, 2, 3, 7])
+    row = verdicts.compare(finals, {"m": "a"}, {"m": "b"}, ">", "a - b")
+    assert row["comparison"] == "a - b"
+    assert row["excluded (not finite)"] == "a/1; b/2"
+    assert row["seeds in one arm only (left out)"] == "1, 2, 4, 5, 7"  # a seed left out of one arm is unshared
+    assert "_power" not in verdicts.compare(finals, {"m": "a"}, {"m": "b"}, "=", "a = b", margin=1.0)
+    # against the claim and fewer than five seeds: both said
+    short = _one(_finals([1.0, 2.0, 2.5, 3.0], [2.0, 2.5, 3.5, 3.5]))
+    assert short["seeds_needed"].endswith("(rough: < 5 seeds) (to show the opposite of the claim)")
+    # two seeds: an estimate, however rough
+    assert _one(_finals([3.0, 5.0], [1.0, 2.0]))["seeds_needed"].split()[0].isdigit()
+    # no difference at all: nothing to show either way
+    level = _one(_finals([1.0, 3.0, 2.0, 2.0, 2.0], [2.0, 2.0, 2.0, 1.0, 3.0], seeds_b=range(5, 10)), expect="<")
+    assert level["difference"] == 0 and "opposite" not in level["seeds_needed"]
+    # the family's size divides alpha, and an upper end beyond 1000 seeds is printed so
+    rng = np.random.default_rng(4)
+    a, b = rng.normal(0.6, 1.0, 8), rng.normal(0.0, 1.3, 8)  # a difference of 0.19 over a spread of 1.6
+    row = verdicts.compare(_finals(a, b), {"m": "a"}, {"m": "b"}, ">", "a - b", family_size=3)
+    n, lo, hi = verdicts.power_seeds(a, b, True, row["difference"], 0.05 / 3)
+    assert hi is None and verdicts.family([row], [">"]).iloc[0]["seeds_needed"] == f"{n} [{lo}->1000]"
