@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish config-reference browse browse-web clean-venv
+.PHONY: run test test-slow mutation bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 # One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
@@ -119,5 +119,16 @@ $(BIN)/.bench-installed: $(BIN)/.installed
 
 bench: $(BIN)/.bench-installed  ## speed and memory: ratios measured side by side (README, "Performance")
 	$(PYTHON) -m nsbench.bench --out $(RESULTS)/bench $(ARGS)
+$(BIN)/.mutation-installed: $(BIN)/.installed
+	$(PYTHON) -m pip install -q -e ".[mutation]"
+	touch $@
+
+# mutmut on the core modules ([tool.mutmut] in pyproject.toml), with the tests that cover them; it
+# resumes: a second run checks only mutants without a result (or whose code or tests changed).
+MUTATION_JOBS ?= 1
+mutation: $(BIN)/.mutation-installed  ## mutation score of the core modules and every survivor (README, "Tests")
+	$(BIN)/mutmut run --max-children $(MUTATION_JOBS) > $(RESULTS)/mutation.log 2>&1 || (tail -20 $(RESULTS)/mutation.log; exit 1)
+	$(PYTHON) -m tests.mutation.score
+
 bench-gpu: $(BIN)/.installed    ## backend=mjx at fleets of 1, 10, 100 runs and the paper-budget projection
 	$(PYTHON) -m nsbench.bench --parts mjx --out $(RESULTS)/bench $(ARGS)
