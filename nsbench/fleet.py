@@ -61,6 +61,10 @@ def prepare(jobs: list[FleetJob]) -> list[FleetJob]:
         for notice in notices:
             log.warning(f"{job.label}{notice}")
         validate(cfg)
+        if cfg.get("tracker"):  # a missing tracker library or unreachable store: one line, before training
+            from nsbench import trackers
+
+            trackers.check(cfg)
         job.cfg = complete(cfg)
     return jobs
 

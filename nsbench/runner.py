@@ -86,7 +86,7 @@ class RunSession:
         if cfg.get("tracker"):  # after the writer: they log the row it wrote
             from nsbench.trackers import Trackers
 
-            self.trackers = Trackers(cfg, run_dir, self.writer, digest, start=len(trainer.history))
+            self.trackers = Trackers(cfg, run_dir, self.writer, digest, history=trainer.history)
             callbacks.append(self.trackers)
         self.behaviors = None
         if cfg.get("save_behaviors"):

@@ -102,7 +102,7 @@ def run_trackers(args) -> list[dict]:
 
     r = bench_trackers(workers=args.workers)
     print(f"\n# tracker cost per generation beside a HalfCheetah NSR-AE generation at the paper's settings "
-          f"({r['generation_s']:.2f}s, median): logging one metrics row, medians (target <= 2% each)")
+          f"({r['generation_s']:.2f}s, median): logging one metrics row, medians (target <= 2% for all three)")
     for name in ("tensorboard", "mlflow", "wandb"):
         print(f"{name:<12} {1e3 * r[f'{name}_log_s']:7.2f} ms = {100 * r[f'{name}_share']:.2f}% of a generation "
               f"(start, once per run: {r[f'{name}_start_s']:.1f}s)")

@@ -43,7 +43,7 @@ def bench_trackers(generations=6, workers=2):
             check(tracked)
             writer = _Writer(None)
             t0 = time.perf_counter()
-            sinks = Trackers(tracked, Path(tmp) / "runs" / name, writer, config_hash(tracked), start=0)
+            sinks = Trackers(tracked, Path(tmp) / "runs" / name, writer, config_hash(tracked), history=[])
             row[f"{name}_start_s"] = time.perf_counter() - t0
             times = []
             for g, r in enumerate(rows):

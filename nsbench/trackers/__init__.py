@@ -3,9 +3,12 @@ nsbench.metrics, under its own name, at step = generation, from the main process
 
 One callback (Trackers) feeds every sink the row the run writer just wrote, so a sink holds
 what metrics.csv holds. A resumed run continues the same tracker run (ids kept in the run
-folder's trackers.json) and skips the generations the sink already has, so no step is logged
-twice. The trainer never imports this package: the runner adds the callback when the config
-names a tracker, and check() refuses a missing library or an unreachable store before training.
+folder's trackers.json): each sink first catches up on the generations the checkpoint holds and
+it lacks (after a kill, or a tracker added at resume), then skips those it already has, so no
+step is logged twice. A sink that fails mid-run is switched off with a warning: a tracker never
+stops a run. The trainer never imports this package: the runner adds the callback when the
+config names a tracker, and check() refuses a missing library or an unreachable store before
+training.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import json
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,6 +24,7 @@ from nsbench.atomic import atomic_write_text
 from nsbench.config.checks import ConfigError
 from nsbench.metrics import COLUMNS
 
+log = logging.getLogger("nsbench")
 STATE_FILE = "trackers.json"
 EXTRA = 'pip install -e ".[tracking]"'
 # tracker name -> (the module of its sink, the library it needs)
@@ -36,7 +41,8 @@ class RunInfo:
     config_hash: str
     git_commit: str | None
     start: int            # the generation this process starts at (> 0 when resumed)
-    saved: dict | None    # what this sink stored in trackers.json last time (its run id), or None
+    saved: dict | None    # what this sink stored in trackers.json for this config, or None
+    superseded: bool      # the folder held another config's tracker runs: the sink starts afresh
 
     @property
     def name(self) -> str:
@@ -66,39 +72,63 @@ def check(cfg: dict) -> None:
             sink.check(opts)
 
 
-class Trackers:
-    """The trainer callback: opens every named sink, logs each generation's metrics.csv row to
-    each, and finishes them with the run's status (complete, interrupted or failed)."""
+def row_values(row: dict) -> dict:
+    """A metrics row as the sinks log it: every column of metrics.csv (None where the row lacks it)."""
+    return {k: row.get(k) for k in COLUMNS}
 
-    def __init__(self, cfg: dict, run_dir: Path, writer, config_hash: str, start: int):
+
+class Trackers:
+    """The trainer callback: opens every named sink, catches each up on the history it lacks, logs
+    each generation's metrics.csv row to each, and finishes them with the run's status."""
+
+    def __init__(self, cfg: dict, run_dir: Path, writer, config_hash: str, history: list[dict]):
         self.run_dir, self.writer = Path(run_dir), writer
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        state = self._read_state(config_hash)
-        self.sinks = {}
+        saved, superseded = self._read_state(config_hash)
+        self.sinks, self._kept = {}, dict(saved)  # a sink that does not start keeps its run id for next time
         for name, opts in selected(cfg).items():
-            info = RunInfo(self.run_dir, cfg, config_hash, writer.info.get("git_commit"), start, state.get(name))
-            self.sinks[name] = importlib.import_module(SINKS[name][0]).open_sink(opts, info)
+            info = RunInfo(self.run_dir, cfg, config_hash, writer.info.get("git_commit"), len(history),
+                           saved.get(name), superseded)
+            module = importlib.import_module(SINKS[name][0])
+            try:
+                self.sinks[name] = sink = module.open_sink(opts, info)
+            except Exception as exc:  # check() passed, so the store was there: the run goes on without it
+                log.warning(f"tracker {name} not started for {self.run_dir}: {type(exc).__name__}: {exc}")
+                continue
+            self._guard(name, lambda: [sink.log(r["generation"], row_values(r)) for r in history
+                                       if r["generation"] > sink.logged_through])
         self._save_state(config_hash)
 
-    def _read_state(self, config_hash: str) -> dict:
+    def _read_state(self, config_hash: str) -> tuple[dict, bool]:
         path = self.run_dir / STATE_FILE
         state = json.loads(path.read_text()) if path.exists() else {}
-        return state.get("sinks", {}) if state.get("config_hash") == config_hash else {}  # another config: new runs
+        if state and state.get("config_hash") != config_hash:
+            return {}, True  # another config ran here: its tracker runs are kept apart, new ones start
+        return state.get("sinks", {}), False
 
     def _save_state(self, config_hash: str) -> None:
-        state = {"config_hash": config_hash, "sinks": {n: s.state() for n, s in self.sinks.items()}}
+        state = {"config_hash": config_hash, "sinks": {**self._kept, **{n: s.state() for n, s in self.sinks.items()}}}
         atomic_write_text(self.run_dir / STATE_FILE, json.dumps(state, indent=2))
+
+    def _guard(self, name: str, action) -> None:
+        """Run one sink's action; a failure switches that sink off (with a warning), never the run."""
+        if name not in self.sinks:
+            return
+        try:
+            action()
+        except Exception as exc:  # a tracker is a spectator: the run goes on without it
+            log.warning(f"tracker {name} switched off for {self.run_dir}: {type(exc).__name__}: {exc}")
+            self.sinks.pop(name)
 
     def on_generation(self, record) -> None:
         row = self.writer.last_row
-        values = {k: row[k] for k in COLUMNS}
-        for sink in self.sinks.values():
+        for name, sink in list(self.sinks.items()):
             if row["generation"] > sink.logged_through:
-                sink.log(row["generation"], values)
+                self._guard(name, lambda: sink.log(row["generation"], row_values(row)))
 
     def finish(self, status: str) -> None:
         """status: complete (artifacts logged where the sink keeps them), interrupted or failed."""
         artifacts = [p for p in (self.run_dir / "learning_curve.png", self.run_dir / "metrics.csv",
                                  self.run_dir / "recording.rrd") if p.exists()] if status == "complete" else []
-        for sink in self.sinks.values():
-            sink.finish(status, artifacts)
+        for name, sink in list(self.sinks.items()):
+            self._guard(name, lambda: sink.finish(status, artifacts))

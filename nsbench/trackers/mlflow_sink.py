@@ -23,14 +23,27 @@ def default_uri(run_dir: Path) -> str:
 
 
 def check(opts: dict) -> None:
-    """An http(s) store must answer its /health within 5 s (MLflow's own client retries for minutes)."""
+    """The store a user names must answer before training: an http(s) server its /health within 5 s
+    (MLflow's own client retries for minutes), any other URI a query. The default (SQLite beside
+    the sweeps) is made on first use."""
     uri = opts.get("tracking_uri")
-    if uri and uri.startswith(("http://", "https://")):
+    if not uri:
+        return
+    if uri.startswith(("http://", "https://")):
         try:
             urllib.request.urlopen(uri.rstrip("/") + "/health", timeout=5).close()
         except OSError as exc:
             raise ConfigError(f"tracker.mlflow.tracking_uri={uri!r}: not reachable "
                               f"({getattr(exc, 'reason', exc)}); start the server or give another URI") from None
+        return
+    try:
+        _client(uri)
+    except Exception as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if "filesystem tracking backend" in str(exc):
+            first = ("MLflow 3 refuses a file store: give a database, e.g. sqlite:///results/mlflow.db (or set "
+                     "MLFLOW_ALLOW_FILE_STORE=true)")
+        raise ConfigError(f"tracker.mlflow.tracking_uri={uri!r}: cannot be opened ({first})") from None
 
 
 def _client(uri: str):
@@ -42,7 +55,9 @@ def _client(uri: str):
         logging.getLogger(name).setLevel(logging.WARNING)
 
     if not uri.startswith("sqlite:///"):
-        return MlflowClient(tracking_uri=uri)
+        client = MlflowClient(tracking_uri=uri)
+        client.search_experiments(max_results=1)
+        return client
     db = Path(uri.removeprefix("sqlite:///"))
     db.parent.mkdir(parents=True, exist_ok=True)
     with open(db.with_name(db.name + ".lock"), "w") as lock:  # the jobs of a sweep: one creates the tables
@@ -59,10 +74,12 @@ def open_sink(opts: dict, info):
 class MLflowSink:
     def __init__(self, opts: dict, info):
         saved = info.saved or {}
-        self.uri = saved.get("tracking_uri") or opts.get("tracking_uri") or default_uri(info.run_dir)
+        self.uri = opts.get("tracking_uri") or default_uri(info.run_dir)
         self.client = client = _client(self.uri)
         self.artifacts = bool(opts.get("artifacts", True))
-        run_id = saved.get("run_id")
+        run_id = saved.get("run_id") if saved.get("tracking_uri") == self.uri else None  # another store: a new run
+        if run_id is not None and not self._exists(run_id):
+            run_id = None  # the store lost it (a deleted database): a new run, caught up from the history
         if run_id is not None:  # resumed: the same MLflow run, from the step after its last
             client.update_run(run_id, status="RUNNING")
             history = client.get_metric_history(run_id, "generation")
@@ -73,6 +90,13 @@ class MLflowSink:
             self._log_params(run_id, info.config)
             self.logged_through = -1
         self.run_id = run_id
+
+    def _exists(self, run_id: str) -> bool:
+        try:
+            self.client.get_run(run_id)
+            return True
+        except Exception:
+            return False
 
     def _experiment(self, name: str, run_dir: Path) -> str:
         found = self.client.get_experiment_by_name(name)

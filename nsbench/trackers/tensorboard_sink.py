@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+from nsbench.trackers.folders import set_aside
+
 
 def open_sink(opts: dict, info):
     return TensorBoardSink(info.run_dir / opts["dir"], info)
@@ -14,13 +16,15 @@ class TensorBoardSink:
     def __init__(self, folder, info):
         from torch.utils.tensorboard import SummaryWriter  # needs the tensorboard package
 
-        # A resumed run re-runs the generations after its checkpoint: purge_step hides the events
-        # an earlier process wrote at or after it, so TensorBoard reads one value per step.
+        if info.superseded:
+            set_aside(folder)
         earlier = folder.exists() and any(folder.iterdir())
+        # Resumed: the generations after the checkpoint run again. purge_step hides the events an
+        # earlier process wrote from there on, so TensorBoard reads one value per step; those
+        # before it are taken as there (a folder without events gets the whole history).
         self.writer = SummaryWriter(str(folder), purge_step=info.start if earlier else None)
-        self.logged_through = info.start - 1
-        if not earlier:
-            self.writer.add_text("config_hash", info.config_hash, 0)
+        self.logged_through = info.start - 1 if earlier else -1
+        self.writer.add_text("config_hash", info.config_hash, max(info.start, 0))
 
     def state(self) -> dict:
         return {}

@@ -139,27 +139,86 @@ def test_a_run_interrupted_and_resumed_has_one_value_per_step_in_each_sink(tmp_p
     assert wandb_files.exit_codes(run_dir / "wandb", run_id) == [1, 0]  # one W&B run, interrupted then complete
 
 
-def test_a_sweep_is_one_experiment_and_one_group(tmp_path):
+def test_a_fleet_sweep_is_one_experiment_and_one_group_and_each_run_its_own(tmp_path):
+    """launcher=fleet steps every run in one process: each still gets its own tracker runs."""
     from mlflow.tracking import MlflowClient
 
     from nsbench.trackers import wandb_files
     from nsbench.trackers.mlflow_sink import default_uri
 
     sweep = tmp_path / "results" / "sweeps" / "mini" / "smoke"
-    run_cli("-m", "env=inverted_pendulum", "budget=smoke", "rerun=off", "quiet=true", "seed=0,1",
-            "tracker=[mlflow,wandb]", f"hydra.sweep.dir={sweep}")
+    run_cli("-m", "launcher=fleet", "env=inverted_pendulum", "budget=smoke", "rerun=off", "quiet=true", "seed=0,1",
+            "generations=4", ALL, f"hydra.sweep.dir={sweep}")
     points = sorted(p for p in sweep.iterdir() if (p / "run.json").exists())
     assert len(points) == 2
     client = MlflowClient(tracking_uri=default_uri(points[0]))
     runs = client.search_runs([client.get_experiment_by_name("mini_smoke").experiment_id])
     assert sorted(r.info.run_name for r in runs) == [p.name for p in points]
-    assert sorted(r.data.tags["seed"] for r in runs) == ["0", "1"]
+    assert sorted(r.data.tags["seed"] for r in runs) == ["0", "1"] and {r.info.status for r in runs} == {"FINISHED"}
     groups = set()
     for p in points:
-        run_id = json.loads((p / "trackers.json").read_text())["sinks"]["wandb"]["run_id"]
+        csv = pd.read_csv(p / "metrics.csv")
+        assert_equal_to_csv(tensorboard_values(p), csv, "tensorboard", float32=True)
+        assert_equal_to_csv(mlflow_values(p, "mini_smoke")[0], csv, "mlflow")
+        values, run_id = wandb_values(p)
+        assert_equal_to_csv(values, csv, "wandb")
         for path in wandb_files.run_files(p / "wandb", run_id):
             groups |= {r.run.run_group for r in wandb_files.records(path) if r.WhichOneof("record_type") == "run"}
     assert groups == {"mini_smoke"}
+
+
+def test_a_run_killed_and_resumed_has_every_generation_once_in_each_sink(tmp_path):
+    """SIGKILL: nothing finishes the sinks; the resumed run catches each up on what its checkpoint
+    holds and the sink lacks, and skips what the sink has."""
+    import os
+    import time
+
+    run_dir = tmp_path / "results" / "runs" / "killed"
+    args = ["env=inverted_pendulum", "budget=smoke", "rerun=off", "generations=40", "checkpoint_every=5", ALL,
+            f"hydra.run.dir={run_dir}"]
+    proc = subprocess.Popen([sys.executable, "-m", "nsbench", *args], cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.time() + 180
+    while time.time() < deadline:
+        rows = len(pd.read_csv(run_dir / "metrics.csv")) if (run_dir / "metrics.csv").exists() else 0
+        if (run_dir / "checkpoint.pt").exists() and rows >= 7:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert len(pd.read_csv(run_dir / "metrics.csv")) < 40, "the run finished before it could be killed"
+    run_cli(*args)
+    csv = pd.read_csv(run_dir / "metrics.csv")
+    assert list(csv["generation"]) == list(range(40))
+    steady = [c for c in COLUMNS if c not in TIMING]
+    assert_equal_to_csv(tensorboard_values(run_dir), csv, "tensorboard", steady, float32=True)
+    assert_equal_to_csv(mlflow_values(run_dir, "runs")[0], csv, "mlflow", steady)
+    assert_equal_to_csv(wandb_values(run_dir)[0], csv, "wandb", steady)
+
+
+def test_a_tracker_added_at_resume_gets_the_generations_before_it(tmp_path):
+    cfg = smoke_config(env="inverted_pendulum", generations=7, checkpoint_every=2)
+    run_dir = tmp_path / "results" / "runs" / "added"
+    with pytest.raises(Interrupted):
+        run(cfg, run_dir, extra_callbacks=[StopAfter(4)])
+    run({**cfg, "tracker": smoke_config(tracker="[tensorboard,mlflow,wandb]")["tracker"]}, run_dir)
+    csv = pd.read_csv(run_dir / "metrics.csv")
+    steady = [c for c in COLUMNS if c not in TIMING]
+    assert_equal_to_csv(tensorboard_values(run_dir), csv, "tensorboard", steady, float32=True)
+    assert_equal_to_csv(mlflow_values(run_dir, "runs")[0], csv, "mlflow", steady)
+    assert_equal_to_csv(wandb_values(run_dir)[0], csv, "wandb", steady)
+
+
+def test_another_config_in_the_same_folder_starts_new_tracker_runs_and_keeps_the_old(tmp_path):
+    run_dir = tmp_path / "results" / "runs" / "reused"
+    run(smoke_config(env="inverted_pendulum", tracker="[tensorboard,wandb]"), run_dir)
+    first = wandb_values(run_dir)[1]
+    run(smoke_config(env="inverted_pendulum", seed=3, tracker="[tensorboard,wandb]"), run_dir)
+    assert wandb_values(run_dir)[1] != first
+    assert (run_dir / "tb.superseded-1").is_dir() and (run_dir / "wandb.superseded-1").is_dir()
+    csv = pd.read_csv(run_dir / "metrics.csv")
+    assert_equal_to_csv(tensorboard_values(run_dir), csv, "tensorboard", float32=True)
+    assert_equal_to_csv(wandb_values(run_dir)[0], csv, "wandb")
 
 
 def test_a_missing_tracker_library_is_one_line_before_training(tmp_path):
@@ -182,6 +241,16 @@ def test_an_unreachable_mlflow_store_is_one_line_before_training(tmp_path):
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("nsbench: error: tracker.mlflow.tracking_uri='http://127.0.0.1:9': "
                                                    "not reachable")
+    assert not (run_dir / "metrics.csv").exists()
+
+
+def test_a_store_that_cannot_be_opened_is_one_line_before_training(tmp_path):
+    run_dir = tmp_path / "r"
+    proc = run_cli("budget=smoke", "rerun=off", "tracker=[mlflow]", f"tracker.mlflow.tracking_uri={tmp_path / 'mlruns'}",
+                   f"hydra.run.dir={run_dir}", check=False)
+    assert proc.returncode == 2
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "cannot be opened (MLflow 3 refuses a file store: give a database, e.g. sqlite:///" in lines[0]
     assert not (run_dir / "metrics.csv").exists()
 
 
