@@ -83,7 +83,7 @@ def assert_equal_to_csv(got: dict, csv: pd.DataFrame, sink: str, columns=COLUMNS
 
 def test_every_sink_holds_every_metric_of_metrics_csv_at_every_generation(tmp_path):
     run_dir = tmp_path / "results" / "runs" / "one"
-    run_cli("env=inverted_pendulum", "budget=smoke", "rerun=off", "generations=4", ALL, f"hydra.run.dir={run_dir}")
+    run_cli("env=inverted_pendulum", "budget=smoke", "rerun=save", "generations=4", ALL, f"hydra.run.dir={run_dir}")
     csv = pd.read_csv(run_dir / "metrics.csv")
     assert_equal_to_csv(tensorboard_values(run_dir), csv, "tensorboard", float32=True)  # TensorBoard keeps float32
     values, ml_run = mlflow_values(run_dir, "runs")
@@ -97,7 +97,7 @@ def test_every_sink_holds_every_metric_of_metrics_csv_at_every_generation(tmp_pa
     from nsbench.trackers.mlflow_sink import default_uri
 
     artifacts = {a.path for a in MlflowClient(default_uri(run_dir)).list_artifacts(ml_run.info.run_id)}
-    assert {"learning_curve.png", "metrics.csv"} <= artifacts
+    assert {"learning_curve.png", "metrics.csv", "recording.rrd"} <= artifacts
     values, run_id = wandb_values(run_dir)
     assert_equal_to_csv(values, csv, "wandb")
     from nsbench.trackers import wandb_files
