@@ -48,3 +48,18 @@ def test_the_trainer_gives_each_episode_its_own_reset_and_noise_seeds():
     assert len(set(resets.tolist())) == resets.size == 3 * 7
     assert len(set(noises.tolist())) == noises.size
     assert not set(resets.tolist()) & set(noises.tolist())
+
+
+def test_stream_numbers_never_move_so_old_seeds_reproduce_old_runs():
+    assert (seeding.PERTURBATION, seeding.ENV_RESET, seeding.ACTION_NOISE, seeding.LAYER_CHOICE,
+            seeding.POLICY_INIT, seeding.NOVELTY_MODEL, seeding.CENTRE) == (0, 1, 2, 3, 4, 5, 2**31 - 1)
+
+
+def test_every_stream_is_numpys_seed_sequence_of_its_cell():
+    cell = (11, 3, 7, seeding.ACTION_NOISE)
+    want = np.random.default_rng(np.random.SeedSequence(list(cell))).normal(size=4)
+    np.testing.assert_array_equal(seeding.rng(*cell).normal(size=4), want)
+    assert seeding.int_seed(*cell) == int(np.random.SeedSequence(list(cell)).generate_state(1, dtype=np.uint32)[0])
+    s = seeding.member_seeds(11, 3, 4, seeding.ACTION_NOISE)
+    assert s.dtype == np.int64
+    assert s.tolist() == [seeding.int_seed(11, 3, i, seeding.ACTION_NOISE) for i in (0, 1, 2, 3, seeding.CENTRE)]
