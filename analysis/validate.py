@@ -89,4 +89,21 @@ def make(metrics, reference=None):
         ax.legend(fontsize=7)
     fig.suptitle("Does nsbench reproduce the reference code? Mean over runs, band: min-max over runs", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.97))
-    return fig, pd.DataFrame(rows)
+    return fig, inside_logs_range(pd.DataFrame(rows))
+
+
+def inside_logs_range(table: pd.DataFrame) -> pd.DataFrame:
+    """Each nsbench row with `in_logs_range`: whether its mean lies within the min-max of the
+    authors' logged runs at the same task, method and iteration (empty where they logged none)."""
+    if table.empty:
+        return table.assign(in_logs_range=pd.Series(dtype=object))
+    logs = table[table["source"] == "logs"].set_index(["env", "method", "iteration"])[["min", "max"]]
+    keys = list(zip(table["env"], table["method"], table["iteration"]))
+    flags = []
+    for key, source, mean in zip(keys, table["source"], table["mean"]):
+        if source == "logs" or key not in logs.index:
+            flags.append("")
+        else:
+            lo, hi = logs.loc[key, "min"], logs.loc[key, "max"]
+            flags.append("yes" if lo <= mean <= hi else "no")
+    return table.assign(in_logs_range=flags)

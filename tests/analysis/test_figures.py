@@ -93,6 +93,13 @@ def test_validation_figure_puts_both_variants_beside_the_authors_logs():
     at100 = table[table["iteration"] == 100].set_index("source")
     assert at100.loc["paper", "mean"] == pytest.approx(10.5) and at100.loc["authors", "mean"] == pytest.approx(30.5)
     assert (at100.loc["logs", "min"], at100.loc["logs", "max"], at100.loc["logs", "n_runs"]) == (50.0, 52.0, 3)
+    # each nsbench row says whether its mean is inside the logged runs' range: 10.5 and 30.5 are not
+    assert (at100.loc["paper", "in_logs_range"], at100.loc["authors", "in_logs_range"]) == ("no", "no")
+    assert at100.loc["logs", "in_logs_range"] == ""
+    inside = validate.inside_logs_range(pd.DataFrame([
+        {"env": "t", "method": "es", "iteration": 1, "source": s, "mean": m, "min": lo, "max": hi}
+        for s, m, lo, hi in (("logs", 5.0, 4.0, 6.0), ("paper", 4.0, 0.0, 9.0), ("authors", 6.5, 6.0, 7.0))]))
+    assert inside["in_logs_range"].tolist() == ["", "yes", "no"]  # the range's ends count as inside
     labels = [ln.get_label() for ln in fig.axes[0].get_lines()]
     assert any("variant=paper" in s for s in labels) and any("variant=authors" in s for s in labels)
 
