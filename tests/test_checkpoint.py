@@ -118,3 +118,12 @@ def test_a_resume_restores_every_stateful_part(tmp_path, over):
     resumed.load_state_dict(checkpoint.load(tmp_path / "checkpoint.pt"))
     assert len(resumed.history) == 2
     np.testing.assert_equal(strip(resumed.run()), strip(whole))
+
+
+def test_a_complete_run_discards_its_checkpoint(tmp_path):
+    writer = CheckpointWriter(_Trainer([1.0]), tmp_path, every=2, config_hash="aaaa")
+    writer.on_generation(_Record())
+    assert writer.path.exists()
+    writer.discard()
+    assert not writer.path.exists()
+    writer.discard()  # twice is fine: nothing left to remove

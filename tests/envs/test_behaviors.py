@@ -130,3 +130,36 @@ def test_early_stop_return_ends_episodes_and_the_authors_sampling_gives_l_points
     out = ev.run(np.zeros((3, ev.policy.n_params)), [1, 2, 3])
     assert out.steps.tolist() == [3, 3, 3] and out.returns.tolist() == [3.0, 3.0, 3.0]
     assert out.behaviors.shape == (3, 5 * 4)
+
+
+def test_a_registered_bc_and_trace_are_what_the_evaluator_and_plots_read():
+    """What a user's own BC (docs/manual/extending.md) gets: its function, dimension, start,
+    kinematic flag, slide axes and labels, padded to one per dimension."""
+    from nsbench.envs import behaviors
+
+    model = IP.make().unwrapped.model
+    try:
+        @behaviors.register_bc("test_first_two", dim=lambda m: 3, labels=lambda m: ["cart"], slides="x")
+        def first_two(qpos, start):
+            return qpos[..., :2]
+
+        @behaviors.register_trace("test_trace", labels=("u", "v"))
+        def trace(qpos):
+            return qpos[..., :2]
+
+        bc = BC_FUNCTIONS["test_first_two"]
+        assert bc.fn is first_two and bc.dim(model) == 3 and bc.kinematic is False and bc.slides == "x"
+        assert bc.labels(model) == ["cart", "BC dim 1", "BC dim 2"]
+        assert bc.start(np.zeros((2, 2))) is None  # no start: the BC needs none
+        assert behaviors.TRACE_FUNCTIONS["test_trace"] is trace and behaviors.TRACE_LABELS["test_trace"] == ("u", "v")
+        plain = behaviors.BehaviorFn(first_two, lambda m: 2)
+        assert plain.labels(model) == ["BC dim 0", "BC dim 1"] and plain.problem(model) is None
+    finally:
+        BC_FUNCTIONS.pop("test_first_two", None)
+        behaviors.TRACE_FUNCTIONS.pop("test_trace", None)
+        behaviors.TRACE_LABELS.pop("test_trace", None)
+
+
+def test_joint_labels_name_slides_in_metres_and_hinges_in_radians():
+    model = IP.make().unwrapped.model
+    assert BC_FUNCTIONS["joint_positions"].labels(model) == ["slider position (m)", "hinge angle (rad)"]

@@ -61,3 +61,28 @@ def test_evaluator_parity_returns_and_behaviours(gym_id):
     np.testing.assert_allclose(b.behaviors, a.behaviors, rtol=1e-8, atol=1e-8)
     np.testing.assert_array_equal(b.steps, a.steps)
     np.testing.assert_allclose(b.traces, a.traces, rtol=1e-8, atol=1e-8)
+
+
+def test_the_members_states_replay_each_members_episode_elsewhere():
+    """MuJoCoVecEnv.state (the bench's floor replays members from it): each row, loaded into a
+    plain MjData, steps on exactly as that member does in the batch."""
+    import mujoco
+
+    task = spec("Hopper-v5")
+    fast = MuJoCoVecEnv(task, 3)
+    fast.reset([1, 2, 3])
+    rng = np.random.default_rng(2)
+    idx = np.arange(3)
+    fast.step(idx, rng.uniform(-1, 1, size=(3, 3)))
+    rows = fast.state()
+    assert rows.shape == (3, mujoco.mj_stateSize(fast.model, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+    actions = rng.uniform(-1, 1, size=(3, 3))
+    fast.step(idx, actions)
+    for i in range(3):
+        data = mujoco.MjData(fast.model)
+        mujoco.mj_setState(fast.model, data, rows[i], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        data.ctrl[:] = actions[i]
+        mujoco.mj_step(fast.model, data, nstep=fast.frame_skip)
+        np.testing.assert_allclose(data.qpos, fast.qpos(idx)[i], rtol=0, atol=1e-12)
+    time_only = fast.state(mujoco.mjtState.mjSTATE_TIME)
+    assert time_only.shape == (3, 1) and np.all(time_only > 0)

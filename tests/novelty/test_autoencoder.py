@@ -169,3 +169,12 @@ def test_the_authors_archive_order_on_a_hand_made_generation():
     interleaved = AENovelty(2, hidden=(2,), archive_size=10)
     interleaved.add(gen)
     assert interleaved.archive_data()[:, 0].tolist() == [0.0, 1.0, 2.0, 3.0, 9.0]
+
+
+def test_calling_the_model_reconstructs_through_its_sparse_code():
+    torch.manual_seed(1)
+    ae = KSparseAutoencoder(6, (10,), 0.5, mask="authors").double()
+    x = torch.randn(4, 6, dtype=torch.float64)
+    assert torch.equal(ae(x), ae.decode(ae.encode(x)))
+    assert torch.equal(ae(x, batch_union=True), ae.decode(ae.encode(x, batch_union=True)))
+    assert not torch.equal(ae(x, batch_union=True), ae(x))  # the union keeps more units

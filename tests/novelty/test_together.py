@@ -126,3 +126,34 @@ def test_stacked_equals_alone_bit_for_bit_at_the_papers_sizes_and_several_fleet_
                 a.add(b)
                 t.add(b)
             assert [a.update() for a in alone] == update_together(together)
+
+
+def test_a_fleets_generation_step_is_each_scorers_score_add_update():
+    """step_together (launcher=fleet) does what Trainer.novelty_step does for one run: score the
+    population against the archive, archive population and centre, train the model."""
+    from nsbench.novelty.together import step_together
+
+    alone, together = _fleet(), _fleet()
+    rng = np.random.default_rng(5)
+    for g in range(3):
+        behaviors = [rng.normal(size=(POP + 1, DIM)) for _ in alone]
+        want = []
+        for scorer, rows in zip(alone, behaviors):
+            novelty = scorer.score(rows[:POP])
+            scorer.add(rows)
+            want.append((novelty, scorer.update()))
+        got = step_together(together, [b[:POP] for b in behaviors], behaviors)
+        assert _equal(got, want), f"generation {g}"
+    for a, t in zip(alone, together):
+        assert _equal(_state(a), _state(t))
+
+
+def test_the_package_loads_each_scorer_on_first_use_and_names_what_it_lacks():
+    import nsbench.novelty as novelty
+    from nsbench.novelty import autoencoder, base, knn
+
+    assert (novelty.AENovelty, novelty.KSparseAutoencoder, novelty.KNNNovelty, novelty.NoNovelty,
+            novelty.NoveltyScorer) == (autoencoder.AENovelty, autoencoder.KSparseAutoencoder, knn.KNNNovelty,
+                                       base.NoNovelty, base.NoveltyScorer)
+    with pytest.raises(AttributeError, match=r"^module 'nsbench.novelty' has no attribute 'GANNovelty'$"):
+        novelty.GANNovelty
