@@ -34,12 +34,10 @@ class Adam:
         self.t = 0
 
     def step(self, grad: np.ndarray) -> np.ndarray:
-        if self.m is None:
-            self.m, self.v = np.zeros_like(grad), np.zeros_like(grad)
         b1, b2 = self.betas
         self.t += 1
-        self.m = b1 * self.m + (1 - b1) * grad
-        self.v = b2 * self.v + (1 - b2) * grad**2
+        self.m = b1 * (0.0 if self.m is None else self.m) + (1 - b1) * grad  # the moments start at zero
+        self.v = b2 * (0.0 if self.v is None else self.v) + (1 - b2) * grad**2
         m_hat = self.m / (1 - b1**self.t)
         v_hat = self.v / (1 - b2**self.t)
         return self.lr * m_hat / (np.sqrt(v_hat) + self.eps)
@@ -50,8 +48,8 @@ class Adam:
 
     def load_state_dict(self, state: dict) -> None:
         self.t = int(state["t"])
-        self.m = None if state["m"] is None else np.asarray(state["m"], dtype=np.float64).copy()
-        self.v = None if state["v"] is None else np.asarray(state["v"], dtype=np.float64).copy()
+        self.m = None if state["m"] is None else np.array(state["m"])  # copies
+        self.v = None if state["v"] is None else np.array(state["v"])
 
 
 OPTIMIZERS = {"sgd": SGD, "adam": Adam}

@@ -127,3 +127,18 @@ def test_a_complete_run_discards_its_checkpoint(tmp_path):
     writer.discard()
     assert not writer.path.exists()
     writer.discard()  # twice is fine: nothing left to remove
+
+
+def test_a_checkpoint_is_written_every_k_generations_and_never_with_zero(tmp_path):
+    written = []
+    for every in (3, 0):
+        writer = CheckpointWriter(_Trainer([1.0]), tmp_path, every=every, config_hash="aaaa")
+        for g in range(6):
+            record = _Record()
+            record.generation = g
+            writer.on_generation(record)
+            if writer.path.exists():
+                written.append((every, g))
+                writer.path.unlink()  # so the next write is seen
+    assert written == [(3, 2), (3, 5)]  # after generations 3 and 6; every=0: never
+    assert not CheckpointWriter(_Trainer([0.0]), tmp_path, every=2, config_hash="aaaa").resume()

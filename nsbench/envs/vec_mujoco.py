@@ -55,7 +55,7 @@ class InvertedDoublePendulumV5(Kernel):
 
     def observe(self, q, v, ex, xp=np):
         return xp.concatenate([q[:, :1], xp.sin(q[:, 1:]), xp.cos(q[:, 1:]), xp.clip(v, -10, 10),
-                               xp.clip(ex[:, 3:4], -10, 10)], axis=1)
+                               xp.clip(ex[:, 3:], -10, 10)], axis=1)  # ex's last column: qfrc_constraint[0]
 
     def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
         x, y = ex[:, 0], ex[:, 2]
@@ -105,7 +105,7 @@ class PointMazeV0(Kernel):
         return xp.concatenate([q, v], axis=1)
 
     def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
-        return point_maze.outcome(q, xp)
+        return point_maze.outcome(q, xp)  # pragma: no mutate (xp is numpy here; tests/envs/test_mjx.py runs it with jax.numpy)
 
 
 KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5": InvertedDoublePendulumV5,

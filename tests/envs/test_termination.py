@@ -93,3 +93,14 @@ def test_the_probes_straddle_hoppers_height_limit():
     by_label = {label: (q, v) for label, q, v in states("Hopper-v5", env)}
     assert gym_terminated(_reset("Hopper-v5"), *by_label["z = 0.7-1e-06"])
     assert not gym_terminated(_reset("Hopper-v5"), *by_label["z = 0.7+1e-06"])
+
+
+def test_the_double_pendulums_tip_at_exactly_height_one_terminates_as_gymnasium_says():
+    """inverted_double_pendulum_v5.py: terminated = bool(y <= 1), with y the tip site's height;
+    no physical state lands on 1.0 exactly, so the kernel is handed the tip's height directly."""
+    kernel = KERNELS["InvertedDoublePendulum-v5"]()
+    q, v = np.zeros((3, 3)), np.zeros((3, 3))
+    ex = np.array([[0.0, 0.0, y, 0.0] for y in (1.0 - 1e-12, 1.0, 1.0 + 1e-12)])
+    reward, term = kernel.outcome(q, v, ex, q[:, 0], np.zeros((3, 1)), 0.05, None)
+    assert term.tolist() == [True, True, False]
+    np.testing.assert_allclose(reward, [-1.0, -1.0, 9.0], atol=1e-9)  # the alive bonus only while healthy
