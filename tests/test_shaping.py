@@ -40,7 +40,7 @@ def test_authors_ranks_give_ties_the_rank_of_their_last_occurrence():
     # take 1/2 (the dict's last write), computed in float32 as theirs was
     got = authors_centred_ranks(np.array([3.0, 1.0, 3.0, 2.0]))
     want = np.array([3, 0, 3, 1], dtype=np.float32) / np.float32(3) - np.float32(0.5)
-    assert got.tolist() == want.astype(np.float64).tolist()
+    assert got.tolist() == want.astype(np.float64).tolist() and got.dtype == np.float64
     # their member order (+eps members first) gives every member the same rank: under a stable
     # sort a tie's last occurrence holds its highest rank in any order
     x = np.array([3.0, 1.0, 3.0, 2.0, 1.0, 3.0])

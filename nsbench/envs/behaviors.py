@@ -149,7 +149,7 @@ def authors_com_offset_sq(qpos, start, kin):
 def _pendulum_bodies(model):
     import mujoco
 
-    return [b for b in PENDULUM_BODIES if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0]
+    return [b for b in PENDULUM_BODIES if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) != -1]  # -1: absent
 
 
 @register_bc("authors_body_origins_xy", dim=lambda model: 2 * len(_pendulum_bodies(model)), kinematic=True,

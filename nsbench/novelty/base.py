@@ -37,7 +37,7 @@ class NoNovelty:
     def score(self, behaviors: np.ndarray) -> np.ndarray:
         return np.zeros(len(behaviors))
 
-    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
+    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:  # pragma: no mutate (nothing kept either way)
         pass
 
     def update(self) -> None:

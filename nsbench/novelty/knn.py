@@ -54,8 +54,8 @@ class KNNNovelty:
         window, seen, out = self.archive.ordered(), self.seen, np.zeros(len(q))
         for i in mirrored_order(len(q)):
             if not (self.zero_until_k and seen <= self.k):
-                out[i] = self._mean_distance(q[i : i + 1], window)[0]
-            window = np.vstack([window, q[i : i + 1]])[-self.archive.capacity :]
+                out[i] = self._mean_distance(q[None, i], window)[0]
+            window = np.vstack([window, q[None, i]])[-self.archive.capacity :]
             seen += 1
         return out
 

@@ -163,3 +163,19 @@ def test_a_registered_bc_and_trace_are_what_the_evaluator_and_plots_read():
 def test_joint_labels_name_slides_in_metres_and_hinges_in_radians():
     model = IP.make().unwrapped.model
     assert BC_FUNCTIONS["joint_positions"].labels(model) == ["slider position (m)", "hinge angle (rad)"]
+
+
+def test_an_episode_too_short_for_a_trajectory_samples_step_zero_as_integers():
+    from nsbench.envs.behaviors import episode_sample_steps
+
+    got = episode_sample_steps(1, 4)
+    assert got.tolist() == [0, 0, 0, 0] and np.issubdtype(got.dtype, np.integer)  # used as indices
+    assert np.issubdtype(episode_sample_steps(50, 4).dtype, np.integer)
+
+
+def test_pendulum_bodies_are_those_the_model_has():
+    from nsbench.envs.behaviors import PENDULUM_BODIES, _pendulum_bodies
+
+    single = _pendulum_bodies(IP.make().unwrapped.model)
+    double = _pendulum_bodies(TaskSpec("idp", "InvertedDoublePendulum-v5", 1000, "joint_positions").make().unwrapped.model)
+    assert set(single) < set(double) <= set(PENDULUM_BODIES) and len(double) == len(single) + 1

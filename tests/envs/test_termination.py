@@ -104,3 +104,13 @@ def test_the_double_pendulums_tip_at_exactly_height_one_terminates_as_gymnasium_
     reward, term = kernel.outcome(q, v, ex, q[:, 0], np.zeros((3, 1)), 0.05, None)
     assert term.tolist() == [True, True, False]
     np.testing.assert_allclose(reward, [-1.0, -1.0, 9.0], atol=1e-9)  # the alive bonus only while healthy
+
+
+def test_the_pendulums_limits_are_judged_per_member_and_strictly_beyond_0_2():
+    """inverted_pendulum_v5.py: terminated = not isfinite(obs).all() or |obs[1]| > 0.2, per member."""
+    kernel = KERNELS["InvertedPendulum-v5"]()
+    obs = np.array([[0.0, 0.2, 0.0, 0.0], [0.0, -0.2, 0.0, 0.0], [0.0, 0.2 + 1e-12, 0.0, 0.0],
+                    [0.0, 0.0, np.nan, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    q = np.zeros((5, 2))
+    _, term = kernel.outcome(q, q, None, q[:, 0], np.zeros((5, 1)), 0.04, obs)
+    assert term.tolist() == [False, False, True, True, False]  # a NaN ends its own member's episode only

@@ -98,3 +98,26 @@ def test_the_authors_order_when_the_centre_comes_after_the_update():
     knn.add(np.array([[1.0], [5.0], [2.0], [10.0]]), centre=False)  # +0, -0, +1, -1
     knn.add(np.array([[7.0]]), centre=True)
     assert knn.archive.ordered().ravel().tolist() == [1.0, 2.0, 5.0, 10.0, 7.0] and knn.seen == 5
+
+
+def test_sequential_scoring_counts_each_member_archived_before_the_next():
+    """k = 3 from an empty archive: the first four members scored (+eps first) see at most 3
+    behaviours ever archived and score 0; the fifth and sixth see 4 and 5 and score."""
+    knn = KNNNovelty(1, k=3, archive_size=10, sequential=True, zero_until_k=True)
+    q = np.array([[0.0], [10.0], [1.0], [20.0], [3.0], [40.0]])  # order scored: 0, 1, 3, 10, 20, 40
+    got = knn.score(q)
+    assert got[[0, 2, 4, 1]].tolist() == [0.0, 0.0, 0.0, 0.0]
+    assert got[3] == pytest.approx(np.mean([20 - 10, 20 - 3, 20 - 1]))   # 20 against {0, 1, 3, 10}
+    assert got[5] == pytest.approx(np.mean([40 - 20, 40 - 10, 40 - 3]))   # 40 against {0, 1, 3, 10, 20}
+    assert knn.seen == 0  # scoring archives nothing: add() does
+
+
+def test_a_checkpoint_written_before_the_count_existed_counts_its_archive():
+    knn = KNNNovelty(1, k=1, archive_size=5)
+    knn.add(np.array([[0.0], [1.0], [2.0]]))
+    state = knn.state_dict()
+    assert state["seen"] == 3
+    old = {k: v for k, v in state.items() if k != "seen"}
+    again = KNNNovelty(1, k=1, archive_size=5)
+    again.load_state_dict(old)
+    assert again.seen == 3 and again.archive.ordered().ravel().tolist() == [0.0, 1.0, 2.0]
