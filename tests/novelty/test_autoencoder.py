@@ -178,3 +178,16 @@ def test_calling_the_model_reconstructs_through_its_sparse_code():
     assert torch.equal(ae(x), ae.decode(ae.encode(x)))
     assert torch.equal(ae(x, batch_union=True), ae.decode(ae.encode(x, batch_union=True)))
     assert not torch.equal(ae(x, batch_union=True), ae(x))  # the union keeps more units
+
+
+def test_a_checkpoint_that_named_the_archive_buffer_still_loads():
+    """Checkpoints of earlier releases called the AE's archive "buffer"."""
+    ae = AENovelty(4, hidden=(6,), sparsity=0.5, archive_size=10, batch_size=4, seed=0)
+    rows = np.random.default_rng(0).normal(size=(7, 4))
+    ae.add(rows)
+    state = ae.state_dict()
+    old = {("buffer" if k == "archive" else k): v for k, v in state.items()}
+    again = AENovelty(4, hidden=(6,), sparsity=0.5, archive_size=10, batch_size=4, seed=0)
+    again.load_state_dict(old)
+    np.testing.assert_array_equal(again.archive.ordered(), ae.archive.ordered())
+    np.testing.assert_array_equal(again.score(rows), ae.score(rows))

@@ -121,3 +121,23 @@ def test_a_checkpoint_written_before_the_count_existed_counts_its_archive():
     again = KNNNovelty(1, k=1, archive_size=5)
     again.load_state_dict(old)
     assert again.seen == 3 and again.archive.ordered().ravel().tolist() == [0.0, 1.0, 2.0]
+
+
+def test_float32_behaviours_score_as_their_float64_values():
+    rng = np.random.default_rng(3)
+    archive, q = rng.normal(size=(40, 6)) * 1000, rng.normal(size=(5, 6)).astype(np.float32) * 1000
+    knn = KNNNovelty(6, k=4, archive_size=50)
+    knn.add(archive)
+    np.testing.assert_allclose(knn.score(q), brute_force(q.astype(np.float64), archive, 4, False), rtol=1e-12)
+
+
+def test_a_behaviour_already_archived_is_at_distance_zero_never_nan():
+    """|q|^2 + |a|^2 - 2 q.a rounds below 0 for about one vector in five: clipped to 0, not
+    sqrt'ed into NaN (and rounding up leaves a distance far below the vector's own size)."""
+    rng = np.random.default_rng(1)
+    points = rng.normal(size=(200, 7)) * rng.uniform(0.1, 100, size=(200, 1))
+    for x in points:
+        knn = KNNNovelty(7, k=1, archive_size=1)
+        knn.add(x[None])
+        got = knn.score(x[None])[0]
+        assert 0.0 <= got <= 1e-6 * np.linalg.norm(x)
