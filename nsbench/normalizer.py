@@ -53,4 +53,4 @@ class NoNormalizer:
 
 def _array(x) -> np.ndarray:
     """A checkpoint's array (a torch tensor once loaded) as a numpy copy."""
-    return np.array(x.numpy() if hasattr(x, "numpy") else x, dtype=np.float64)
+    return np.array(x.numpy() if hasattr(x, "numpy") else x)  # the sums were saved as float64
