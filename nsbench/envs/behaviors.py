@@ -44,7 +44,8 @@ class BehaviorFn:
         have = []
         for j in range(min(model.njnt, len(self.slides))):
             kind = mujoco.mjtJoint(int(model.jnt_type[j])).name.removeprefix("mjJNT_").lower()
-            axis = next((a for a, v in AXES.items() if np.allclose(model.jnt_axis[j], v)), str(list(model.jnt_axis[j])))
+            axis = next((a for a, v in AXES.items() if np.allclose(model.jnt_axis[j], v)),
+                        "(" + ", ".join(f"{c:g}" for c in model.jnt_axis[j]) + ")")
             name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint {j}"
             have.append((int(model.jnt_qposadr[j]), kind, axis, name))
         fits = len(have) == len(self.slides) and all(

@@ -179,3 +179,29 @@ def test_pendulum_bodies_are_those_the_model_has():
     single = _pendulum_bodies(IP.make().unwrapped.model)
     double = _pendulum_bodies(TaskSpec("idp", "InvertedDoublePendulum-v5", 1000, "joint_positions").make().unwrapped.model)
     assert set(single) < set(double) <= set(PENDULUM_BODIES) and len(double) == len(single) + 1
+
+
+def _model(joints: str):
+    import mujoco
+
+    return mujoco.MjModel.from_xml_string(f"<mujoco><worldbody><body>{joints}<geom size='0.1'/></body>"
+                                          "</worldbody></mujoco>")
+
+
+def test_a_bc_reading_slide_joints_says_what_the_model_has_instead():
+    bc = BC_FUNCTIONS["forward_offset_xz"]  # reads qpos[0:2] as slides along x and z
+    hopper = TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz").make().unwrapped.model
+    assert bc.problem(hopper) is None
+    assert bc.problem(IP.make().unwrapped.model) == ("reads qpos[0] a slide along x, qpos[1] a slide along z; this "
+                                                    "model has qpos[0] slider: a slide along x, qpos[1] hinge: a "
+                                                    "hinge along y")
+    odd = _model("<joint type='slide' axis='1 1 0'/><joint name='up' type='slide' axis='0 0 1'/>")
+    assert bc.problem(odd) == ("reads qpos[0] a slide along x, qpos[1] a slide along z; this model has qpos[0] "
+                               "joint 0: a slide along (0.707107, 0.707107, 0), qpos[1] up: a "
+                               "slide along z")
+    free = _model("<freejoint name='root'/>")
+    assert bc.problem(free).endswith("this model has qpos[0] root: a free")
+    assert bc.problem(_model("")).endswith("this model has no joints")
+    one = _model("<joint name='x' type='slide' axis='1 0 0'/>")
+    assert bc.problem(one).endswith("this model has qpos[0] x: a slide along x")  # one slide of the two
+    assert BC_FUNCTIONS["joint_positions"].problem(free) is None  # reads no slides: fits any model
