@@ -90,10 +90,10 @@ class HopperV5(Kernel):
 
     def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
         z, angle = q[:, 1], q[:, 2]
-        state = xp.concatenate([q, v], axis=1)[:, 2:]
+        state = xp.concatenate([q, v], axis=1)[:, 2:]  # pragma: no mutate (3: alike: qpos[2] is held to +-0.2 below)
         healthy = (xp.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < xp.inf)
                    & (-0.2 < angle) & (angle < 0.2))
-        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)
+        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)  # pragma: no mutate (healthy / 1.0 alike)
         return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
 
 

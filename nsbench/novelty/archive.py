@@ -53,6 +53,6 @@ class FirstArchive(FIFOArchive):
     AENovelty.py _add_behaviors), frozen once full. A defect, kept as an option."""
 
     def add(self, rows: np.ndarray) -> None:
-        rows = np.asarray(rows, dtype=np.float64).reshape(-1, self.dim)[: self.capacity - self._count]
+        rows = np.asarray(rows).reshape(-1, self.dim)[: self.capacity - self._count]  # pragma: no mutate (-2 alike)
         self._buf[self._count : self._count + len(rows)] = rows
         self._count += len(rows)

@@ -48,6 +48,9 @@ def states(gym_id, env):
             out += [at(f"z = 0.7{side:+g}", [(1, 0.7 + side)]),
                     at(f"angle = 0.2{side:+g}", [(2, 0.2 + side)]), at(f"angle = -0.2{side:+g}", [(2, -0.2 + side)]),
                     at(f"qpos[3] = 100{side:+g}", [(3, 100 + side)]), at(f"qvel[4] = -100{side:+g}", (), [(4, -100 + side)])]
+        # exactly at each limit (every limit is strict in gymnasium), and z beyond any height
+        out += [at("z = 0.7", [(1, 0.7)]), at("angle = 0.2", [(2, 0.2)]), at("angle = -0.2", [(2, -0.2)]),
+                at("qpos[3] = 100", [(3, 100.0)]), at("qvel[4] = -100", (), [(4, -100.0)]), at("z = inf", [(1, np.inf)])]
     elif gym_id == "InvertedPendulum-v5":  # |pole angle| <= 0.2, finite observation
         for side in (-EPS, EPS):
             out += [at(f"angle = 0.2{side:+g}", [(1, 0.2 + side)]), at(f"angle = -0.2{side:+g}", [(1, -0.2 + side)])]
@@ -114,3 +117,15 @@ def test_the_pendulums_limits_are_judged_per_member_and_strictly_beyond_0_2():
     q = np.zeros((5, 2))
     _, term = kernel.outcome(q, q, None, q[:, 0], np.zeros((5, 1)), 0.04, obs)
     assert term.tolist() == [False, False, True, True, False]  # a NaN ends its own member's episode only
+
+
+def test_hoppers_health_is_judged_per_member_and_its_velocities_observed_clipped_at_10():
+    kernel = KERNELS["Hopper-v5"]()
+    q = np.zeros((2, 6))
+    q[:, 1] = 1.25
+    v = np.zeros((2, 6))
+    v[1, 3] = 150.0  # the second member's state leaves [-100, 100]
+    _, term = kernel.outcome(q, v, None, q[:, 0], np.zeros((2, 3)), 0.008, None)
+    assert term.tolist() == [False, True]
+    v = np.array([[-20.0, -10.5, -10.0, 9.5, 10.5, 20.0]])
+    np.testing.assert_array_equal(kernel.observe(np.zeros((1, 6)), v, None)[0, 5:], [-10, -10, -10, 9.5, 10, 10])
