@@ -105,3 +105,15 @@ def test_one_layer_update_steps_only_the_drawn_layer():
         es.tell(eps, np.array([0.5, -0.5, 0.2, -0.2]))
         moved = np.flatnonzero(es.theta != before).tolist()
         assert moved in ([0, 1, 2], [3, 4])
+
+
+def test_the_drawn_layer_comes_from_its_own_stream_cell_so_old_seeds_draw_the_same_layers():
+    """seeding: (seed, generation, member 0, LAYER_CHOICE); a published run's layer sequence
+    depends on that cell and nothing else."""
+    from nsbench import seeding
+
+    slices = [slice(0, 2), slice(2, 3), slice(3, 5), slice(5, 6)]
+    es = ES(np.zeros(6), seed=4, population=4, update="one_layer", layer_slices=slices)
+    for g in range(12):
+        want = slices[seeding.rng(4, g, 0, seeding.LAYER_CHOICE).integers(4)]
+        assert np.flatnonzero(es.layer_mask(g)).tolist() == list(range(want.start, want.stop))

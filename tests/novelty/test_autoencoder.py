@@ -191,3 +191,13 @@ def test_a_checkpoint_that_named_the_archive_buffer_still_loads():
     again.load_state_dict(old)
     np.testing.assert_array_equal(again.archive.ordered(), ae.archive.ordered())
     np.testing.assert_array_equal(again.score(rows), ae.score(rows))
+
+
+def test_a_saved_state_does_not_move_when_the_model_trains_on():
+    ae = AENovelty(4, hidden=(6,), sparsity=0.5, archive_size=20, batch_size=4, seed=0)
+    ae.add(np.random.default_rng(0).normal(size=(9, 4)))
+    state = ae.state_dict()
+    frozen = {k: v.clone() for k, v in state["model"].items()}
+    ae.update()
+    assert all(torch.equal(state["model"][k], frozen[k]) for k in frozen)  # a checkpoint, not a view
+    assert not all(torch.equal(ae.model.state_dict()[k], frozen[k]) for k in frozen)
