@@ -98,8 +98,8 @@ class ES:
         return {"theta": self.theta.copy(), "optimizer": self.optimizer.state_dict(), "stale": self.stale.copy()}
 
     def load_state_dict(self, state: dict) -> None:
-        self.theta = np.asarray(state["theta"], dtype=np.float64).copy()
+        self.theta = np.array(state["theta"])  # a copy, float64 as saved
         # checkpoints written before the optimiser was its own object kept Adam's moments at the top
         self.optimizer.load_state_dict(state.get("optimizer", state))
         if "stale" in state:
-            self.stale = np.asarray(state["stale"], dtype=np.float64).copy()
+            self.stale = np.array(state["stale"])
