@@ -23,8 +23,8 @@ def test_corrupted_checkpoint_is_detected_and_never_unpickled(tmp_path):
             return (os.system, ("echo pwned",))
 
     torch.save({"evil": Evil()}, p)
-    with pytest.raises(ValueError, match="corrupted checkpoint"):
-        checkpoint.load(p)  # weights_only=True refuses arbitrary objects
+    with pytest.raises(ValueError, match=r"corrupted checkpoint \(UnpicklingError: "):
+        checkpoint.load(p)  # weights_only=True refuses arbitrary objects; the message names why
 
 
 @pytest.mark.parametrize("writer", ["text", "checkpoint"])

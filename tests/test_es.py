@@ -117,3 +117,9 @@ def test_the_drawn_layer_comes_from_its_own_stream_cell_so_old_seeds_draw_the_sa
     for g in range(12):
         want = slices[seeding.rng(4, g, 0, seeding.LAYER_CHOICE).integers(4)]
         assert np.flatnonzero(es.layer_mask(g)).tolist() == list(range(want.start, want.stop))
+
+
+def test_candidates_are_theta_plus_sigma_times_each_perturbation():
+    es = ES(np.array([1.0, -2.0]), seed=0, population=4, sigma=0.5)
+    eps = np.array([[1.0, 2.0], [-1.0, -2.0], [4.0, 0.0], [-4.0, 0.0]])
+    np.testing.assert_array_equal(es.candidates(eps), [[1.5, -1.0], [0.5, -3.0], [3.0, -2.0], [-1.0, -2.0]])

@@ -28,7 +28,8 @@ class KNNNovelty:
     enabled = True
 
     def __init__(self, dim: int, k: int = 10, archive_size: int = 1000, metric: str = "euclidean",
-                 sequential: bool = False, zero_until_k: bool = False, chunk_rows: int = 65536):
+                 sequential: bool = False, zero_until_k: bool = False,
+                 chunk_rows: int = 65536):  # pragma: no mutate (any chunk gives the same distances; tested at 7)
         if metric not in METRICS:
             raise ValueError(f"metric={metric!r}: allowed are {', '.join(METRICS)}")
         if k < 1:

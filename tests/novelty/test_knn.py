@@ -141,3 +141,23 @@ def test_a_behaviour_already_archived_is_at_distance_zero_never_nan():
         knn.add(x[None])
         got = knn.score(x[None])[0]
         assert 0.0 <= got <= 1e-6 * np.linalg.norm(x)
+
+
+def test_the_defaults_are_the_papers_and_bad_options_are_named():
+    knn = KNNNovelty(3)
+    assert (knn.k, knn.archive.capacity, knn.metric, knn.sequential, knn.zero_until_k) == (10, 1000, "euclidean",
+                                                                                          False, False)
+    with pytest.raises(ValueError, match=r"^metric='cosine': allowed are euclidean, sqeuclidean$"):
+        KNNNovelty(3, metric="cosine")
+    with pytest.raises(ValueError, match=r"^k=0: must be >= 1$"):
+        KNNNovelty(3, k=0)
+
+
+def test_sequential_archiving_puts_plus_eps_members_first_then_the_rest_in_two_dimensions():
+    knn = KNNNovelty(2, k=1, archive_size=10, sequential=True)
+    rows = np.arange(10.0).reshape(5, 2)  # members (+0, -0, +1, -1) then the centre
+    knn.add(rows)
+    assert knn.archive.ordered().tolist() == rows[[0, 2, 1, 3, 4]].tolist()
+    after = KNNNovelty(2, k=1, archive_size=10, sequential=True)
+    after.add(rows[:4], centre=False)  # the centre comes after the update: members only
+    assert after.archive.ordered().tolist() == rows[[0, 2, 1, 3]].tolist() and after.seen == 4

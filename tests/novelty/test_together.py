@@ -157,3 +157,26 @@ def test_the_package_loads_each_scorer_on_first_use_and_names_what_it_lacks():
                                        base.NoNovelty, base.NoveltyScorer)
     with pytest.raises(AttributeError, match=r"^module 'nsbench.novelty' has no attribute 'GANNovelty'$"):
         novelty.GANNovelty
+
+
+def test_scoring_groups_runs_by_their_populations_shape_too(monkeypatch):
+    """Runs of one architecture scoring populations of different sizes cannot be stacked: each
+    size is its own group, and each group is scored in one call."""
+    from nsbench.novelty import together
+
+    scorers = [AENovelty(DIM, seed=s, **AE_OPTIONS["paper"]) for s in range(4)]
+    for s in scorers:
+        s.add(np.ones((POP + 1, DIM)))
+    pops = [np.full((n, DIM), float(i)) for i, n in enumerate((POP, POP, 6, 6))]
+    calls = []
+    original = AENovelty.score_many
+
+    def counted(group, behaviors):
+        calls.append(len(group))
+        return original(group, behaviors)
+
+    monkeypatch.setattr(AENovelty, "score_many", staticmethod(counted))
+    got = together.score_together(scorers, pops)
+    monkeypatch.undo()
+    assert sorted(calls) == [2, 2]
+    assert _equal(got, [s.score(p) for s, p in zip(scorers, pops)])
