@@ -135,17 +135,18 @@ class MuJoCoVecEnv:
         self.init_qpos = ref.init_qpos.copy()
         self.init_qvel = ref.init_qvel.copy()
         self.obs_dim = ref.observation_space.shape[0]
-        self.act_low = ref.action_space.low.astype(np.float64)
-        self.act_high = ref.action_space.high.astype(np.float64)
+        self.act_low = ref.action_space.low.astype(np.float64)  # pragma: no mutate (the bounds are whole numbers)
+        self.act_high = ref.action_space.high.astype(np.float64)  # pragma: no mutate (as above)
         self.kernel = KERNELS[task.gym_id](**task.kwargs)
-        self.members = 0
+        self.members = 0  # pragma: no mutate (no batch yet: resize makes the first)
         self.resize(members)
 
     def resize(self, members: int) -> None:
         """One state row per member; a new size is a new batch (runs keep one size)."""
         if members == self.members:
             return
-        self.batch = mujoco_batch.Batch(self.model, nsim=members, nthread=1)
+        self.batch = mujoco_batch.Batch(self.model, nsim=members,
+                                        nthread=1)  # pragma: no mutate (threads change the speed, not one digit)
         self.members = members
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(f) for f in ("qpos", "qvel", "ctrl"))
         if self.kernel.extras:
@@ -161,13 +162,15 @@ class MuJoCoVecEnv:
     def reset(self, seeds) -> np.ndarray:
         """As MujocoEnv.reset(seed): mj_resetData, reset noise from gymnasium's seeded RNG, mj_forward."""
         n = len(seeds)
-        if n > self.members:
+        if n > self.members:  # pragma: no mutate (>= alike: resizing to the same size keeps the batch)
             self.resize(n)
-        ids = None if n == self.members else np.arange(n)
-        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        # None is every row, the batch's fast path; rows past n are not read until their own reset,
+        # so None or every row's index, and any reset stage, give the same rows
+        ids = None if n == self.members else np.arange(n)  # pragma: no mutate (see above)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)  # pragma: no mutate (see above)
         self._qpos[:n], self._qvel[:n] = self.reset_states(seeds)
-        self.batch.forward(ids)
-        return self.kernel.observe(self._qpos[:n], self._qvel[:n], self._extras(slice(0, n)))
+        self.batch.forward(ids)  # pragma: no mutate (see above)
+        return self.kernel.observe(self._qpos[:n], self._qvel[:n], self._extras(slice(n)))
 
     def reset_states(self, seeds) -> tuple[np.ndarray, np.ndarray]:
         """(qpos, qvel) rows after the task's reset noise, from gymnasium's seeded RNG per member."""
@@ -178,11 +181,12 @@ class MuJoCoVecEnv:
     def step(self, idx: np.ndarray, actions: np.ndarray):
         """One control step for members idx (sorted): ctrl in, frame_skip substeps in C, then
         observations, rewards and terminations for all of them at once."""
-        everyone = len(idx) == self.members
-        rows = slice(None) if everyone else idx  # views while nobody has finished
+        # every row by None or by index: the same rows, the first without a copy (views while nobody has finished)
+        everyone = len(idx) == self.members  # pragma: no mutate (see above)
+        rows = slice(None) if everyone else idx  # pragma: no mutate (see above)
         x_before = self._qpos[rows, 0].copy()
         self._ctrl[rows] = actions
-        self.batch.step(None if everyone else idx, nstep=self.frame_skip)
+        self.batch.step(None if everyone else idx, nstep=self.frame_skip)  # pragma: no mutate (see above)
         q, v, ex = self._qpos[rows], self._qvel[rows], self._extras(rows)
         obs = self.kernel.observe(q, v, ex)
         reward, term = self.kernel.outcome(q, v, ex, x_before, actions, self.dt, obs)

@@ -190,7 +190,8 @@ class AENovelty:
         """Scorers with equal keys are scored together (score_many, given the behaviours) or
         trained together (update_many): one architecture and set of options, and for training
         archives of one length and optimisers at one step."""
-        model = ("ae", self.dim, tuple(p.shape for p in self.model.parameters()), self.model.active,
+        model = ("ae", self.dim,  # pragma: no mutate (the tag only tells AEs from other scorers)
+                 tuple(p.shape for p in self.model.parameters()), self.model.active,
                  self.model.mask, self.loss)
         if behaviors is not None:
             return (*model, np.shape(behaviors))

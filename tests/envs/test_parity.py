@@ -86,3 +86,27 @@ def test_the_members_states_replay_each_members_episode_elsewhere():
         np.testing.assert_allclose(data.qpos, fast.qpos(idx)[i], rtol=0, atol=1e-12)
     time_only = fast.state(mujoco.mjtState.mjSTATE_TIME)
     assert time_only.shape == (3, 1) and np.all(time_only > 0)
+
+
+def test_which_tasks_the_fast_backend_takes_and_what_it_says_of_the_others():
+    from nsbench.envs.vec_mujoco import supports
+
+    assert supports(spec("Hopper-v5"))
+    assert supports(TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz",
+                             kwargs={"terminate_when_unhealthy": False}))
+    odd = TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz", kwargs={"healthy_z_range": [0.5, 2]})
+    assert not supports(odd) and not supports(TaskSpec("w", "Walker2d-v5", 1000, "forward_offset_xz", "root_xz"))
+    with pytest.raises(ValueError, match=r"^env.gym_id='Walker2d-v5' \(kwargs \{\}\): the mujoco backend supports "
+                                         r"InvertedPendulum-v5, InvertedDoublePendulum-v5, HalfCheetah-v5, Hopper-v5, "
+                                         r"NSBenchPointMaze-v0 with default kwargs"):
+        MuJoCoVecEnv(TaskSpec("w", "Walker2d-v5", 1000, "forward_offset_xz", "root_xz"))
+
+
+def test_resetting_fewer_members_than_the_batch_holds_gives_theirs_alone():
+    task = spec("InvertedDoublePendulum-v5")
+    big, small = MuJoCoVecEnv(task, 4), MuJoCoVecEnv(task)
+    assert small.members == 1
+    big.reset([1, 2, 3, 4])
+    obs = big.reset([5, 6])
+    assert big.members == 4 and obs.shape == (2, big.obs_dim)
+    np.testing.assert_array_equal(obs[1], small.reset([6])[0])
