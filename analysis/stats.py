@@ -94,8 +94,8 @@ PERMUTATION_SEED = 0
 
 def paired_t_ci(d, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
     """Mean of per-seed differences with its t interval (n - 1 degrees of freedom)."""
-    d = np.asarray(d, dtype=np.float64)
-    mean = float(d.mean()) if d.size else math.nan
+    d = np.asarray(d, dtype=np.float64)  # pragma: no mutate (integers give the same mean and interval)
+    mean = float(d.mean()) if d.size else math.nan  # (an empty mean would warn)
     if d.size < 2:
         return mean, math.nan, math.nan
     half = stats.t.ppf(0.5 + confidence / 2, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
@@ -103,6 +103,8 @@ def paired_t_ci(d, confidence: float = CONFIDENCE) -> tuple[float, float, float]
 
 
 def _tail(perm: np.ndarray, observed: float, alternative: str, exact: bool) -> float:
+    if alternative not in ("greater", "less"):
+        raise ValueError(f"alternative={alternative!r}: allowed are greater, less")
     tol = 1e-12 * max(1.0, abs(observed))  # float sums of the same values in another order
     hits = np.count_nonzero(perm >= observed - tol) if alternative == "greater" else \
         np.count_nonzero(perm <= observed + tol)
@@ -113,7 +115,7 @@ def _signs(n: int) -> np.ndarray:
     return 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1)
 
 
-def sign_flip_p(d, alternative: str = "greater", n_resamples: int = N_PERMUTATIONS) -> float:
+def sign_flip_p(d, alternative: str, n_resamples: int = N_PERMUTATIONS) -> float:
     """One-sided p of mean(d) > 0 ("greater") or < 0 ("less") by flipping the signs of the per-seed
     differences: exact over all 2^n flips up to EXACT_FLIPS seeds, sampled beyond. Valid for any
     distribution symmetric under H0 (the arms exchangeable within a seed)."""
@@ -126,7 +128,7 @@ def sign_flip_p(d, alternative: str = "greater", n_resamples: int = N_PERMUTATIO
     return _tail(signs @ d, float(d.sum()), alternative, exact)
 
 
-def permutation_p(a, b, alternative: str = "greater", n_resamples: int = N_PERMUTATIONS) -> float:
+def permutation_p(a, b, alternative: str, n_resamples: int = N_PERMUTATIONS) -> float:
     """One-sided p of mean(a) - mean(b) > 0 ("greater") or < 0 ("less") over relabellings of the
     pooled values: exact while C(na + nb, na) <= EXACT_RELABELLINGS, sampled beyond. Exact size
     under H0 (exchangeable arms) for any distribution: two-valued, heavy-tailed or tied."""

@@ -80,7 +80,7 @@ def arms(finals: pd.DataFrame, a: dict, b: dict, pooled: tuple = ()) -> Arms:
 def test(arms: Arms, expect: str, margin: float | None = None) -> dict:
     """Effect, interval, the one-sided p-values a verdict reads, and power; expect is '>', '<'
     (directional) or '=' (equivalence within +-margin)."""
-    a, b = arms.a.to_numpy(np.float64), arms.b.to_numpy(np.float64)
+    a, b = arms.a.to_numpy(), arms.b.to_numpy()  # each seed's mean: floats
     out = {"seeds": f"{a.size} vs {b.size}" if not arms.paired else f"{a.size} paired",
            "runs": f"{arms.runs_a} vs {arms.runs_b}", "n": min(a.size, b.size), "paired": arms.paired}
     if a.size == 0 or b.size == 0:
@@ -202,7 +202,8 @@ def family(rows: list[dict], expects: list[str]) -> pd.DataFrame:
         n, lo, hi = r.pop("_power", (None, None, None))
         if e != "=" and r.get("test") != "no data" and not r.get("identical"):
             rough = " (rough: < 5 seeds)" if r["n"] < stats.MIN_SEEDS else ""
-            if np.isfinite(r["difference"]) and (r["difference"] < 0) == (e == ">") and r["difference"] != 0:
+            against = r["difference"] < 0 if e == ">" else r["difference"] > 0  # measured the other way
+            if np.isfinite(r["difference"]) and against:
                 rough += " (to show the opposite of the claim)"
             r["seeds_needed"] = ("> 1000" if n is None else f"{n} [{lo}-{hi or '>1000'}]") + rough \
                 if np.isfinite(r["difference"]) and r["n"] >= 2 else "unknown"

@@ -155,3 +155,15 @@ def test_loglog_slope_is_the_power_of_a_power_law():
 def test_the_exact_tests_floor_is_the_fewest_seeds_that_can_reach_alpha(alpha, paired, n):
     """Paired: the smallest p of n seeds is 1/2^n; two samples of n: 1/C(2n, n)."""
     assert stats.permutation_floor(alpha, paired) == n
+
+
+def test_a_test_names_an_alternative_it_does_not_know():
+    with pytest.raises(ValueError, match=r"^alternative='LESS': allowed are greater, less$"):
+        stats.sign_flip_p([1.0, 2.0], "LESS")
+    with pytest.raises(ValueError, match=r"^alternative='two-sided': allowed are greater, less$"):
+        stats.permutation_p([1.0, 2.0], [0.0, 1.0], "two-sided")
+
+
+def test_two_seeds_already_have_a_paired_interval():
+    mean, lo, hi = stats.paired_t_ci([1.0, 3.0])
+    assert mean == 2.0 and np.isfinite(lo) and np.isfinite(hi) and lo < 2.0 < hi

@@ -475,3 +475,30 @@ def test_what_a_comparison_row_names_and_the_seeds_needed_in_each_case():
     row = verdicts.compare(_finals(a, b), {"m": "a"}, {"m": "b"}, ">", "a - b", family_size=3)
     n, lo, hi = verdicts.power_seeds(a, b, True, row["difference"], 0.05 / 3)
     assert hi is None and verdicts.family([row], [">"]).iloc[0]["seeds_needed"] == f"{n} [{lo}->1000]"
+
+
+def test_many_seeds_are_tested_by_sampled_permutations_and_named_so():
+    rng = np.random.default_rng(6)
+    a, b = rng.normal(1.0, 1.0, 17), rng.normal(0.0, 1.0, 17)
+    assert verdicts.test(verdicts.arms(_finals(a, b), {"m": "a"}, {"m": "b"}), ">")["test"] == \
+        "paired sign-flip (sampled)"
+    assert verdicts.test(verdicts.arms(_finals(a[:16], b[:16]), {"m": "a"}, {"m": "b"}), ">")["test"] == \
+        "paired sign-flip (exact)"  # 16 seeds: all 65,536 flips
+    far = verdicts.arms(_finals(a[:9], b[:9], seeds_a=range(9), seeds_b=range(9, 18)), {"m": "a"}, {"m": "b"})
+    assert verdicts.test(far, ">")["test"] == "permutation (sampled)"  # C(18, 9) = 48,620 > 20,000
+    near = verdicts.arms(_finals(a[:8], b[:8], seeds_a=range(8), seeds_b=range(8, 16)), {"m": "a"}, {"m": "b"})
+    assert verdicts.test(near, ">")["test"] == "permutation (exact)"  # C(16, 8) = 12,870
+
+
+def test_equivalence_of_two_independent_arms_shifts_one_arm_by_the_margin():
+    a, b = np.array([10.0, 11.0, 9.0, 10.5, 9.5]), np.array([10.2, 10.6, 9.4, 10.0, 9.9])
+    ar = verdicts.arms(_finals(a, b, seeds_a=range(5), seeds_b=range(5, 10)), {"m": "a"}, {"m": "b"})
+    row = verdicts.test(ar, "=", 2.0)
+    want = max(_all_relabellings_p(a + 2.0, b, "greater"), _all_relabellings_p(a - 2.0, b, "less"))
+    assert row["p"] == pytest.approx(want) and row["test"] == "TOST +-2, permutation (exact)"
+
+
+@pytest.mark.parametrize("expect", [">", "<"])
+def test_a_difference_of_zero_is_against_neither_claim(expect):
+    level = _one(_finals([1.0, 3.0, 2.0, 2.0, 2.0], [2.0, 2.0, 2.0, 1.0, 3.0], seeds_b=range(5, 10)), expect=expect)
+    assert level["difference"] == 0 and "opposite" not in level["seeds_needed"]

@@ -154,8 +154,18 @@ def test_a_registered_bc_and_trace_are_what_the_evaluator_and_plots_read():
         assert behaviors.TRACE_FUNCTIONS["test_trace"] is trace and behaviors.TRACE_LABELS["test_trace"] == ("u", "v")
         plain = behaviors.BehaviorFn(first_two, lambda m: 2)
         assert plain.labels(model) == ["BC dim 0", "BC dim 1"] and plain.problem(model) is None
+        assert plain.at(np.arange(4.0)[None], None).tolist() == [[0.0, 1.0]]  # not kinematic: fn(qpos, start)
+
+        @behaviors.register_bc("test_from_start", dim=lambda m: 1, start=lambda qpos: qpos[..., :1].copy())
+        def from_start(qpos, start):
+            return qpos[..., :1] - start
+
+        started = BC_FUNCTIONS["test_from_start"]
+        begin = started.start(np.array([[2.0, 5.0]]))
+        assert begin.tolist() == [[2.0]] and started.at(np.array([[3.5, 0.0]]), begin).tolist() == [[1.5]]
     finally:
         BC_FUNCTIONS.pop("test_first_two", None)
+        BC_FUNCTIONS.pop("test_from_start", None)
         behaviors.TRACE_FUNCTIONS.pop("test_trace", None)
         behaviors.TRACE_LABELS.pop("test_trace", None)
 
