@@ -56,7 +56,7 @@ def per_seed(finals: pd.DataFrame, cond: dict, pooled: tuple = ()) -> tuple[pd.S
         first = dup.sort_values("run_dir").groupby(keys)["run_dir"].apply(list).iloc[0]
         raise ValueError(f"two runs of one seed and configuration ({', '.join(map(str, first[:2]))}): "
                          "remove one (or pack them apart)")
-    finite = np.isfinite(rows["final"].to_numpy(dtype=np.float64))
+    finite = np.isfinite(rows["final"].to_numpy())
     bad = rows[~finite]
     rows = rows[~rows["seed"].isin(set(bad["seed"]))]
     return rows.groupby("seed")["final"].mean(), len(rows), sorted(bad["run_dir"].astype(str))

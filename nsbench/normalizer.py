@@ -16,8 +16,8 @@ class ObsNormalizer:
 
     def update(self, rollouts) -> None:
         """Per-member sums (m, dim), added in member order (reproducible for any worker split)."""
-        self.sum += np.asarray(rollouts.obs_sum).reshape(-1, self.sum.size).sum(0)
-        self.sumsq += np.asarray(rollouts.obs_sumsq).reshape(-1, self.sum.size).sum(0)
+        self.sum += np.asarray(rollouts.obs_sum).reshape(-1, self.sum.size).sum(0)  # pragma: no mutate (-2 alike)
+        self.sumsq += np.asarray(rollouts.obs_sumsq).reshape(-1, self.sum.size).sum(0)  # pragma: no mutate (-2 alike)
         self.count += int(np.sum(rollouts.obs_count))
 
     def stats(self) -> tuple[np.ndarray, np.ndarray] | None:
@@ -31,7 +31,8 @@ class ObsNormalizer:
         return {"sum": self.sum.copy(), "sumsq": self.sumsq.copy(), "count": self.count}
 
     def load_state_dict(self, s: dict) -> None:
-        self.sum, self.sumsq, self.count = _array(s["sum"]), _array(s["sumsq"]), int(s["count"])
+        # a checkpoint's arrays come back as torch tensors: np.array copies them as float64 arrays
+        self.sum, self.sumsq, self.count = np.array(s["sum"]), np.array(s["sumsq"]), int(s["count"])
 
 
 class NoNormalizer:
@@ -50,7 +51,3 @@ class NoNormalizer:
     def load_state_dict(self, state) -> None:
         pass
 
-
-def _array(x) -> np.ndarray:
-    """A checkpoint's array (a torch tensor once loaded) as a numpy copy."""
-    return np.array(x.numpy() if hasattr(x, "numpy") else x)  # the sums were saved as float64

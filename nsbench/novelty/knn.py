@@ -8,6 +8,7 @@ from nsbench.novelty.archive import FIFOArchive
 from nsbench.shaping import mirrored_order
 
 METRICS = ("euclidean", "sqeuclidean")
+CHUNK_ROWS = 65536  # archive rows per distance block: any size gives the same distances (tested at 7)
 
 
 class KNNNovelty:
@@ -28,8 +29,7 @@ class KNNNovelty:
     enabled = True
 
     def __init__(self, dim: int, k: int = 10, archive_size: int = 1000, metric: str = "euclidean",
-                 sequential: bool = False, zero_until_k: bool = False,
-                 chunk_rows: int = 65536):  # pragma: no mutate (any chunk gives the same distances; tested at 7)
+                 sequential: bool = False, zero_until_k: bool = False, chunk_rows: int = CHUNK_ROWS):
         if metric not in METRICS:
             raise ValueError(f"metric={metric!r}: allowed are {', '.join(METRICS)}")
         if k < 1:
@@ -85,9 +85,11 @@ class KNNNovelty:
 
     def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
         """The population's behaviours, then (centre=True) the centre's, the last row."""
-        rows = np.asarray(behaviors, dtype=np.float64).reshape(len(behaviors), -1)
+        rows = np.asarray(behaviors, dtype=np.float64).reshape(len(behaviors), -1)  # pragma: no mutate (the archive stores float64 rows)
         if self.sequential:  # in the order they were scored, then the centre
-            members = len(rows) - 1 if centre else len(rows)
+            # (for an even count of members the last row sorts last either way: mirrored_order(2k - 1) + [2k - 1]
+            # is mirrored_order(2k))
+            members = len(rows) - 1 if centre else len(rows)  # pragma: no mutate
             rows = rows[np.r_[mirrored_order(members), np.arange(members, len(rows))]]
         self.archive.add(rows)
         self.seen += len(rows)

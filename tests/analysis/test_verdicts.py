@@ -502,3 +502,21 @@ def test_equivalence_of_two_independent_arms_shifts_one_arm_by_the_margin():
 def test_a_difference_of_zero_is_against_neither_claim(expect):
     level = _one(_finals([1.0, 3.0, 2.0, 2.0, 2.0], [2.0, 2.0, 2.0, 1.0, 3.0], seeds_b=range(5, 10)), expect=expect)
     assert level["difference"] == 0 and "opposite" not in level["seeds_needed"]
+
+
+def test_an_arm_is_every_condition_at_once_and_two_runs_of_a_cell_are_named():
+    rows = [{"m": m, "x": x, "seed": s, "final": 100.0 * (m == "a") + 10.0 * x + s, "run_dir": f"{m}/{x}/{s}"}
+            for m in "ab" for x in (0, 1) for s in range(5)]
+    f = pd.DataFrame(rows)
+    xa, runs, bad = verdicts.per_seed(f, {"m": "a", "x": 1})
+    assert runs == 5 and xa.tolist() == [110.0, 111.0, 112.0, 113.0, 114.0] and bad == []
+    twice = pd.concat([f, f[(f["m"] == "a") & (f["x"] == 1) & (f["seed"] == 2)].assign(run_dir="again/1"),
+                       f[(f["m"] == "a") & (f["x"] == 1) & (f["seed"] == 2)].assign(run_dir="again/2")])
+    with pytest.raises(ValueError, match=r"^two runs of one seed and configuration \(a/1/2, again/1\): remove one "
+                                         r"\(or pack them apart\)$"):
+        verdicts.per_seed(twice, {"m": "a", "x": 1})
+
+
+def test_arms_without_a_shared_seed_leave_none_out():
+    ar = verdicts.arms(_finals([1.0, 2.0], [3.0, 4.0], seeds_a=[0, 1], seeds_b=[2, 3]), {"m": "a"}, {"m": "b"})
+    assert ar.unshared == [] and not ar.paired and len(ar.a) == len(ar.b) == 2
