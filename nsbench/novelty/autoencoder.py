@@ -195,7 +195,8 @@ class AENovelty:
                  self.model.mask, self.loss)
         if behaviors is not None:
             return (*model, np.shape(behaviors))
-        steps = () if self.reset_optimizer else tuple({float(v["step"]) for v in self.optimizer.state.values()})
+        # (a reset optimiser holds the same steps in every run of a group: counting them changes nothing)
+        steps = () if self.reset_optimizer else tuple({float(v["step"]) for v in self.optimizer.state.values()})  # pragma: no mutate
         return (*model, self.batch_size, self.lr, self.steps_per_generation, self.epochs_per_generation,
                 self.batch_order, self.reset_optimizer, self.reset_per_pass, len(self.archive), steps)
 

@@ -167,3 +167,16 @@ def test_a_test_names_an_alternative_it_does_not_know():
 def test_two_seeds_already_have_a_paired_interval():
     mean, lo, hi = stats.paired_t_ci([1.0, 3.0])
     assert mean == 2.0 and np.isfinite(lo) and np.isfinite(hi) and lo < 2.0 < hi
+
+
+def test_the_sign_flip_p_is_exact_to_16_seeds_and_sampled_from_its_seed_beyond():
+    import itertools
+
+    d = np.random.default_rng(2).normal(0.3, 1.0, 16)
+    flips = np.array(list(itertools.product((1.0, -1.0), repeat=16)))
+    assert stats.sign_flip_p(d, "greater") == np.mean(flips @ d >= d.sum() - 1e-12)
+    assert stats.sign_flip_p([2.0], "greater") == 0.5 and stats.sign_flip_p([2.0], "less") == 1.0
+    d17 = np.r_[d, 0.7]
+    signs = np.random.default_rng(stats.PERMUTATION_SEED).choice([-1.0, 1.0], size=(stats.N_PERMUTATIONS, 17))
+    hits = np.count_nonzero(signs @ d17 >= d17.sum() - 1e-12 * max(1.0, abs(d17.sum())))
+    assert stats.sign_flip_p(d17, "greater") == (hits + 1) / (stats.N_PERMUTATIONS + 1)

@@ -129,3 +129,10 @@ def test_hoppers_health_is_judged_per_member_and_its_velocities_observed_clipped
     assert term.tolist() == [False, True]
     v = np.array([[-20.0, -10.5, -10.0, 9.5, 10.5, 20.0]])
     np.testing.assert_array_equal(kernel.observe(np.zeros((1, 6)), v, None)[0, 5:], [-10, -10, -10, 9.5, 10, 10])
+
+
+def test_a_hopper_that_never_terminates_says_so_for_every_member():
+    kernel = KERNELS["Hopper-v5"](terminate_when_unhealthy=False)
+    q = np.zeros((3, 6))  # z = 0: unhealthy, yet no episode ends
+    _, term = kernel.outcome(q, np.zeros((3, 6)), None, q[:, 0], np.zeros((3, 3)), 0.008, None)
+    assert term.dtype == bool and term.tolist() == [False, False, False]

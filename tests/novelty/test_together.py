@@ -180,3 +180,36 @@ def test_scoring_groups_runs_by_their_populations_shape_too(monkeypatch):
     monkeypatch.undo()
     assert sorted(calls) == [2, 2]
     assert _equal(got, [s.score(p) for s, p in zip(scorers, pops)])
+
+
+class _OwnScorer:
+    """A user's scorer with a model of its own and no batch_key: updated alone, its loss kept."""
+
+    enabled = True
+
+    def __init__(self, loss):
+        self.loss, self.updates = loss, 0
+
+    def update(self):
+        self.updates += 1
+        return self.loss
+
+
+def test_training_batches_what_it_can_and_updates_every_other_scorer_alone(monkeypatch):
+    from nsbench.novelty import together
+
+    aes = [AENovelty(DIM, seed=s, **AE_OPTIONS["paper"]) for s in range(3)]
+    for s in aes:
+        s.add(np.random.default_rng(0).normal(size=(POP + 1, DIM)))
+    own = [_OwnScorer(1.5), _OwnScorer(2.5)]
+    calls = []
+    original = AENovelty.update_many
+
+    def counted(group):
+        calls.append(len(group))
+        return original(group)
+
+    monkeypatch.setattr(AENovelty, "update_many", staticmethod(counted))
+    losses = together.update_together([own[0], *aes, own[1]])
+    assert calls == [3] and losses[0] == 1.5 and losses[-1] == 2.5
+    assert [o.updates for o in own] == [1, 1] and all(isinstance(x, float) for x in losses[1:4])
