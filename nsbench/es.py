@@ -45,7 +45,7 @@ class ES:
             raise ValueError(f"update={update!r}: allowed are {', '.join(UPDATES)}")
         if update != "full" and not layer_slices:
             raise ValueError(f"update={update!r} needs the policy's layer slices")
-        self.theta = np.asarray(theta, dtype=np.float64).copy()
+        self.theta = np.array(theta, dtype=np.float64)  # a copy: the caller's array is never stepped
         self.seed, self.sigma, self.population = seed, sigma, population
         self.mirrored, self.weight_decay = mirrored, weight_decay
         self.optimizer = optimizer if optimizer is not None else SGD()
@@ -82,7 +82,7 @@ class ES:
 
     def tell(self, eps: np.ndarray, scores: np.ndarray) -> np.ndarray:
         """Step theta along the score-weighted perturbations; returns the gradient estimate."""
-        scores = np.asarray(scores, dtype=np.float64)
+        scores = np.asarray(scores, dtype=np.float64)  # pragma: no mutate (integer scores weigh alike)
         if scores.shape != (eps.shape[0],):
             raise ValueError(f"scores has shape {scores.shape}, expected ({eps.shape[0]},)")
         grad = eps.T @ scores / (eps.shape[0] * self.sigma)

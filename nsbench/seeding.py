@@ -27,10 +27,10 @@ def rng(seed: int, generation: int, member: int, stream: int) -> np.random.Gener
 def int_seed(seed: int, generation: int, member: int, stream: int) -> int:
     """A 32-bit integer seed for libraries that take an int (gymnasium resets, torch)."""
     ss = np.random.SeedSequence([seed, generation, member, stream])
-    return int(ss.generate_state(1, dtype=np.uint32)[0])
+    return int(ss.generate_state(1, dtype=np.uint32)[0])  # pragma: no mutate (uint32 is the default; the first word is the same for any count)
 
 
 def member_seeds(seed: int, generation: int, members: int, stream: int) -> np.ndarray:
     """Seeds for `members` perturbed members and then the centre (last row)."""
     ids = list(range(members)) + [CENTRE]
-    return np.array([int_seed(seed, generation, i, stream) for i in ids], dtype=np.int64)
+    return np.array([int_seed(seed, generation, i, stream) for i in ids], dtype=np.int64)  # pragma: no mutate (numpy's default for these ints)

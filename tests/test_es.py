@@ -123,3 +123,34 @@ def test_candidates_are_theta_plus_sigma_times_each_perturbation():
     es = ES(np.array([1.0, -2.0]), seed=0, population=4, sigma=0.5)
     eps = np.array([[1.0, 2.0], [-1.0, -2.0], [4.0, 0.0], [-4.0, 0.0]])
     np.testing.assert_array_equal(es.candidates(eps), [[1.5, -1.0], [0.5, -3.0], [3.0, -2.0], [-1.0, -2.0]])
+
+
+def test_the_defaults_are_the_papers_and_bad_options_are_named():
+    es = ES(np.zeros(3), seed=0)
+    assert (es.sigma, es.population, es.mirrored, es.weight_decay, es.update) == (0.1, 50, True, 0.0, "full")
+    with pytest.raises(ValueError, match=r"^update='some': allowed are full, one_layer, authors$"):
+        ES(np.zeros(3), seed=0, update="some")
+    with pytest.raises(ValueError, match=r"^update='one_layer' needs the policy's layer slices$"):
+        ES(np.zeros(3), seed=0, update="one_layer")
+    with pytest.raises(ValueError, match=r"^scores has shape \(3,\), expected \(50,\)$"):
+        es.tell(es.ask(0), np.zeros(3))
+    theta = np.ones(3)
+    ES(theta, seed=0).tell(np.ones((50, 3)), np.ones(50))
+    assert theta.tolist() == [1.0, 1.0, 1.0]  # the caller's array is copied, never stepped
+
+
+def test_unmirrored_members_each_draw_their_own_stream_cell():
+    from nsbench import seeding
+
+    es = ES(np.zeros(4), seed=9, population=3, mirrored=False)
+    eps = es.ask(2)
+    want = np.stack([seeding.rng(9, 2, i, seeding.PERTURBATION).standard_normal(4) for i in range(3)])
+    np.testing.assert_array_equal(eps, want)
+
+
+def test_weight_decay_pulls_theta_towards_zero_in_the_step():
+    es = ES(np.array([2.0, -4.0]), seed=0, population=2, sigma=0.5, weight_decay=0.1)
+    eps = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    grad = es.tell(eps, np.array([1.0, -1.0]))
+    np.testing.assert_allclose(grad, [2.0 - 0.2, 0.0 + 0.4])  # eps.T s / (n sigma) - wd theta
+    np.testing.assert_allclose(es.theta, [2.0 + 0.01 * 1.8, -4.0 + 0.01 * 0.4])
