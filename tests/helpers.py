@@ -56,3 +56,25 @@ def entity_columns(rrd: Path, entity: str) -> dict:
             if values is not None:
                 out.setdefault(name, []).extend(values)
     return {k: np.asarray(v) for k, v in out.items()}
+
+
+def kill_after_checkpoint(overrides, run_dir: Path, rows: int, timeout: float = 180.0) -> int:
+    """Start `python -m nsbench OVERRIDES hydra.run.dir=RUN_DIR`, SIGKILL it once it has a checkpoint
+    and at least `rows` metrics rows; returns the rows metrics.csv held when it died."""
+    import signal
+    import time
+
+    import pandas as pd
+
+    proc = subprocess.Popen([sys.executable, "-m", "nsbench", *overrides, f"hydra.run.dir={run_dir}"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    metrics = Path(run_dir) / "metrics.csv"
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        done = len(pd.read_csv(metrics)) if metrics.exists() else 0
+        if (Path(run_dir) / "checkpoint.pt").exists() and done >= rows:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    return len(pd.read_csv(metrics))

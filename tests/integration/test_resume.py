@@ -1,15 +1,9 @@
 """Killed runs resume from their checkpoint and end bit for bit where an uninterrupted run ends."""
 
-import os
-import signal
-import subprocess
-import sys
-import time
-
 import pandas as pd
 
 from nsbench.metrics import TIMING
-from tests.helpers import ROOT, run_cli
+from tests.helpers import kill_after_checkpoint, run_cli
 
 ARGS = ["env=half_cheetah", "method=nsr_ae", "budget=smoke", "rerun=off", "generations=12", "checkpoint_every=2",
         "es.population=30", "pressure.patience=2"]
@@ -20,17 +14,7 @@ def test_sigkill_then_rerun_resumes_and_matches_uninterrupted(tmp_path):
     run_cli(*ARGS, f"hydra.run.dir={whole}")
 
     killed = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "nsbench", *ARGS, f"hydra.run.dir={killed}"], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        rows = len(pd.read_csv(killed / "metrics.csv")) if (killed / "metrics.csv").exists() else 0
-        if (killed / "checkpoint.pt").exists() and rows >= 5:
-            break
-        time.sleep(0.02)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    done_before = len(pd.read_csv(killed / "metrics.csv"))
+    done_before = kill_after_checkpoint(ARGS, killed, rows=5, timeout=120)
     assert done_before < 12, "the run finished before it could be killed; make it longer"
 
     again = run_cli(*ARGS, f"hydra.run.dir={killed}")

@@ -15,7 +15,7 @@ import pytest
 from nsbench.metrics import COLUMNS, TIMING
 from nsbench.runner import run
 from nsbench.stopping import Interrupted
-from tests.helpers import ROOT, run_cli, smoke_config
+from tests.helpers import ROOT, kill_after_checkpoint, run_cli, smoke_config
 
 pytest.importorskip("mlflow")
 pytest.importorskip("wandb")
@@ -170,24 +170,10 @@ def test_a_fleet_sweep_is_one_experiment_and_one_group_and_each_run_its_own(tmp_
 def test_a_run_killed_and_resumed_has_every_generation_once_in_each_sink(tmp_path):
     """SIGKILL: nothing finishes the sinks; the resumed run catches each up on what its checkpoint
     holds and the sink lacks, and skips what the sink has."""
-    import os
-    import time
-
     run_dir = tmp_path / "results" / "runs" / "killed"
-    args = ["env=inverted_pendulum", "budget=smoke", "rerun=off", "generations=40", "checkpoint_every=5", ALL,
-            f"hydra.run.dir={run_dir}"]
-    proc = subprocess.Popen([sys.executable, "-m", "nsbench", *args], cwd=ROOT, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    deadline = time.time() + 180
-    while time.time() < deadline:
-        rows = len(pd.read_csv(run_dir / "metrics.csv")) if (run_dir / "metrics.csv").exists() else 0
-        if (run_dir / "checkpoint.pt").exists() and rows >= 7:
-            break
-        time.sleep(0.02)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert len(pd.read_csv(run_dir / "metrics.csv")) < 40, "the run finished before it could be killed"
-    run_cli(*args)
+    args = ["env=inverted_pendulum", "budget=smoke", "rerun=off", "generations=40", "checkpoint_every=5", ALL]
+    assert kill_after_checkpoint(args, run_dir, rows=7) < 40, "the run finished before it could be killed"
+    run_cli(*args, f"hydra.run.dir={run_dir}")
     csv = pd.read_csv(run_dir / "metrics.csv")
     assert list(csv["generation"]) == list(range(40))
     steady = [c for c in COLUMNS if c not in TIMING]
