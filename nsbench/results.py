@@ -2,7 +2,7 @@
 
 A run folder (Hydra's output dir) holds `.hydra/config.yaml` (the resolved config, written by
 Hydra), `metrics.csv` (one row per generation, appended as the run goes) and `run.json`
-(status, summary, versions). `run.json` says "complete" only after the last generation was
+(status, summary, versions, the floating-point kernels: nsbench.kernels). `run.json` says "complete" only after the last generation was
 written, and every write of it is atomic, so a killed run never looks finished.
 """
 
@@ -23,6 +23,7 @@ import pandas as pd
 import yaml
 
 from nsbench.atomic import atomic_write_text
+from nsbench.kernels import kernels
 from nsbench.metrics import COLUMNS
 
 RUN_FILE = "run.json"
@@ -116,7 +117,7 @@ class RunWriter:
         self.started = time.time()
         self.info = {"status": "running", "config_hash": config_hash, "generations": generations,
                      "started": self.started, "versions": versions(), "git_commit": _git_commit(),
-                     "host": platform.node()}
+                     "host": platform.node(), "kernels": kernels()}
         self._write_info()
         self._file = open(self.dir / METRICS_FILE, "w", newline="")
         self._csv = csv.DictWriter(self._file, fieldnames=COLUMNS, extrasaction="ignore")

@@ -69,6 +69,7 @@ def test_the_bundle_keeps_what_the_issue_lists(roots, tmp_path):
     info = json.loads((a / "sweeps/methods/smoke" / run["grid_point"].iloc[0] / "run.json").read_text())
     assert run["config_hash"].iloc[0] == info["config_hash"] and run["run.git_commit"].iloc[0] == info["git_commit"]
     assert run["run.versions.torch"].iloc[0] == info["versions"]["torch"]
+    assert run["run.kernels.blas"].iloc[0] == info["kernels"]["blas"] and info["kernels"]["blas"]
     assert run["run.wall_seconds"].iloc[0] == info["wall_seconds"] and run["run.status"].iloc[0] == "complete"
     assert run["cfg.novelty.kind"].iloc[0] == "ae" and run["cfg.seed"].iloc[0] == 0
     assert meta["grids"]["sweeps/methods/smoke"]["points"] == [
