@@ -140,6 +140,11 @@ class RunWriter:
         self.last_row = row  # what the trackers log (nsbench/trackers)
         self._file.flush()
 
+    def record(self, **fields) -> None:
+        """Add fields to run.json now (e.g. the kernels a resumed run began under)."""
+        self.info.update(fields)
+        self._write_info()
+
     def finish(self, history: list[dict]) -> dict:
         self._file.close()
         centre = [h["centre_return"] for h in history]

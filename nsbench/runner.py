@@ -80,6 +80,7 @@ class RunSession:
         self.writer = results.RunWriter(run_dir, trainer.generations, digest)
         if resumed:
             self.writer.rewrite(trainer.history)
+            self._note_other_kernels(info, len(trainer.history))
         self.recorder = build.make_recorder(cfg, run_dir, evaluator)
         callbacks = [self.writer, self.checkpoints] + ([self.recorder] if self.recorder else [])
         self.trackers = None
@@ -96,6 +97,20 @@ class RunSession:
         if not cfg["quiet"]:
             callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
         trainer.callbacks = callbacks
+
+    def _note_other_kernels(self, before: dict, generation: int) -> None:
+        """A run resumed under other floating-point kernels (another CPU: nsbench.kernels) goes on
+        with numbers no unbroken run on either machine gives: say so, and keep the earlier kernels
+        in run.json ("kernels_before", with the generation each stretch ended at)."""
+        earlier = list(before.get("kernels_before", []))
+        if before.get("kernels") and before["kernels"] != self.writer.info["kernels"]:
+            earlier.append({"until_generation": generation, **before["kernels"]})
+            changed = ", ".join(f"{k} {before['kernels'].get(k)!r} -> {v!r}"
+                                for k, v in self.writer.info["kernels"].items() if before["kernels"].get(k) != v)
+            log.warning(f"{self.label}resuming under other floating-point kernels ({changed}): from generation "
+                        f"{generation} on, this run's numbers are not those of an unbroken run on either machine")
+        if earlier:
+            self.writer.record(kernels_before=earlier)
 
     @property
     def done(self) -> bool:

@@ -25,6 +25,24 @@ def test_sigkill_then_rerun_resumes_and_matches_uninterrupted(tmp_path):
     assert not (killed / "checkpoint.pt").exists()  # a complete run keeps results, not the checkpoint
 
 
+def test_a_resume_under_other_kernels_says_so_and_keeps_the_earlier_ones(tmp_path):
+    """A run resumed on a CPU whose kernels differ (nsbench/kernels.py) warns, naming what changed,
+    and run.json keeps the earlier kernels with the generation they ended at."""
+    import json
+
+    killed = tmp_path / "killed"
+    kill_after_checkpoint(ARGS, killed, rows=3, timeout=120)
+    info = json.loads((killed / "run.json").read_text())
+    info["kernels"] = {**info["kernels"], "blas": "openblas SkylakeX"}
+    (killed / "run.json").write_text(json.dumps(info))
+    again = run_cli(*ARGS, f"hydra.run.dir={killed}")
+    assert "other floating-point kernels (blas 'openblas SkylakeX' -> " in again.stdout + again.stderr
+    after = json.loads((killed / "run.json").read_text())
+    (before,) = after["kernels_before"]
+    assert before["blas"] == "openblas SkylakeX" and before["until_generation"] >= 2
+    assert after["status"] == "complete" and after["kernels"]["blas"] != "openblas SkylakeX"
+
+
 def test_relaunching_a_complete_run_trains_nothing(tmp_path):
     d = tmp_path / "r"
     run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={d}")
