@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from nsbench.analysis import data, fig_aggregate, report
+from nsbench.analysis import data, fig_aggregate, report, walker2d
 
 from nsbench import bundle, packing
 
@@ -85,7 +85,8 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
     return report.render(budget, tables, agg, report.novelty_cost(source.bench("novelty"), where), where, final,
                          variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
-                         coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant), scale=scale)
+                         coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant), scale=scale,
+                         walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)))
 
 
 def _scale(parts: dict):

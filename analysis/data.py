@@ -9,9 +9,9 @@ import pandas as pd
 from nsbench import bundle, packing, results
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
-TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]
+TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]  # the paper's four
 TASK_LABEL = {"inverted_pendulum": "InvertedPendulum", "inverted_double_pendulum": "InvertedDoublePendulum",
-              "half_cheetah": "HalfCheetah", "hopper": "Hopper"}
+              "half_cheetah": "HalfCheetah", "hopper": "Hopper", "walker2d": "Walker2d"}
 METHOD_LABEL = {"es": "ES", "ns_knn": "NS-KNN", "ns_ae": "NS-AE", "nsr_knn": "NSR-KNN", "nsr_ae": "NSR-AE"}
 METHOD_COLOR = {"es": "tab:gray", "ns_knn": "tab:blue", "ns_ae": "tab:orange", "nsr_knn": "tab:green",
                 "nsr_ae": "tab:red"}
@@ -59,6 +59,12 @@ def final_per_run(metrics: pd.DataFrame, keys: list[str], final: str = "paper") 
 def tasks_in(df: pd.DataFrame) -> list[str]:
     present = set(df["env.name"]) if len(df) else set()
     return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
+
+
+def paper_tasks_in(df: pd.DataFrame) -> list[str]:
+    """The paper's tasks among these runs: its claims and aggregates are about them alone (a task
+    it did not show, e.g. Walker2d, is judged apart: analysis/walker2d.py)."""
+    return [t for t in tasks_in(df) if t in TASK_ORDER]
 
 
 class Results:

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 
 from nsbench.analysis import aggregates, plots
-from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, final_per_run, reference_configurations
+from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, final_per_run, paper_tasks_in, reference_configurations
 
 SWEEPS = ["methods"]
 PAIRS = [("ns_ae", "ns_knn"), ("nsr_ae", "nsr_knn"), ("nsr_ae", "es"), ("nsr_knn", "es")]
@@ -17,6 +17,7 @@ PAIRS = [("ns_ae", "ns_knn"), ("nsr_ae", "nsr_knn"), ("nsr_ae", "es"), ("nsr_knn
 def scores(metrics: pd.DataFrame, final: str = "paper"):
     """Normalised (seeds, tasks) score matrices per method (aggregates.anchors: one scale), the
     tasks they cover, and the (method, task) pairs left out."""
+    metrics = metrics[metrics["env.name"].isin(paper_tasks_in(metrics))]  # the paper's tasks: Walker2d apart
     finals = final_per_run(metrics, ["env.name", "method.name", "seed"], final)
     anchor = aggregates.anchors(metrics, reference_configurations()).set_index("task")
     return aggregates.normalised_matrices(finals, anchor["random"].to_dict(), anchor["reference"].to_dict())

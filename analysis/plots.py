@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from nsbench.analysis import stats  # noqa: E402
-from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_LABEL  # noqa: E402
+from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_LABEL, TASK_ORDER  # noqa: E402
 
 from nsbench.results import FINAL_DEFINITIONS  # noqa: E402
 
@@ -30,9 +30,14 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
                     reference: pd.DataFrame | None = None) -> tuple[plt.Figure, pd.DataFrame]:
     """One panel per task; per method the mean centre return over seeds with a 95% bootstrap
     band; the authors' runs dashed, over the same generation range."""
-    fig, axes = grid(len(tasks))
+    paper = [t for t in tasks if t in TASK_ORDER]
+    extra = [t for t in tasks if t not in TASK_ORDER]  # tasks the paper did not show: a row of their own
+    fig, axes = grid(len(paper) + (-len(paper) % 4 if paper and extra else 0) + len(extra))
+    axes = axes[:len(paper)] + axes[len(axes) - len(extra):]
+    for ax in fig.axes:
+        ax.set_visible(ax in axes)
     rows = []
-    for ax, task in zip(axes, tasks):
+    for ax, task in zip(axes, paper + extra):
         sub = metrics[metrics["env.name"] == task]
         max_gen = 0
         for method in methods:
@@ -61,7 +66,7 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
                 rows.append(pd.DataFrame({"source": "authors (gym v2)", "env": task, "method": method,
                                           "generation": g.mean().index, "mean": g.mean().to_numpy(),
                                           "ci_low": np.nan, "ci_high": np.nan, "n_seeds": g.count().to_numpy()}))
-        ax.set_title(TASK_LABEL.get(task, task))
+        ax.set_title(TASK_LABEL.get(task, task) + ("" if task in TASK_ORDER else " (not in the paper)"))
         ax.set_xlabel("generation")
         ax.set_ylabel("centre-policy return")
         ax.legend(fontsize=7)

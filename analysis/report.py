@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from nsbench.analysis import stats, verdicts
 from nsbench.analysis.bias import grid_selection, selection_bias  # noqa: F401 (the report's tables)
-from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, tasks_in
+from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, paper_tasks_in, tasks_in
 
 from nsbench.results import FINAL_DEFINITIONS
 
@@ -61,12 +61,12 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
     out = []
     fm = _finals(methods, ["env.name", "method.name", "seed"], final)
     if len(fm):
-        tasks = [t for t in tasks_in(methods) if t != "inverted_double_pendulum"]
+        tasks = [t for t in paper_tasks_in(methods) if t != "inverted_double_pendulum"]
         rows = [verdicts.compare(fm, {"method.name": "ns_ae"}, {"method.name": "ns_knn"}, ">",
                                  f"{TASK_LABEL.get(t, t)}: NS-AE - NS-KNN", {"env.name": t}, family_size=len(tasks))
                 for t in tasks]
         out.append((CLAIM_TEXT[1], _table(rows, [">"] * len(rows))))
-        tasks = tasks_in(methods)
+        tasks = paper_tasks_in(methods)
         rows = [verdicts.compare(fm, {"method.name": nsr}, {"method.name": "es"}, ">",
                                  f"{TASK_LABEL.get(t, t)}: {METHOD_LABEL[nsr]} - ES", {"env.name": t},
                                  family_size=2 * len(tasks))
@@ -82,7 +82,7 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
         out.append((CLAIM_TEXT[3], None))
     if len(sparsity):
         fs = _finals(sparsity, ["env.name", "method.name", "novelty.sparsity", "novelty.hidden", "seed"], final)
-        pairs = [(t, m) for t in tasks_in(sparsity) for m in ("ns_ae", "nsr_ae")]
+        pairs = [(t, m) for t in paper_tasks_in(sparsity) for m in ("ns_ae", "nsr_ae")]
         rows = [verdicts.compare(fs, {"novelty.sparsity": [0.25, 0.5]}, {"novelty.sparsity": 1.0}, ">",
                                  f"{TASK_LABEL.get(t, t)}, {METHOD_LABEL[m]}: sparse (0.25, 0.5) - dense (1.0)",
                                  {"env.name": t, "method.name": m}, pooled=("novelty.sparsity", "novelty.hidden"),
@@ -170,7 +170,7 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
            cost_source: str = "bench/novelty.json", final: str = "paper", variant: str = "paper",
            bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
            both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None,
-           scale: pd.DataFrame | None = None) -> str:
+           scale: pd.DataFrame | None = None, walker2d: tuple | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}.", "",
              "How a verdict is reached (analysis/verdicts.py):", "",
@@ -263,7 +263,35 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
         lines += ["## Selection bias: nsbench's AE grid (sparsity sweep)", "",
                   "The best of k configurations against the median one, per task and method (mean over seeds): "
                   "an equal tuning budget compares best-of-k for every method, or medians.", "", _md(grid), ""]
+    if walker2d is not None:
+        lines += _walker2d_section(*walker2d)
     return "\n".join(lines)
+
+
+WALKER2D_COLUMNS = ["claim", "configuration", "configurations", "comparison", "test", "seeds", "difference", "ci_low",
+                    "ci_high", "p", "p_holm", "p_other_way", "p_holm_other_way", "verdict", "seeds_needed"]
+
+
+def _walker2d_section(authors: pd.DataFrame, ours: pd.DataFrame | None) -> list[str]:
+    """Claims 1 and 2 where the paper did not look (analysis/walker2d.py)."""
+    from nsbench.analysis import walker2d
+
+    lines = ["## Walker2d: the task the paper did not show", "",
+             "The authors ran a full Walker2d-v2 grid (2000 iterations, 5 runs per configuration) that the paper "
+             "leaves out. Claims 1 (NS-AE > NS-KNN), 2a (NSR-KNN and NSR-AE > ES) and 2b (NSR-AE > NSR-KNN), each "
+             "a Holm family as above, tested on those runs: final = " + walker2d.FINAL_TEXT + ". Their runs are "
+             "unseeded, so each row compares two independent samples of 5. *best*: each method's best "
+             "configuration, what a figure of theirs would have shown (an AE method's best of 12 or 24 against "
+             "kNN's one or two is a biased comparison: the selection-bias table above); *median*: each method's "
+             "upper-median configuration (the best for a method with one or two).", "",
+             _md(authors[[c for c in WALKER2D_COLUMNS if c in authors]]), ""]
+    if ours is None:
+        lines += ["nsbench's own Walker2d runs: _not run: the methods sweep holds no Walker2d run at this budget "
+                  "(`budget.sweep_envs` with `walker2d` added runs them)._", ""]
+    else:
+        lines += ["nsbench's own Walker2d runs (the methods sweep, paired by seed, final as in the claims above):", "",
+                  _md(ours[[c for c in WALKER2D_COLUMNS if c in ours]]), ""]
+    return lines
 
 
 def _md(df: pd.DataFrame) -> str:

@@ -203,7 +203,7 @@ def test_the_authors_preset_composes_each_tasks_policy_as_their_runs_had_it():
     from tests.helpers import ROOT
 
     settings = pd.read_csv(ROOT / "analysis" / "reference" / "settings.csv")
-    assert set(settings["env"]) == {"inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"}
+    assert set(settings["env"]) == {"inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper", "walker2d"}
     for row in settings.itertuples():
         cfg = compose_config(["variant=authors", f"env={row.env}"])
         assert cfg["policy"]["stochastic"] == row.stochastic, row.env

@@ -11,6 +11,8 @@ defaults match (ES; NSR-AE with one hidden layer of 100, sparsity 0.25, 5 passes
 iteration, delta_w 0.05) on every task, iterations <= 300.
 settings.csv: per task, whether the authors' main runs used a stochastic policy (the
 stochastic_effective column: what their trainer read), which variant=authors must compose.
+walker2d_finals.csv: every main Walker2d run's logged score at iteration 2000 and its
+configuration: the task the paper did not show, for the report's "Walker2d" section.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import pandas as pd
 
 HERE = Path(__file__).resolve().parent
 TASKS = {"InvertedPendulum": "inverted_pendulum", "InvertedDoublePendulum": "inverted_double_pendulum",
-         "HalfCheetah": "half_cheetah", "Hopper": "hopper"}
+         "HalfCheetah": "half_cheetah", "Hopper": "hopper", "Walker2d": "walker2d"}
 METHODS = {"ES": "es", "NS-KNN": "ns_knn", "NS-AE": "ns_ae", "NSR-KNN": "nsr_knn", "NSR-AE": "nsr_ae"}
 
 
@@ -48,6 +50,7 @@ def main(src: Path) -> None:
     validation(runs)
     configurations(summary)
     settings(summary)
+    finals(runs, "Walker2d")
 
 
 VALIDATED = {"InvertedPendulum", "InvertedDoublePendulum", "HalfCheetah", "Hopper"}
@@ -76,6 +79,25 @@ def configurations(summary: pd.DataFrame) -> None:
                      "median_final_mean": g.final_mean.median()})
     pd.DataFrame(rows).to_csv(HERE / "configurations.csv", index=False, float_format="%.1f")
     print(f"configurations: {len(rows)} rows")
+
+
+RUN_COLUMNS = {"source", "run", "run_dir", "iteration", "ret", "reward_pressure", "ret_source"}
+
+
+def finals(runs: pd.DataFrame, env: str) -> None:
+    """<env>_finals.csv: one row per main run of the task, its logged score at its last iteration
+    (max_iter) and the configuration it belongs to (its method folder and every config column), so
+    claims can be tested on the authors' own runs with the report's statistics."""
+    r = runs[(runs.source == "main") & (runs.env == env)]
+    r = r[r.iteration == r.max_iter]
+    config = [c for c in r.columns if c not in RUN_COLUMNS and c not in ("env", "method")]
+    keys = r[config].map(str).agg("|".join, axis=1)
+    ids = {k: i for i, k in enumerate(sorted(keys.unique()))}
+    out = pd.DataFrame({"env": TASKS[env], "method": r.method.map(METHODS), "configuration": keys.map(ids),
+                        "run_dir": r.run_dir, "iteration": r.iteration, "final": r.ret})
+    out = out.sort_values(["method", "configuration", "run_dir"])
+    out.to_csv(HERE / f"{TASKS[env]}_finals.csv", index=False, float_format="%.6g")
+    print(f"{TASKS[env]}_finals: {len(out)} runs, {out.configuration.nunique()} configurations")
 
 
 def settings(summary: pd.DataFrame) -> None:

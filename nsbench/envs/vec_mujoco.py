@@ -97,6 +97,25 @@ class HopperV5(Kernel):
         return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
 
 
+class Walker2dV5(Kernel):
+    """walker2d_v5.py: as Hopper, with healthy z in (0.8, 2.0), angle in (-1, 1) and no bound
+    on the other state entries (the task the paper left out; the authors ran it)."""
+    noise_scale = 5e-3
+    accepted_kwargs = ("terminate_when_unhealthy",)
+
+    def __init__(self, terminate_when_unhealthy: bool = True):
+        self.terminate = terminate_when_unhealthy
+
+    def observe(self, q, v, ex, xp=np):
+        return xp.concatenate([q[:, 1:], xp.clip(v, -10, 10)], axis=1)
+
+    def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
+        z, angle = q[:, 1], q[:, 2]
+        healthy = (0.8 < z) & (z < 2.0) & (-1.0 < angle) & (angle < 1.0)
+        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)  # pragma: no mutate (healthy / 1.0 alike)
+        return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
+
+
 class PointMazeV0(Kernel):
     """nsbench's own maze (envs/point_maze.py states it; this restates it over a batch)."""
     noise_scale = point_maze.RESET_NOISE
@@ -109,7 +128,8 @@ class PointMazeV0(Kernel):
 
 
 KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5": InvertedDoublePendulumV5,
-           "HalfCheetah-v5": HalfCheetahV5, "Hopper-v5": HopperV5, "NSBenchPointMaze-v0": PointMazeV0}
+           "HalfCheetah-v5": HalfCheetahV5, "Hopper-v5": HopperV5, "Walker2d-v5": Walker2dV5,
+           "NSBenchPointMaze-v0": PointMazeV0}
 
 
 def supports(task) -> bool:
@@ -127,7 +147,7 @@ class MuJoCoVecEnv:
     def __init__(self, task, members: int = 1):
         if not supports(task):
             raise ValueError(f"env.gym_id={task.gym_id!r} (kwargs {task.kwargs}): the mujoco backend supports "
-                             f"{', '.join(KERNELS)} with default kwargs (Hopper: terminate_when_unhealthy); use backend=gym")
+                             f"{', '.join(KERNELS)} with default kwargs (Hopper, Walker2d: terminate_when_unhealthy); use backend=gym")
         ref = task.make()  # gymnasium builds the model: same XML, same compile flags
         self.model = ref.model
         self.frame_skip = int(ref.frame_skip)

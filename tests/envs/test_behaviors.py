@@ -202,6 +202,8 @@ def test_a_bc_reading_slide_joints_says_what_the_model_has_instead():
     bc = BC_FUNCTIONS["forward_offset_xz"]  # reads qpos[0:2] as slides along x and z
     hopper = TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz").make().unwrapped.model
     assert bc.problem(hopper) is None
+    walker = TaskSpec("walker2d", "Walker2d-v5", 1000, "forward_offset_xz", "root_xz").make().unwrapped.model
+    assert bc.problem(walker) is None
     assert bc.problem(IP.make().unwrapped.model) == ("reads qpos[0] a slide along x, qpos[1] a slide along z; this "
                                                     "model has qpos[0] slider: a slide along x, qpos[1] hinge: a "
                                                     "hinge along y")

@@ -27,9 +27,9 @@ from tests.envs.test_parity import spec  # noqa: E402
 
 # max |obs| and |reward| deviation over 60 steps of random actions, about 10x the measured one
 # (InvertedPendulum 3.7e-5, InvertedDoublePendulum 1.5e-2 on velocities of up to 10, HalfCheetah
-# 1.5e-3 when a foot strikes, Hopper 1.0e-5, the maze 1.9e-7)
+# 1.5e-3 when a foot strikes, Hopper 1.0e-5, Walker2d 2.4e-2 when its feet strike, the maze 1.9e-7)
 STEP_TOLERANCE = {"InvertedPendulum-v5": 4e-4, "InvertedDoublePendulum-v5": 0.15, "HalfCheetah-v5": 0.015,
-                  "Hopper-v5": 1e-4, "NSBenchPointMaze-v0": 2e-6}
+                  "Hopper-v5": 1e-4, "Walker2d-v5": 0.25, "NSBenchPointMaze-v0": 2e-6}
 
 
 @pytest.mark.parametrize("gym_id", sorted(STEP_TOLERANCE))
@@ -56,7 +56,8 @@ def _rounded_resets(monkeypatch, kernel):
     monkeypatch.setattr(kernel, "reset_noise", rounded)
 
 
-@pytest.mark.parametrize("gym_id", ["InvertedPendulum-v5", "InvertedDoublePendulum-v5", "Hopper-v5", "HalfCheetah-v5"])
+@pytest.mark.parametrize("gym_id", ["InvertedPendulum-v5", "InvertedDoublePendulum-v5", "Hopper-v5", "HalfCheetah-v5",
+                                    "Walker2d-v5"])
 def test_whole_episodes_of_twenty_random_policies(gym_id, monkeypatch):
     task = spec(gym_id)
     ref = PopulationEvaluator(task, behavior_length=10, backend="mujoco")

@@ -13,6 +13,7 @@ TASKS = {
     "InvertedDoublePendulum-v5": ("joint_positions", "pole_tip_xz", {"pole_lengths": [0.6, 0.6]}),
     "HalfCheetah-v5": ("forward_offset_xz", "root_xz", {}),
     "Hopper-v5": ("forward_offset_xz", "root_xz", {}),
+    "Walker2d-v5": ("forward_offset_xz", "root_xz", {}),
     "NSBenchPointMaze-v0": ("position_xy", "root_xy", {}),
 }
 
@@ -95,11 +96,12 @@ def test_which_tasks_the_fast_backend_takes_and_what_it_says_of_the_others():
     assert supports(TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz",
                              kwargs={"terminate_when_unhealthy": False}))
     odd = TaskSpec("hopper", "Hopper-v5", 1000, "forward_offset_xz", "root_xz", kwargs={"healthy_z_range": [0.5, 2]})
-    assert not supports(odd) and not supports(TaskSpec("w", "Walker2d-v5", 1000, "forward_offset_xz", "root_xz"))
-    with pytest.raises(ValueError, match=r"^env.gym_id='Walker2d-v5' \(kwargs \{\}\): the mujoco backend supports "
+    assert supports(spec("Walker2d-v5"))
+    assert not supports(odd) and not supports(TaskSpec("s", "Swimmer-v5", 1000, "forward_offset_xz", "root_xz"))
+    with pytest.raises(ValueError, match=r"^env.gym_id='Swimmer-v5' \(kwargs \{\}\): the mujoco backend supports "
                                          r"InvertedPendulum-v5, InvertedDoublePendulum-v5, HalfCheetah-v5, Hopper-v5, "
-                                         r"NSBenchPointMaze-v0 with default kwargs"):
-        MuJoCoVecEnv(TaskSpec("w", "Walker2d-v5", 1000, "forward_offset_xz", "root_xz"))
+                                         r"Walker2d-v5, NSBenchPointMaze-v0 with default kwargs"):
+        MuJoCoVecEnv(TaskSpec("s", "Swimmer-v5", 1000, "forward_offset_xz", "root_xz"))
 
 
 def test_resetting_fewer_members_than_the_batch_holds_gives_theirs_alone():

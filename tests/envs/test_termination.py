@@ -51,6 +51,13 @@ def states(gym_id, env):
         # exactly at each limit (every limit is strict in gymnasium), and z beyond any height
         out += [at("z = 0.7", [(1, 0.7)]), at("angle = 0.2", [(2, 0.2)]), at("angle = -0.2", [(2, -0.2)]),
                 at("qpos[3] = 100", [(3, 100.0)]), at("qvel[4] = -100", (), [(4, -100.0)]), at("z = inf", [(1, np.inf)])]
+    elif gym_id == "Walker2d-v5":  # healthy: 0.8 < z < 2, -1 < angle < 1, nothing else bounded
+        for side in (-EPS, EPS):
+            out += [at(f"z = 0.8{side:+g}", [(1, 0.8 + side)]), at(f"z = 2{side:+g}", [(1, 2.0 + side)]),
+                    at(f"angle = 1{side:+g}", [(2, 1.0 + side)]), at(f"angle = -1{side:+g}", [(2, -1.0 + side)])]
+        out += [at("z = 0.8", [(1, 0.8)]), at("z = 2", [(1, 2.0)]), at("angle = 1", [(2, 1.0)]),
+                at("angle = -1", [(2, -1.0)]), at("qpos[3] = 1000", [(3, 1000.0)]),
+                at("qvel[4] = -1000", (), [(4, -1000.0)])]
     elif gym_id == "InvertedPendulum-v5":  # |pole angle| <= 0.2, finite observation
         for side in (-EPS, EPS):
             out += [at(f"angle = 0.2{side:+g}", [(1, 0.2 + side)]), at(f"angle = -0.2{side:+g}", [(1, -0.2 + side)])]
@@ -70,7 +77,7 @@ def states(gym_id, env):
     return out
 
 
-TERMINATING = ["InvertedPendulum-v5", "InvertedDoublePendulum-v5", "Hopper-v5"]
+TERMINATING = ["InvertedPendulum-v5", "InvertedDoublePendulum-v5", "Hopper-v5", "Walker2d-v5"]
 
 
 @pytest.mark.parametrize("gym_id", TERMINATING)
@@ -129,6 +136,21 @@ def test_hoppers_health_is_judged_per_member_and_its_velocities_observed_clipped
     assert term.tolist() == [False, True]
     v = np.array([[-20.0, -10.5, -10.0, 9.5, 10.5, 20.0]])
     np.testing.assert_array_equal(kernel.observe(np.zeros((1, 6)), v, None)[0, 5:], [-10, -10, -10, 9.5, 10, 10])
+
+
+def test_walkers_health_is_judged_per_member_and_its_velocities_observed_clipped_at_10():
+    kernel = KERNELS["Walker2d-v5"]()
+    q = np.zeros((3, 9))
+    q[:, 1] = [1.25, 1.25, 2.5]
+    q[1, 2] = -1.5  # the second member leans too far, the third stands too tall
+    v = np.array([[-20.0, -10.5, -10.0, 9.5, 10.5, 20.0, 0.0, 0.0, 0.0]] * 3)
+    reward, term = kernel.outcome(q, v, None, q[:, 0], np.zeros((3, 6)), 0.008, None)
+    assert term.tolist() == [False, True, True]
+    np.testing.assert_allclose(reward, [1.0, 0.0, 0.0])  # the alive bonus only while healthy
+    np.testing.assert_array_equal(kernel.observe(q, v, None)[0, 8:14], [-10, -10, -10, 9.5, 10, 10])
+    _, never = KERNELS["Walker2d-v5"](terminate_when_unhealthy=False).outcome(q, v, None, q[:, 0],
+                                                                                np.zeros((3, 6)), 0.008, None)
+    assert never.dtype == bool and never.tolist() == [False, False, False]
 
 
 def test_a_hopper_that_never_terminates_says_so_for_every_member():

@@ -65,7 +65,7 @@ def _episode(scene_model, steps=30, seed=0):
     return scene_model.qpos0[None, :] + walk
 
 
-@pytest.mark.parametrize("env", ["hopper", "inverted_double_pendulum", "point_maze"])
+@pytest.mark.parametrize("env", ["hopper", "walker2d", "inverted_double_pendulum", "point_maze"])
 def test_bodies_hold_every_geom_posed_by_mujoco_kinematics(tmp_path, env):
     """Every geom of the task's model is in the recording (the floor and a maze's walls and goal
     once, the rest per replayed episode), and a body's logged pose at a recorded step is MuJoCo's

@@ -1,0 +1,71 @@
+"""Walker2d, the task the paper did not show: claims 1 and 2 tested on the authors' own Walker2d
+runs (analysis/reference/walker2d_finals.csv: 200 runs, 5 per configuration, 2000 iterations)
+and on nsbench's Walker2d runs of the methods sweep, with the report's statistics (verdicts.py).
+
+The authors ran each AE method in 12-24 configurations and ES and kNN in one or two, so each
+claim is judged twice: by each method's best configuration (what a figure of theirs would have
+shown) and by its median one (the upper median: the ((n-1)//2)-th best of n, so a method with one
+or two configurations is judged by its best either way). Their runs are unseeded, so the arms
+are independent samples (exact relabelling test), never paired.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+from nsbench.analysis import verdicts
+from nsbench.analysis.data import METHOD_LABEL, REFERENCE, final_per_run
+
+TASK = "walker2d"
+# (family, a, b): the report's claims 1, 2a and 2b, each a Holm family here as in the report
+COMPARISONS = (("1", "ns_ae", "ns_knn"), ("2a", "nsr_knn", "es"), ("2a", "nsr_ae", "es"), ("2b", "nsr_ae", "nsr_knn"))
+SELECTIONS = ("best", "median")
+FINAL_TEXT = ("the authors' logged score at iteration 2000 (the 50-iteration trailing mean of one stochastic "
+              "episode per update)")
+
+
+def authors_finals() -> pd.DataFrame:
+    return pd.read_csv(REFERENCE / f"{TASK}_finals.csv")
+
+
+def chosen(finals: pd.DataFrame, method: str, selection: str) -> pd.DataFrame:
+    """The runs of the method's best, or upper-median, configuration by mean final score."""
+    means = finals[finals["method"] == method].groupby("configuration")["final"].mean()
+    order = means.sort_values(ascending=False, kind="stable").index
+    pick = order[0] if selection == "best" else order[(len(order) - 1) // 2]
+    return finals[(finals["method"] == method) & (finals["configuration"] == pick)]
+
+
+def _families(finals: pd.DataFrame, label) -> pd.DataFrame:
+    """One table: every comparison, Holm within its family (claims 1, 2a, 2b)."""
+    out = []
+    for fam in dict.fromkeys(f for f, _, _ in COMPARISONS):
+        pairs = [(a, b) for f, a, b in COMPARISONS if f == fam]
+        rows = [{"claim": fam, **verdicts.compare(finals, {"method.name": a}, {"method.name": b}, ">", label(a, b),
+                                                  family_size=len(pairs))} for a, b in pairs]
+        out.append(verdicts.family(rows, [">"] * len(rows)))
+    return pd.concat(out, ignore_index=True).rename(columns={"p_other": "p_other_way"})
+
+
+def authors_table(finals: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Claims 1-2 on the authors' Walker2d runs, by the best and by the median configuration."""
+    finals = authors_finals() if finals is None else finals
+    tables = []
+    for selection in SELECTIONS:
+        runs = pd.concat([chosen(finals, m, selection) for m in METHOD_LABEL], ignore_index=True)
+        # unseeded runs: each its own 'seed', so no two arms pair
+        runs = runs.assign(**{"method.name": runs["method"], "seed": runs["run_dir"]})
+        t = _families(runs, lambda a, b: f"{METHOD_LABEL[a]} - {METHOD_LABEL[b]}")
+        configs = finals.groupby("method")["configuration"].nunique()
+        t.insert(1, "configuration", selection)
+        t.insert(2, "configurations", [f"{configs[a]} vs {configs[b]}" for _, a, b in COMPARISONS])
+        tables.append(t)
+    return pd.concat(tables, ignore_index=True)
+
+
+def nsbench_table(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame | None:
+    """Claims 1-2 on nsbench's Walker2d runs of the methods sweep (paired by seed), or None."""
+    runs = methods[methods["env.name"] == TASK] if len(methods) else methods
+    if not len(runs):
+        return None
+    finals = final_per_run(runs, ["env.name", "method.name", "seed"], final)
+    return _families(finals, lambda a, b: f"{METHOD_LABEL[a]} - {METHOD_LABEL[b]}")
