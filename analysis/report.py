@@ -283,7 +283,8 @@ def _walker2d_section(authors: pd.DataFrame, ours: pd.DataFrame | None) -> list[
              "unseeded, so each row compares two independent samples of 5. *best*: each method's best "
              "configuration, what a figure of theirs would have shown (an AE method's best of 12 or 24 against "
              "kNN's one or two is a biased comparison: the selection-bias table above); *median*: each method's "
-             "upper-median configuration (the best for a method with one or two).", "",
+             "upper-median configuration (the best for a method with one or two; a configuration, where the "
+             "selection-bias table takes the median of the configurations' means, so the two differ a little).", "",
              _md(authors[[c for c in WALKER2D_COLUMNS if c in authors]]), ""]
     if ours is None:
         lines += ["nsbench's own Walker2d runs: _not run: the methods sweep holds no Walker2d run at this budget "
