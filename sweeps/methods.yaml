@@ -1,11 +1,12 @@
 # @package _global_
-# Figs 1-2: all five methods on every task, over seeds (AE: hidden [100], sparsity 0.25).
+# Figs 1-2: all five methods on every task, over seeds (AE: hidden [100], sparsity 0.25); budget.method_envs
+# adds tasks the paper did not show (quick, paper: Walker2d), drawn in a row of their own and judged apart.
 hydra:
   mode: MULTIRUN
   sweep:
     dir: results/sweeps/methods/${budget.name}
   sweeper:
     params:
-      env: ${budget.sweep_envs}
+      env: ${oc.select:budget.method_envs,${budget.sweep_envs}}  # a budget without method_envs: sweep_envs
       method: es,ns_knn,ns_ae,nsr_knn,nsr_ae
       seed: ${budget.method_seeds}

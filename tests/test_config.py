@@ -86,9 +86,24 @@ def test_every_sweep_composes(sweep, budget):
     assert str(cfg.hydra.sweep.dir).endswith(f"{sweep}/{budget}")
 
 
+def test_the_methods_sweep_adds_the_task_the_paper_left_out_and_the_grid_sweeps_do_not():
+    from nsbench.sweep_summary import expected_points
+
+    def tasks(sweep, budget, *over):
+        return sorted({p.split(",")[0] for p in expected_points(sweep, budget, list(over))})
+
+    paper_four = ["env=half_cheetah", "env=hopper", "env=inverted_double_pendulum", "env=inverted_pendulum"]
+    assert tasks("methods", "quick") == sorted(paper_four + ["env=walker2d"])
+    assert tasks("sparsity", "quick") == paper_four
+    assert tasks("methods", "long") == ["env=half_cheetah", "env=hopper"]
+    # a budget that names no method_envs (a user's own) runs its sweep_envs
+    assert tasks("methods", "quick", "~budget.method_envs") == paper_four
+
+
 def test_paper_budget_uses_per_task_generations():
     assert smoke_config(budget="paper", env="hopper")["generations"] == 3000
     assert smoke_config(budget="paper", env="half_cheetah")["generations"] == 2000
+    assert smoke_config(budget="paper", env="walker2d")["generations"] == 2000  # the authors' Walker2d max_iter
 
 
 def test_workers_default_to_every_cpu_the_run_may_use():

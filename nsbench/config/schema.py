@@ -230,6 +230,9 @@ class Budget:  # options: conf/budget/*.yaml
                             "runs: more than the grid sweeps, where a per-method verdict needs >= 5 seeds",
                             identity=False, added="0.4")
     sweep_envs: str = key(MISSING, Anything(), "the tasks a sweep runs")
+    method_envs: str = key("${budget.sweep_envs}", Anything(), "the tasks the methods sweep (Figs 1-2, claims 1-2) "
+                           "runs: sweep_envs and any task the paper did not show (quick: walker2d, drawn and "
+                           "judged apart)", identity=False, added="0.5")
 
 
 @dataclass
