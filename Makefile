@@ -19,7 +19,7 @@ $(BIN)/.installed: pyproject.toml
 	test -x $(PYTHON) || step "virtual environment $(VENV)" $(PY) -m venv $(VENV); \
 	step "pip (upgrade)" $(PYTHON) -m pip install -q --upgrade pip; \
 	step "$(TORCH) (CPU build)" $(PYTHON) -m pip install -q "$(TORCH)"; \
-	step 'nsbench, editable, with extras test, local, slurm, gpu, tracking' $(PYTHON) -m pip install -q -e ".[test,local,slurm,gpu,tracking]"
+	step 'nsbench, editable, with extras test, local, slurm, gpu, tracking, tune' $(PYTHON) -m pip install -q -e ".[test,local,slurm,gpu,tracking,tune]"
 	@touch $@
 
 run: $(BIN)/.installed          ## the default job: a small real run that learns

@@ -22,11 +22,13 @@ from nsbench.lock import RunLocked
 from nsbench.runner import run
 from nsbench.stopping import Interrupted
 
-# launcher=fleet: registered here because Hydra's plugin scan does not see packages of an
+# launcher=fleet and hydra/sweeper=nsbench_optuna: registered here because Hydra's plugin scan does not see packages of an
 # editable install under the hydra_plugins namespace (a wheel's it sees; registering twice is a no-op)
 from hydra_plugins.nsbench_fleet_launcher.fleet_launcher import FleetLauncher  # noqa: E402
+from hydra_plugins.nsbench_optuna_sweeper.optuna_sweeper import OptunaSweeper  # noqa: E402  (optuna: lazily)
 
 Plugins.instance().register(FleetLauncher)
+Plugins.instance().register(OptunaSweeper)
 
 log = logging.getLogger("nsbench")
 TASK_STARTED = False  # set once Hydra hands us a config: errors before that are config errors

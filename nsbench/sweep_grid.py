@@ -32,7 +32,19 @@ def dirname(point: list[str], exclude_keys, item_sep: str = ",", kv_sep: str = "
     return item_sep.join(lines).replace("=", kv_sep)
 
 
+def is_tuning(config: DictConfig) -> bool:
+    """A tuning sweep (hydra/sweeper=nsbench_optuna): its points are the trials Optuna asks for,
+    not a grid known in advance."""
+    return str(config.hydra.sweeper.get("_target_", "")).endswith("OptunaSweeper")
+
+
 def point_names(config: DictConfig) -> list[str]:
-    """Every grid point's run folder name, as Hydra's override_dirname settings make it."""
+    """Every grid point's run folder name, as Hydra's override_dirname settings make it (a tuning
+    sweep: the trials' run folders so far)."""
+    if is_tuning(config):
+        from pathlib import Path
+
+        root = Path(str(config.hydra.sweep.dir))
+        return sorted(p.parent.name for p in root.glob("*/run.json")) if root.exists() else []
     od = config.hydra.job.config.override_dirname
     return [dirname(p, list(od.exclude_keys), od.item_sep, od.kv_sep) for p in grid_points(config)]

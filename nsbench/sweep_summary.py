@@ -22,7 +22,7 @@ from omegaconf import DictConfig
 
 from nsbench import results
 from nsbench.lock import is_held
-from nsbench.sweep_grid import LAUNCHES_FILE, dirname, grid_points, point_names  # noqa: F401 (re-exported)
+from nsbench.sweep_grid import LAUNCHES_FILE, dirname, grid_points, is_tuning, point_names  # noqa: F401 (re-exported)
 
 log = logging.getLogger("nsbench")
 
@@ -70,7 +70,8 @@ class SweepSummary(Callback):
         except ImportError:  # pyarrow is a core dependency; keep the CSV if it is missing
             pass
         counts = ", ".join(f"{n} {s}" for s, n in df["status"].value_counts().items())
-        log.info(f"sweep summary: {len(df)} grid points ({counts}): {out / 'summary.csv'}")
+        what = "trial runs" if is_tuning(config) else "grid points"
+        log.info(f"sweep summary: {len(df)} {what} ({counts}): {out / 'summary.csv'}")
 
 
 PROGRESS_FILE = ".progress.json"
@@ -96,7 +97,10 @@ class SweepProgress(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
         from nsbench import plan
+        from nsbench.sweep_grid import is_tuning
 
+        if is_tuning(config):  # no grid to count down: the sweeper logs its trials
+            return
         sweep_dir = Path(config.hydra.sweep.dir)
         names = point_names(config)
         sweep_dir.mkdir(parents=True, exist_ok=True)

@@ -25,7 +25,7 @@ CONF_DIR = _PACKAGE / "conf" if (_PACKAGE / "conf" / "config.yaml").exists() els
 # groups the sweep's own folder already names (results/sweeps/<sweep>/<budget>).
 # Hydra matches these keys exactly: a budget's own keys (e.g. budget.method_seeds=0,1 given to choose a
 # sweep's seeds) are listed one by one, so a run's folder is the same whichever way its seeds were chosen.
-OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "budget", "launcher", "hydra.launcher.n_jobs",
+OVERRIDE_DIRNAME_EXCLUDES = [*schema.PRESENTATION_KEYS, "sweep", "tune", "budget", "launcher", "hydra.launcher.n_jobs",
                              *(f"budget.{f.name}" for f in dataclasses.fields(schema.Budget)),
                              *(f"tracker.{name}.{f.name}" for name, section in schema.TRACKERS.items()
                                for f in dataclasses.fields(section))]

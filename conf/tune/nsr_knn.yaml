@@ -1,0 +1,20 @@
+# @package _global_
+# make tune METHOD=nsr_knn: tune nsr_knn with Optuna (hydra/sweeper=nsbench_optuna), as many trials as
+# every other method (hydra.sweeper.trials), each a run on the tuning seed 1000 that no evaluation
+# (seeds 0-4) uses; objective: its final performance. The ranges are justified in space/*.yaml.
+defaults:
+  - space/es@hydra.sweeper.space
+  - space/knn@hydra.sweeper.space
+  - space/nsr@hydra.sweeper.space
+  - override /method: nsr_knn
+  - override /hydra/sweeper: nsbench_optuna
+  - _self_
+seed: 1000
+hydra:
+  mode: MULTIRUN
+  sweep:
+    dir: results/sweeps/tune/${budget.name}/${env.name}/${method.name}
+  sweeper:
+    trials: 20
+    batch: 2
+    seed: 0
