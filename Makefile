@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow mutation bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish config-reference browse browse-web clean-venv
+.PHONY: run test test-slow mutation tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 # One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
@@ -73,6 +73,18 @@ DRAW = $(PYTHON) -m nsbench.analysis --budget $(BUDGET) --root $(RESULTS) --vari
 needs = $(if $(FROM),$(BIN)/.installed,$(1))
 sweep-%: $(BIN)/.installed
 	$(SWEEP) +sweep=$* hydra.sweep.dir=$(RESULTS)/sweeps/$*/$(BUDGET)
+
+# --- equal tuning budgets (hydra/sweeper=nsbench_optuna): TRIALS Optuna trials per method on the tuning
+# seed 1000, then each method's best on the evaluation seeds 0-4 (nsbench/tuning.py)
+TRIALS ?= 20
+TUNE_ENV ?= hopper
+TUNED = es ns_knn ns_ae nsr_knn nsr_ae
+tune: $(BIN)/.installed          ## every method tuned with the same TRIALS on TUNE_ENV (resumes)
+	@for m in $(TUNED); do $(SWEEP) +tune=$$m env=$(TUNE_ENV) hydra.sweeper.trials=$(TRIALS) \
+		hydra.sweep.dir=$(RESULTS)/sweeps/tune/$(BUDGET)/$(TUNE_ENV)/$$m || exit $$?; done
+tuned: $(BIN)/.installed         ## each tuned method's best configuration on the evaluation seeds 0-4
+	$(PYTHON) -m nsbench.tuning tuned --root $(RESULTS) --budget $(BUDGET) --env $(TUNE_ENV) -- \
+		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true
 
 fig1 fig2: $(call needs,sweep-methods)
 	$(DRAW) $@

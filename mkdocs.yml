@@ -23,6 +23,7 @@ nav:
       - The deceptive maze: manual/maze.md
       - Recordings: manual/recordings.md
       - Experiment trackers: manual/trackers.md
+      - Equal tuning budgets: manual/tuning.md
       - Performance and the GPU path: manual/performance.md
       - Reliability: manual/reliability.md
       - Extending nsbench: manual/extending.md

@@ -263,36 +263,11 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
         lines += ["## Selection bias: nsbench's AE grid (sparsity sweep)", "",
                   "The best of k configurations against the median one, per task and method (mean over seeds): "
                   "an equal tuning budget compares best-of-k for every method, or medians.", "", _md(grid), ""]
-    if walker2d is not None:
-        lines += _walker2d_section(*walker2d)
+    if walker2d is not None:  # claims 1-2 where the paper did not look (analysis/walker2d.py)
+        from nsbench.analysis.walker2d import section
+
+        lines += section(*walker2d, _md)
     return "\n".join(lines)
-
-
-WALKER2D_COLUMNS = ["claim", "configuration", "configurations", "comparison", "test", "seeds", "difference", "ci_low",
-                    "ci_high", "p", "p_holm", "p_other_way", "p_holm_other_way", "verdict", "seeds_needed"]
-
-
-def _walker2d_section(authors: pd.DataFrame, ours: pd.DataFrame | None) -> list[str]:
-    """Claims 1 and 2 where the paper did not look (analysis/walker2d.py)."""
-    from nsbench.analysis import walker2d
-
-    lines = ["## Walker2d: the task the paper did not show", "",
-             "The authors ran a full Walker2d-v2 grid (2000 iterations, 5 runs per configuration) that the paper "
-             "leaves out. Claims 1 (NS-AE > NS-KNN), 2a (NSR-KNN and NSR-AE > ES) and 2b (NSR-AE > NSR-KNN), each "
-             "a Holm family as above, tested on those runs: final = " + walker2d.FINAL_TEXT + ". Their runs are "
-             "unseeded, so each row compares two independent samples of 5. *best*: each method's best "
-             "configuration, what a figure of theirs would have shown (an AE method's best of 12 or 24 against "
-             "kNN's one or two is a biased comparison: the selection-bias table above); *median*: each method's "
-             "upper-median configuration (the best for a method with one or two; a configuration, where the "
-             "selection-bias table takes the median of the configurations' means, so the two differ a little).", "",
-             _md(authors[[c for c in WALKER2D_COLUMNS if c in authors]]), ""]
-    if ours is None:
-        lines += ["nsbench's own Walker2d runs: _not run: the methods sweep holds no Walker2d run at this budget "
-                  "(`budget.sweep_envs` with `walker2d` added runs them)._", ""]
-    else:
-        lines += ["nsbench's own Walker2d runs (the methods sweep, paired by seed, final as in the claims above):", "",
-                  _md(ours[[c for c in WALKER2D_COLUMNS if c in ours]]), ""]
-    return lines
 
 
 def _md(df: pd.DataFrame) -> str:

@@ -69,3 +69,28 @@ def nsbench_table(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame |
         return None
     finals = final_per_run(runs, ["env.name", "method.name", "seed"], final)
     return _families(finals, lambda a, b: f"{METHOD_LABEL[a]} - {METHOD_LABEL[b]}")
+
+
+WALKER2D_COLUMNS = ["claim", "configuration", "configurations", "comparison", "test", "seeds", "difference", "ci_low",
+                    "ci_high", "p", "p_holm", "p_other_way", "p_holm_other_way", "verdict", "seeds_needed"]
+
+
+def section(authors: pd.DataFrame, ours: pd.DataFrame | None, md) -> list[str]:
+    """The report's section: the authors' table, then nsbench's (md: the report's table writer)."""
+    lines = ["## Walker2d: the task the paper did not show", "",
+             "The authors ran a full Walker2d-v2 grid (2000 iterations, 5 runs per configuration) that the paper "
+             "leaves out. Claims 1 (NS-AE > NS-KNN), 2a (NSR-KNN and NSR-AE > ES) and 2b (NSR-AE > NSR-KNN), each "
+             "a Holm family as above, tested on those runs: final = " + FINAL_TEXT + ". Their runs are "
+             "unseeded, so each row compares two independent samples of 5. *best*: each method's best "
+             "configuration, what a figure of theirs would have shown (an AE method's best of 12 or 24 against "
+             "kNN's one or two is a biased comparison: the selection-bias table above); *median*: each method's "
+             "upper-median configuration (the best for a method with one or two; a configuration, where the "
+             "selection-bias table takes the median of the configurations' means, so the two differ a little).", "",
+             md(authors[[c for c in WALKER2D_COLUMNS if c in authors]]), ""]
+    if ours is None:
+        lines += ["nsbench's own Walker2d runs: _not run: the methods sweep holds no Walker2d run at this budget "
+                  "(`make sweep-methods` runs them where `budget.method_envs` names walker2d, as quick and paper do)._", ""]
+    else:
+        lines += ["nsbench's own Walker2d runs (the methods sweep, paired by seed, final as in the claims above):", "",
+                  md(ours[[c for c in WALKER2D_COLUMNS if c in ours]]), ""]
+    return lines

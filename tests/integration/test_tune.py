@@ -89,3 +89,27 @@ def test_every_method_is_tuned_with_the_same_trials_over_its_own_keys():
     assert spaces["ns_ae"] == es | {"novelty.sparsity", "novelty.hidden", "novelty.lr"}
     assert spaces["nsr_knn"] == spaces["ns_knn"] | {"pressure.patience", "pressure.delta"}
     assert spaces["nsr_ae"] == spaces["ns_ae"] | {"pressure.patience", "pressure.delta"}
+
+
+def test_each_methods_best_is_re_run_on_the_evaluation_seeds_and_unequal_budgets_are_refused(tmp_path):
+    from nsbench import tuning
+
+    root = tmp_path / "results"
+    for method, trials in (("es", 2), ("ns_knn", 2)):
+        run_cli(f"+tune={method}", "env=inverted_pendulum", "budget=smoke", "rerun=off", "quiet=true",
+                f"hydra.sweeper.trials={trials}",
+                f"hydra.sweep.dir={tuning.study_dir(root, 'smoke', 'inverted_pendulum', method)}")
+    t = tuning.trials(tuning.study_dir(root, "smoke", "inverted_pendulum", "es"))
+    assert list(t["trial"]) == [1, 2] and list(t["best so far"]) == list(t["value"].cummax())
+    best = tuning.best_overrides(tuning.study_dir(root, "smoke", "inverted_pendulum", "es"))
+    assert [o.split("=")[0] for o in best] == ["es.lr", "es.sigma"]
+    assert tuning.main(["tuned", "--root", str(root), "--budget", "smoke", "--env", "inverted_pendulum",
+                        "--seeds", "0", "rerun=off", "quiet=true"]) == 0
+    for method in ("es", "ns_knn"):
+        (run,) = (root / "sweeps" / "tuned" / "smoke" / "inverted_pendulum" / method).glob("*/run.json")
+        assert "seed=0" in run.parent.name and '"status": "complete"' in run.read_text()
+    es_run = next((root / "sweeps" / "tuned" / "smoke" / "inverted_pendulum" / "es").glob("*/run.json")).parent
+    assert all(o in es_run.name for o in best)  # the best trial's parameters, on an evaluation seed
+    run_cli("+tune=ns_knn", "env=inverted_pendulum", "budget=smoke", "rerun=off", "quiet=true",
+            "hydra.sweeper.trials=3", f"hydra.sweep.dir={tuning.study_dir(root, 'smoke', 'inverted_pendulum', 'ns_knn')}")
+    assert tuning.main(["tuned", "--root", str(root), "--budget", "smoke", "--env", "inverted_pendulum"]) == 2

@@ -1,0 +1,103 @@
+"""Equal tuning budgets, after the trials (make tune): each method's studies read back, and its best
+configuration re-run on the evaluation seeds, which no trial used (make tuned).
+
+  python -m nsbench.tuning tuned --budget quick --env hopper [--seeds 0,1,2,3,4] [-- launcher=local ...]
+  python -m nsbench.tuning best --budget quick --env hopper
+
+A study is results/sweeps/tune/<budget>/<env>/<method>/optuna.db (conf/tune/<method>.yaml); the
+evaluation runs go to results/sweeps/tuned/<budget>/<env>/<method>/, one folder per seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+METHODS = ("es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae")
+STUDY_FILE = "optuna.db"  # hydra_plugins/nsbench_optuna_sweeper (one name for both)
+
+
+def study_dir(root: Path, budget: str, env: str, method: str) -> Path:
+    return Path(root) / "sweeps" / "tune" / budget / env / method
+
+
+def finished(sweep_dir: Path) -> list:
+    """The study's finished trials, by number (their parameters with the types Optuna gave them)."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.load_study(study_name="tune", storage=f"sqlite:///{Path(sweep_dir) / STUDY_FILE}")
+    done = [t for t in study.get_trials(deepcopy=False) if t.state == optuna.trial.TrialState.COMPLETE]
+    return sorted(done, key=lambda t: t.number)
+
+
+def trials(sweep_dir: Path) -> pd.DataFrame:
+    """One row per finished trial, in order: its number, value, the best so far, and its parameters."""
+    rows = [{"trial": i + 1, "number": t.number, "value": t.value, **{f"param {k}": v for k, v in t.params.items()}}
+            for i, t in enumerate(finished(sweep_dir))]
+    df = pd.DataFrame(rows)
+    if len(df):
+        df["best so far"] = df["value"].cummax()
+    return df
+
+
+def best_overrides(sweep_dir: Path) -> list[str]:
+    """The best finished trial's parameters as Hydra overrides (the first of equal values)."""
+    done = finished(sweep_dir)
+    if not done:
+        raise ValueError(f"{sweep_dir}: the study has no finished trial (make tune first)")
+    best = max(done, key=lambda t: t.value)  # max keeps the first of equal values
+    return [f"{k}={v}" for k, v in best.params.items()]
+
+
+def tuned(root: Path, budget: str, env: str, seeds: str, extra: list[str]) -> int:
+    """Each tuned method's best configuration on the evaluation seeds; every method must have
+    been tuned with the same number of finished trials, or nothing runs."""
+    found = {m: study_dir(root, budget, env, m) for m in METHODS if (study_dir(root, budget, env, m) / STUDY_FILE).exists()}
+    if not found:
+        raise ValueError(f"no study under {Path(root) / 'sweeps' / 'tune' / budget / env} (make tune first)")
+    counts = {m: len(trials(d)) for m, d in found.items()}
+    if len(set(counts.values())) > 1:
+        raise ValueError("unequal tuning budgets: " + ", ".join(f"{m} {n} trials" for m, n in counts.items())
+                         + " (relaunch make tune with the same TRIALS for each)")
+    for method, d in found.items():
+        best = best_overrides(d)
+        out = Path(root) / "sweeps" / "tuned" / budget / env / method
+        cmd = [sys.executable, "-m", "nsbench", "-m", f"method={method}", f"env={env}", f"budget={budget}",
+               f"seed={seeds}", *best, *extra, f"hydra.sweep.dir={out}"]
+        print(f"tuned: {method} ({counts[method]} trials): {' '.join(best)} on seeds {seeds}", flush=True)
+        code = subprocess.call(cmd)
+        if code:
+            return code
+    return 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m nsbench.tuning", description=__doc__.split("\n\n")[0])
+    p.add_argument("what", choices=("tuned", "best"))
+    p.add_argument("--root", default="results")
+    p.add_argument("--budget", default="quick")
+    p.add_argument("--env", required=True)
+    p.add_argument("--seeds", default="0,1,2,3,4", help="evaluation seeds (the trials ran on 1000)")
+    p.add_argument("overrides", nargs="*", help="passed to every evaluation run (e.g. launcher=local rerun=off)")
+    a = p.parse_intermixed_args(argv)
+    try:
+        if a.what == "best":
+            for m in METHODS:
+                d = study_dir(Path(a.root), a.budget, a.env, m)
+                if (d / STUDY_FILE).exists():
+                    t = trials(d)
+                    print(f"{m}: {len(t)} trials, best {t['value'].max():.1f}: {' '.join(best_overrides(d))}")
+            return 0
+        return tuned(Path(a.root), a.budget, a.env, a.seeds, a.overrides)
+    except ValueError as exc:
+        print(f"nsbench.tuning: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
