@@ -77,14 +77,14 @@ sweep-%: $(BIN)/.installed
 # --- equal tuning budgets (hydra/sweeper=nsbench_optuna): TRIALS Optuna trials per method on the tuning
 # seed 1000, then each method's best on the evaluation seeds 0-4 (nsbench/tuning.py)
 TRIALS ?= 20
-TUNE_ENV ?= hopper
+TASK ?= hopper
 TUNED = es ns_knn ns_ae nsr_knn nsr_ae
-tune: $(BIN)/.installed          ## every method tuned with the same TRIALS on TUNE_ENV (resumes)
-	@for m in $(TUNED); do $(SWEEP) +tune=$$m env=$(TUNE_ENV) hydra.sweeper.trials=$(TRIALS) \
-		hydra.sweep.dir=$(RESULTS)/sweeps/tune/$(BUDGET)/$(TUNE_ENV)/$$m || exit $$?; done
+tune: $(BIN)/.installed          ## every method tuned with the same TRIALS on TASK (resumes)
+	@for m in $(TUNED); do $(SWEEP) +tune=$$m env=$(TASK) hydra.sweeper.trials=$(TRIALS) $(ARGS) \
+		hydra.sweep.dir=$(RESULTS)/sweeps/tune/$(BUDGET)/$(TASK)/$$m || exit $$?; done
 tuned: $(BIN)/.installed         ## each tuned method's best configuration on the evaluation seeds 0-4
-	$(PYTHON) -m nsbench.tuning tuned --root $(RESULTS) --budget $(BUDGET) --env $(TUNE_ENV) -- \
-		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true
+	$(PYTHON) -m nsbench.tuning tuned --root $(RESULTS) --budget $(BUDGET) --env $(TASK) -- \
+		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true $(ARGS)
 
 fig1 fig2: $(call needs,sweep-methods)
 	$(DRAW) $@
