@@ -90,6 +90,8 @@ def make_scorer(cfg: dict, dim: int):
         from nsbench.novelty.knn import KNNNovelty
         return KNNNovelty(dim, **args)
     from nsbench.novelty.autoencoder import AENovelty
+    if args.pop("buffer", "archive") == "online":  # no buffer: one generation, its members and its centre
+        args["archive_size"] = int(cfg["es"]["population"]) + 1
     return AENovelty(dim, **{**args, "hidden": tuple(args["hidden"])},
                      seed=seeding.int_seed(cfg["seed"], 0, 0, seeding.NOVELTY_MODEL))
 

@@ -77,6 +77,33 @@ def test_pure_novelty_archives_population_and_centre_and_tells_the_callbacks():
     assert records[1].metrics["novelty_mean"] > 0 and records[1].novelty.shape == (6,)
 
 
+@pytest.mark.parametrize("centre_eval", ["with_population", "after_update"])
+def test_an_online_ae_trains_on_this_generations_behaviours_alone(centre_eval):
+    """novelty.buffer=online (the paper's Sec. V-B conjecture: no behaviour buffer): when the AE
+    trains, its training set is that generation's members and centre (with after_update, the
+    updated centre, as the authors' order has it), nothing older."""
+    from nsbench.build import make_scorer
+    from tests.helpers import smoke_config
+
+    cfg = smoke_config(method="ns_ae", **{"novelty.buffer": "online", "es.population": 6,
+                                          "es.centre_eval": centre_eval})
+    scorer = make_scorer(cfg, 2)
+    records = []
+
+    class Keep:
+        def on_generation(self, record):  # the archive is a view of the ring buffer: copied as it is now
+            records.append((record, record.archive.copy()))
+
+    t = Trainer(es=ES(np.ones(4), seed=0, population=6), evaluate=_behaviour_eval, pressure=RewardPressure(initial=0.0),
+                generations=4, seed=0, scorer=scorer, callbacks=[Keep()], centre_eval=centre_eval)
+    t.run()
+    assert len({r.centre.behaviors.tobytes() for r, _ in records}) == 4  # the generations differ
+    for record, trained_on in records:
+        generation = np.r_[record.population.behaviors, record.centre.behaviors]  # 6 members, 1 centre
+        assert trained_on.shape == (7, 2)
+        np.testing.assert_array_equal(np.sort(trained_on, axis=0), np.sort(generation, axis=0))
+
+
 def test_state_dict_resumes_bit_for_bit():
     def make():
         return Trainer(es=ES(np.ones(4), seed=3, population=6), evaluate=_behaviour_eval,

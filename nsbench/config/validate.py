@@ -77,6 +77,9 @@ def _options(cfg: Mapping) -> None:
     nov = cfg.get("novelty") or {}
     if nov.get("batch_order") == "fixed" and not nov.get("epochs_per_generation"):
         fail("novelty.batch_order", "fixed", "needs novelty.epochs_per_generation (passes in stored order)")
+    if nov.get("buffer") == "online" and nov.get("archive_policy") == "first":
+        fail("novelty.buffer", "online", "needs novelty.archive_policy=fifo (a first-kept buffer would freeze "
+             "on the first generation)")
 
 
 def _novelty(cfg: Mapping) -> None:
