@@ -134,10 +134,8 @@ class AENovelty:  # group novelty=ae
     hidden: list = key([100], Layers(), "encoder layers; the code layer is the last")
     sparsity: float = key(0.25, Num(0, 1, lo_open=True), "fraction of code units kept per sample")
     archive_size: int = key(1000, Int(1), "FIFO archive of behaviours the AE trains on (the behaviour buffer)")
-    buffer: str = key("archive", Choice(("archive", "online")),
-                      "archive: the behaviour buffer of archive_size; online: no buffer, the AE trains on this "
-                      "generation's behaviours alone (members and centre: the paper's Sec. V-B conjecture), "
-                      "archive_size unused", added="0.5")
+    buffer: str = key("archive", Choice(("archive", "online")), "archive: the behaviour buffer of archive_size; online: "
+                      "none, the AE trains on this generation's members and centre alone (Sec. V-B)", added="0.5")
     batch_size: int = key(100, Int(1), "minibatch size")
     lr: float = key(0.001, Num(0, lo_open=True), "Adam learning rate")
     steps_per_generation: int = key(5, Int(1), "Adam minibatch steps per generation")
@@ -234,9 +232,8 @@ class Budget:  # options: conf/budget/*.yaml
                             "runs: more than the grid sweeps, where a per-method verdict needs >= 5 seeds",
                             identity=False, added="0.4")
     sweep_envs: str = key(MISSING, Anything(), "the tasks a sweep runs")
-    method_envs: str = key("${budget.sweep_envs}", Anything(), "the tasks the methods sweep (Figs 1-2, claims 1-2) "
-                           "runs: sweep_envs and any task the paper did not show (quick: walker2d, drawn and "
-                           "judged apart)", identity=False, added="0.5")
+    method_envs: str = key("${budget.sweep_envs}", Anything(), "the methods sweep's tasks: sweep_envs and any the paper "
+                           "did not show (quick: walker2d, drawn and judged apart)", identity=False, added="0.5")
 
 
 @dataclass
