@@ -5,7 +5,7 @@ nsbench's own AE grid (the sparsity sweep)."""
 from __future__ import annotations
 
 import pandas as pd
-from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, TASK_ORDER, final_per_run, tasks_in
+from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, task_label, tasks_in
 
 
 def selection_bias(configs: pd.DataFrame) -> pd.DataFrame:
@@ -18,8 +18,7 @@ def selection_bias(configs: pd.DataFrame) -> pd.DataFrame:
             if (task, ae) not in c.index or (task, knn) not in c.index:
                 continue
             a, k = c.loc[(task, ae)], c.loc[(task, knn)]
-            label = TASK_LABEL.get(task, task) + ("" if task in TASK_ORDER else " (not in the paper)")
-            rows.append({"task": label, "comparison": f"{METHOD_LABEL[ae]} - {METHOD_LABEL[knn]}",
+            rows.append({"task": task_label(task), "comparison": f"{METHOD_LABEL[ae]} - {METHOD_LABEL[knn]}",
                          "configurations": f"{int(a.configurations)} vs {int(k.configurations)}",
                          "by best AE configuration": a.best_final_mean - k.best_final_mean,
                          "by median AE configuration": a.median_final_mean - k.median_final_mean})

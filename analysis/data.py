@@ -61,6 +61,11 @@ def tasks_in(df: pd.DataFrame) -> list[str]:
     return [t for t in TASK_ORDER if t in present] + sorted(present - set(TASK_ORDER))
 
 
+def task_label(task: str) -> str:
+    """A task's name in tables and panels, marked where the paper did not show it."""
+    return TASK_LABEL.get(task, task) + ("" if task in TASK_ORDER else " (not in the paper)")
+
+
 def paper_tasks_in(df: pd.DataFrame) -> list[str]:
     """The paper's tasks among these runs: its claims and aggregates are about them alone (a task
     it did not show, e.g. Walker2d, is judged apart: analysis/walker2d.py)."""

@@ -10,14 +10,17 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from nsbench.analysis import stats  # noqa: E402
-from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_LABEL, TASK_ORDER  # noqa: E402
+from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_LABEL, TASK_ORDER, task_label  # noqa: E402
 
 from nsbench.results import FINAL_DEFINITIONS  # noqa: E402
 
 SMOOTH = 10  # generations of trailing mean applied to our curves (the authors logged 50)
 
 
-def grid(n: int, width: float = 4.2, height: float = 3.4, columns: int = 4):
+COLUMNS = 4  # panels per row
+
+
+def grid(n: int, width: float = 4.2, height: float = 3.4, columns: int = COLUMNS):
     cols = min(n, columns)
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows + 0.8), squeeze=False)
@@ -32,7 +35,7 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
     band; the authors' runs dashed, over the same generation range."""
     paper = [t for t in tasks if t in TASK_ORDER]
     extra = [t for t in tasks if t not in TASK_ORDER]  # tasks the paper did not show: a row of their own
-    fig, axes = grid(len(paper) + (-len(paper) % 4 if paper and extra else 0) + len(extra))
+    fig, axes = grid(len(paper) + (-len(paper) % COLUMNS if paper and extra else 0) + len(extra))
     axes = axes[:len(paper)] + axes[len(axes) - len(extra):]
     for ax in fig.axes:
         ax.set_visible(ax in axes)
@@ -66,7 +69,7 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
                 rows.append(pd.DataFrame({"source": "authors (gym v2)", "env": task, "method": method,
                                           "generation": g.mean().index, "mean": g.mean().to_numpy(),
                                           "ci_low": np.nan, "ci_high": np.nan, "n_seeds": g.count().to_numpy()}))
-        ax.set_title(TASK_LABEL.get(task, task) + ("" if task in TASK_ORDER else " (not in the paper)"))
+        ax.set_title(task_label(task))
         ax.set_xlabel("generation")
         ax.set_ylabel("centre-policy return")
         ax.legend(fontsize=7)

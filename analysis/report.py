@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 from nsbench.analysis import stats, verdicts
 from nsbench.analysis.bias import grid_selection, selection_bias  # noqa: F401 (the report's tables)
-from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, paper_tasks_in, tasks_in
+from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, paper_tasks_in, task_label, tasks_in
 
 from nsbench.results import FINAL_DEFINITIONS
 
@@ -161,7 +161,7 @@ def aggregate(methods: pd.DataFrame, final: str = "paper") -> pd.DataFrame:
         x = g["final"].to_numpy(np.float64)
         x = x[np.isfinite(x)]
         mean, lo, hi = stats.paired_t_ci(x)
-        rows.append({"task": TASK_LABEL.get(t, t), "method": METHOD_LABEL.get(m, m), "seeds": len(x),
+        rows.append({"task": task_label(t), "method": METHOD_LABEL.get(m, m), "seeds": len(x),
                      "mean": mean, "ci_low": lo, "ci_high": hi, "iqm": stats.iqm(x) if len(x) >= 4 else "-"})
     return pd.DataFrame(rows)
 
@@ -209,7 +209,7 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
     if scale is not None and len(scale):
         lines += ["Normalised scores (aggregates, equivalence margins) put every task on one scale: "
                   "(final - random) / (reference - random), with these anchors:", "",
-                  _md(scale.assign(task=scale["task"].map(lambda t: TASK_LABEL.get(t, t)))), ""]
+                  _md(scale.assign(task=scale["task"].map(task_label))), ""]
     if coverage is not None and len(coverage):
         lines += ["## The results this report read", "", _md(coverage), ""]
         short = coverage[coverage["status"] != "complete"]

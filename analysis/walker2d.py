@@ -1,11 +1,12 @@
 """Walker2d, the task the paper did not show: claims 1 and 2 tested on the authors' own Walker2d
-runs (analysis/reference/walker2d_finals.csv: 200 runs, 5 per configuration, 2000 iterations)
+runs (analysis/reference/walker2d_finals.csv: 200 runs, 2000 iterations, 5 or 10 per configuration)
 and on nsbench's Walker2d runs of the methods sweep, with the report's statistics (verdicts.py).
 
-The authors ran each AE method in 12-24 configurations and ES and kNN in one or two, so each
-claim is judged twice: by each method's best configuration (what a figure of theirs would have
-shown) and by its median one (the upper median: the ((n-1)//2)-th best of n, so a method with one
-or two configurations is judged by its best either way). Their runs are unseeded, so the arms
+The authors ran each AE method in 9 or 18 configurations (effective settings: 9 of them filed in
+two folders, 10 runs each) and ES and kNN in one or two, so each claim is judged twice: by each
+method's best configuration (what a figure of theirs would have shown) and by its median one (the
+upper median: the ((n-1)//2 + 1)-th best of n, so a method with one or two configurations is
+judged by its best either way). Their runs are unseeded, so the arms
 are independent samples (exact relabelling test), never paired.
 """
 
@@ -78,11 +79,12 @@ WALKER2D_COLUMNS = ["claim", "configuration", "configurations", "comparison", "t
 def section(authors: pd.DataFrame, ours: pd.DataFrame | None, md) -> list[str]:
     """The report's section: the authors' table, then nsbench's (md: the report's table writer)."""
     lines = ["## Walker2d: the task the paper did not show", "",
-             "The authors ran a full Walker2d-v2 grid (2000 iterations, 5 runs per configuration) that the paper "
-             "leaves out. Claims 1 (NS-AE > NS-KNN), 2a (NSR-KNN and NSR-AE > ES) and 2b (NSR-AE > NSR-KNN), each "
-             "a Holm family as above, tested on those runs: final = " + FINAL_TEXT + ". Their runs are "
-             "unseeded, so each row compares two independent samples of 5. *best*: each method's best "
-             "configuration, what a figure of theirs would have shown (an AE method's best of 12 or 24 against "
+             "The authors ran a full Walker2d-v2 grid (2000 iterations, 5 runs per configuration, 10 for the 9 AE "
+             "settings they filed in two folders) that the paper leaves out. Claims 1 (NS-AE > NS-KNN), 2a (NSR-KNN "
+             "and NSR-AE > ES) and 2b (NSR-AE > NSR-KNN) tested on those runs, Holm within each claim on Walker2d "
+             "alone (families of 1, 2 and 1; the best and the median rows apart): final = " + FINAL_TEXT + ". "
+             "Their runs are unseeded, so each row compares two independent samples. *best*: each method's best "
+             "configuration, what a figure of theirs would have shown (an AE method's best of 9 or 18 against "
              "kNN's one or two is a biased comparison: the selection-bias table above); *median*: each method's "
              "upper-median configuration (the best for a method with one or two; a configuration, where the "
              "selection-bias table takes the median of the configurations' means, so the two differ a little).", "",

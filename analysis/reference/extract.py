@@ -28,17 +28,36 @@ TASKS = {"InvertedPendulum": "inverted_pendulum", "InvertedDoublePendulum": "inv
 METHODS = {"ES": "es", "NS-KNN": "ns_knn", "NS-AE": "ns_ae", "NSR-KNN": "nsr_knn", "NSR-AE": "nsr_ae"}
 
 
-def main(src: Path) -> None:
-    summary = pd.read_csv(src / "paper_summary.csv")
-    runs = pd.read_csv(src / "paper_runs.csv.gz", low_memory=False)
+# Columns that name where or how a run was filed, not what it computed: one setting run from two
+# folders (9 of the authors' Walker2d AE settings were) is one configuration of 10 runs.
+NOT_SETTINGS = {"source", "method_folder", "stochastic_cfg", "n_workers", "log_every"}
+SUMMARY_STATS = {"n_runs", "n_runs_no_data", "final_iteration", "final_source", "final_mean", "final_sd", "final_min",
+                 "final_max", "mean_at_25pct", "mean_at_50pct", "mean_at_100pct", "run_dirs"}
+
+
+def pooled(summary: pd.DataFrame) -> pd.DataFrame:
+    """One row per (task, method, effective setting) of the main runs: the folders' rows of one
+    setting pooled (means weighted by their runs), with every (folder, run) pair it holds."""
     main_ = summary[(summary.source == "main") & summary.env.isin(TASKS)]
-    best = (main_.sort_values(["final_mean", "mean_at_50pct", "mean_at_25pct"], ascending=False)
+    setting = [c for c in main_.columns if c not in NOT_SETTINGS | SUMMARY_STATS]
+    rows = []
+    for _, g in main_.groupby(setting, dropna=False, sort=True):
+        w = g.n_runs.to_numpy(float)
+        row = {"env": g.env.iloc[0], "method": g.method.iloc[0], "n_runs": int(w.sum()),
+               "members": [(f, r) for f, dirs in zip(g.method_folder, g.run_dirs) for r in str(dirs).split(";")],
+               "stochastic_effective": g.stochastic_effective.iloc[0]}
+        for stat in ("final_mean", "mean_at_50pct", "mean_at_25pct"):
+            row[stat] = float((g[stat].to_numpy(float) * w).sum() / w.sum())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def main(src: Path) -> None:
+    summary = pooled(pd.read_csv(src / "paper_summary.csv"))
+    runs = pd.read_csv(src / "paper_runs.csv.gz", low_memory=False)
+    best = (summary.sort_values(["final_mean", "mean_at_50pct", "mean_at_25pct"], ascending=False, kind="stable")
             .groupby(["env", "method"]).head(1))
-    best_dirs = set()
-    for _, row in best.iterrows():
-        folder = row["method_folder"]
-        for r in str(row["run_dirs"]).split(";"):
-            best_dirs.add((row["env"], row["method"], folder, r))
+    best_dirs = {(row.env, row.method, folder, run) for row in best.itertuples() for folder, run in row.members}
     key = list(zip(runs.env, runs.method, runs.method_folder, runs.run.astype(str)))
     mask = pd.Series([k in best_dirs for k in key], index=runs.index)
     curves = runs[mask & (runs.source == "main")][["env", "method", "run_dir", "iteration", "ret"]]
@@ -71,9 +90,10 @@ def validation(runs: pd.DataFrame) -> None:
 
 
 def configurations(summary: pd.DataFrame) -> None:
-    main_ = summary[(summary.source == "main") & summary.env.isin(TASKS)]
+    """Per (task, method): its configurations (effective settings, pooled()) and the final mean of
+    the best and of the median one."""
     rows = []
-    for (env, method), g in main_.groupby(["env", "method"]):
+    for (env, method), g in summary.groupby(["env", "method"]):
         rows.append({"env": TASKS[env], "method": METHODS[method], "configurations": len(g),
                      "runs_per_configuration": int(g.n_runs.median()), "best_final_mean": g.final_mean.max(),
                      "median_final_mean": g.final_mean.median()})
@@ -81,16 +101,26 @@ def configurations(summary: pd.DataFrame) -> None:
     print(f"configurations: {len(rows)} rows")
 
 
+def settings(summary: pd.DataFrame) -> None:
+    """Per task, the policy the authors' main runs used (stochastic_effective: what their trainer read)."""
+    rows = [{"env": TASKS[env], "stochastic": bool(g.stochastic_effective.astype(bool).all()),
+             "runs_checked": int(g.n_runs.sum())}
+            for env, g in summary.groupby("env") if g.stochastic_effective.astype(bool).nunique() == 1]
+    pd.DataFrame(rows).to_csv(HERE / "settings.csv", index=False)
+    print(f"settings: {len(rows)} rows")
+
+
 RUN_COLUMNS = {"source", "run", "run_dir", "iteration", "ret", "reward_pressure", "ret_source"}
 
 
 def finals(runs: pd.DataFrame, env: str) -> None:
     """<env>_finals.csv: one row per main run of the task, its logged score at its last iteration
-    (max_iter) and the configuration it belongs to (its method folder and every config column), so
+    (max_iter) and the configuration it belongs to (its effective setting: every config column but
+    those that only say where it was filed, NOT_SETTINGS), so
     claims can be tested on the authors' own runs with the report's statistics."""
     r = runs[(runs.source == "main") & (runs.env == env)]
     r = r[r.iteration == r.max_iter]
-    config = [c for c in r.columns if c not in RUN_COLUMNS and c not in ("env", "method")]
+    config = [c for c in r.columns if c not in RUN_COLUMNS | NOT_SETTINGS and c not in ("env", "method")]
     keys = r[config].map(str).agg("|".join, axis=1)
     ids = {k: i for i, k in enumerate(sorted(keys.unique()))}
     out = pd.DataFrame({"env": TASKS[env], "method": r.method.map(METHODS), "configuration": keys.map(ids),
@@ -98,16 +128,6 @@ def finals(runs: pd.DataFrame, env: str) -> None:
     out = out.sort_values(["method", "configuration", "run_dir"])
     out.to_csv(HERE / f"{TASKS[env]}_finals.csv", index=False, float_format="%.6g")
     print(f"{TASKS[env]}_finals: {len(out)} runs, {out.configuration.nunique()} configurations")
-
-
-def settings(summary: pd.DataFrame) -> None:
-    """Per task, the policy the authors' main runs used (stochastic_effective: what their trainer read)."""
-    main_ = summary[(summary.source == "main") & summary.env.isin(TASKS)]
-    rows = [{"env": TASKS[env], "stochastic": bool(g.stochastic_effective.astype(bool).all()),
-             "runs_checked": int(g.n_runs.sum())}
-            for env, g in main_.groupby("env") if g.stochastic_effective.astype(bool).nunique() == 1]
-    pd.DataFrame(rows).to_csv(HERE / "settings.csv", index=False)
-    print(f"settings: {len(rows)} rows")
 
 
 if __name__ == "__main__":

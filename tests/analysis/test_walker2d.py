@@ -43,8 +43,13 @@ def test_the_authors_unseeded_runs_are_compared_as_independent_samples_per_famil
 def test_the_authors_walker2d_extract_holds_every_run_of_their_grid():
     f = walker2d.authors_finals()
     per = f.groupby("method")["configuration"].nunique().to_dict()
-    assert per == {"es": 1, "ns_knn": 1, "nsr_knn": 2, "ns_ae": 12, "nsr_ae": 24}
-    assert (f.groupby(["method", "configuration"]).size() == 5).all() and (f["iteration"] == 2000).all()
+    assert per == {"es": 1, "ns_knn": 1, "nsr_knn": 2, "ns_ae": 9, "nsr_ae": 18} and len(f) == 200
+    sizes = f.groupby(["method", "configuration"]).size()
+    assert set(sizes) == {5, 10} and (sizes == 10).sum() == 9 and (f["iteration"] == 2000).all()
+    # a setting of 10 runs was filed in two folders (analysis/reference/extract.py: NOT_SETTINGS)
+    twice = sizes[sizes == 10].index[0]
+    dirs = f[(f["method"] == twice[0]) & (f["configuration"] == twice[1])]["run_dir"]
+    assert dirs.str.rsplit("/", n=2).str[0].nunique() == 2
     configs = pd.read_csv(walker2d.REFERENCE / "configurations.csv").set_index(["env", "method"])
     best = f.groupby(["method", "configuration"])["final"].mean().groupby("method").max()
     for m, v in best.items():  # the same numbers as the selection-bias table's
