@@ -91,7 +91,7 @@ def section(authors: pd.DataFrame, ours: pd.DataFrame | None, md) -> list[str]:
              md(authors[[c for c in WALKER2D_COLUMNS if c in authors]]), ""]
     if ours is None:
         lines += ["nsbench's own Walker2d runs: _not run: the methods sweep holds no Walker2d run at this budget "
-                  "(`make sweep-methods` runs them where `budget.method_envs` names walker2d, as quick and paper do)._", ""]
+                  "(`make sweep-methods` runs them where `budget.extra_envs` names walker2d, as quick and paper do)._", ""]
     else:
         lines += ["nsbench's own Walker2d runs (the methods sweep, paired by seed, final as in the claims above):", "",
                   md(ours[[c for c in WALKER2D_COLUMNS if c in ours]]), ""]

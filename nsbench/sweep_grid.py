@@ -9,9 +9,24 @@ from __future__ import annotations
 import itertools
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 LAUNCHES_FILE = "launches.jsonl"  # one line per launch of a sweep folder: its grid and overrides
+
+
+def tasks(*lists: str) -> str:
+    """${nsbench_tasks:A,B}: comma-separated task lists joined, empty ones and repeats left out
+    (the methods sweep: budget.sweep_envs, then budget.extra_envs)."""
+    out = []
+    for part in lists:
+        for t in str(part or "").split(","):
+            if t.strip() and t.strip() not in out:
+                out.append(t.strip())
+    return ",".join(out)
+
+
+# registered wherever a sweep config is read (the CLI, packing, the plan): a saved multirun.yaml uses it
+OmegaConf.register_new_resolver("nsbench_tasks", tasks, replace=True)
 
 
 def grid_points(config: DictConfig) -> list[list[str]]:

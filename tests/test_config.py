@@ -96,8 +96,9 @@ def test_the_methods_sweep_adds_the_task_the_paper_left_out_and_the_grid_sweeps_
     assert tasks("methods", "quick") == sorted(paper_four + ["env=walker2d"])
     assert tasks("sparsity", "quick") == paper_four
     assert tasks("methods", "long") == ["env=half_cheetah", "env=hopper"]
-    # a budget that names no method_envs (a user's own) runs its sweep_envs
-    assert tasks("methods", "quick", "~budget.method_envs") == paper_four
+    # the paper's tasks chosen on the command line: the extra task is still added, once
+    assert tasks("methods", "quick", "budget.sweep_envs='hopper,walker2d'") == ["env=hopper", "env=walker2d"]
+    assert tasks("methods", "quick", "budget.extra_envs=") == paper_four
 
 
 def test_paper_budget_uses_per_task_generations():

@@ -7,5 +7,4 @@ budget:
   sweep_seeds: "0,1,2,3,4"
   method_seeds: "0,1,2,3,4"
   sweep_envs: half_cheetah,hopper
-  method_envs: half_cheetah,hopper
 generations: 500

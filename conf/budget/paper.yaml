@@ -5,5 +5,5 @@ budget:
   sweep_seeds: "0,1,2,3,4"
   method_seeds: "0,1,2,3,4"
   sweep_envs: inverted_pendulum,inverted_double_pendulum,half_cheetah,hopper
-  method_envs: inverted_pendulum,inverted_double_pendulum,half_cheetah,hopper,walker2d  # + the task the paper left out
+  extra_envs: walker2d   # the methods sweep's task the paper left out
 generations: ${env.paper_generations}

@@ -5,7 +5,6 @@ budget:
   sweep_seeds: "0"
   method_seeds: "0"
   sweep_envs: inverted_pendulum,hopper
-  method_envs: inverted_pendulum,hopper
 generations: 3
 progress_every: 1
 checkpoint_every: 2

@@ -232,8 +232,8 @@ class Budget:  # options: conf/budget/*.yaml
                             "runs: more than the grid sweeps, where a per-method verdict needs >= 5 seeds",
                             identity=False, added="0.4")
     sweep_envs: str = key(MISSING, Anything(), "the tasks a sweep runs")
-    method_envs: str = key("${budget.sweep_envs}", Anything(), "the methods sweep's tasks: sweep_envs and any the paper "
-                           "did not show (quick: walker2d, drawn and judged apart)", identity=False, added="0.5")
+    extra_envs: str = key("", Anything(), "tasks the methods sweep adds to sweep_envs, ones the paper did not show "
+                          "(quick, paper: walker2d; drawn and judged apart)", identity=False, added="0.5")
 
 
 @dataclass
