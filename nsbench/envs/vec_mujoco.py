@@ -78,7 +78,9 @@ class HalfCheetahV5(Kernel):
         return reward, xp.zeros(q.shape[0], dtype=bool)
 
 
-class HopperV5(Kernel):
+class PlanarWalker(Kernel):
+    """Hopper and Walker2d (hopper_v5.py, walker2d_v5.py): forward speed, +1 while healthy, a
+    control cost; the episode ends when unhealthy. Each task states only `healthy`."""
     noise_scale = 5e-3
     accepted_kwargs = ("terminate_when_unhealthy",)
 
@@ -88,32 +90,30 @@ class HopperV5(Kernel):
     def observe(self, q, v, ex, xp=np):
         return xp.concatenate([q[:, 1:], xp.clip(v, -10, 10)], axis=1)
 
+    def healthy(self, q, v, xp=np):
+        raise NotImplementedError
+
     def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
+        healthy = self.healthy(q, v, xp)
+        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)  # pragma: no mutate (healthy / 1.0 alike)
+        return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
+
+
+class HopperV5(PlanarWalker):
+    def healthy(self, q, v, xp=np):
         z, angle = q[:, 1], q[:, 2]
         state = xp.concatenate([q, v], axis=1)[:, 2:]  # pragma: no mutate (3: alike: qpos[2] is held to +-0.2 below)
-        healthy = (xp.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < xp.inf)
-                   & (-0.2 < angle) & (angle < 0.2))
-        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)  # pragma: no mutate (healthy / 1.0 alike)
-        return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
+        return (xp.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < xp.inf)
+                & (-0.2 < angle) & (angle < 0.2))
 
 
-class Walker2dV5(Kernel):
-    """walker2d_v5.py: as Hopper, with healthy z in (0.8, 2.0), angle in (-1, 1) and no bound
-    on the other state entries (the task the paper left out; the authors ran it)."""
-    noise_scale = 5e-3
-    accepted_kwargs = ("terminate_when_unhealthy",)
+class Walker2dV5(PlanarWalker):
+    """The task the paper left out (the authors ran it): healthy z in (0.8, 2.0), angle in
+    (-1, 1), no bound on the other state entries."""
 
-    def __init__(self, terminate_when_unhealthy: bool = True):
-        self.terminate = terminate_when_unhealthy
-
-    def observe(self, q, v, ex, xp=np):
-        return xp.concatenate([q[:, 1:], xp.clip(v, -10, 10)], axis=1)
-
-    def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
+    def healthy(self, q, v, xp=np):
         z, angle = q[:, 1], q[:, 2]
-        healthy = (0.8 < z) & (z < 2.0) & (-1.0 < angle) & (angle < 1.0)
-        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)  # pragma: no mutate (healthy / 1.0 alike)
-        return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
+        return (0.8 < z) & (z < 2.0) & (-1.0 < angle) & (angle < 1.0)
 
 
 class PointMazeV0(Kernel):
