@@ -7,6 +7,7 @@ Only Hydra's public override parser is used.
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
@@ -57,8 +58,6 @@ def point_names(config: DictConfig) -> list[str]:
     """Every grid point's run folder name, as Hydra's override_dirname settings make it (a tuning
     sweep: the trials' run folders so far)."""
     if is_tuning(config):
-        from pathlib import Path
-
         root = Path(str(config.hydra.sweep.dir))
         return sorted(p.parent.name for p in root.glob("*/run.json")) if root.exists() else []
     od = config.hydra.job.config.override_dirname

@@ -17,8 +17,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from hydra_plugins.nsbench_optuna_sweeper.optuna_sweeper import STUDY_FILE
+
 METHODS = ("es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae")
-STUDY_FILE = "optuna.db"  # hydra_plugins/nsbench_optuna_sweeper (one name for both)
 
 
 def study_dir(root: Path, budget: str, env: str, method: str) -> Path:
