@@ -89,11 +89,15 @@ def make_scorer(cfg: dict, dim: int):
     if nov["kind"] == "knn":
         from nsbench.novelty.knn import KNNNovelty
         return KNNNovelty(dim, **args)
-    from nsbench.novelty.autoencoder import AENovelty
     if args.pop("buffer", "archive") == "online":  # no buffer: one generation, its members and its centre
         args["archive_size"] = int(cfg["es"]["population"]) + 1
-    return AENovelty(dim, **{**args, "hidden": tuple(args["hidden"])},
-                     seed=seeding.int_seed(cfg["seed"], 0, 0, seeding.NOVELTY_MODEL))
+    seed = seeding.int_seed(cfg["seed"], 0, 0, seeding.NOVELTY_MODEL)
+    if nov["kind"] == "seq_ae":
+        from nsbench.novelty.sequence import SeqAENovelty
+        return SeqAENovelty(dim, points=int(cfg["behavior"]["length"]), horizon=int(cfg["env"]["max_episode_steps"]),
+                            **args, seed=seed)
+    from nsbench.novelty.autoencoder import AENovelty
+    return AENovelty(dim, **{**args, "hidden": tuple(args["hidden"])}, seed=seed)
 
 
 def make_ranks(cfg: dict):

@@ -153,9 +153,10 @@ def _generation(active: list[FleetJob], evaluator, on_done) -> tuple[list[FleetJ
     parts = [out.take(slice(lo, hi)) for lo, hi in zip(bounds[:-1], bounds[1:])]
     trainers = [job.session.trainer for job in active]
     together = [i for i, t in enumerate(trainers) if not t.after_update]  # after_update: the trainer's own order
-    stacked = step_together([trainers[i].scorer for i in together],
-                            [trainers[i].population_behaviors(parts[i]) for i in together],
-                            [parts[i].behaviors for i in together])  # AEs of one shape stacked, the rest alone
+    members = [trainers[i].population_behaviors(parts[i]) for i in together]
+    stacked = step_together([trainers[i].scorer for i in together], [b for b, _ in members],
+                            [parts[i].behaviors for i in together],  # AEs of one shape stacked, the rest alone
+                            [s for _, s in members], [parts[i].steps for i in together])
     scored = [None] * len(active)
     for i, step in zip(together, stacked):
         scored[i] = step

@@ -169,7 +169,7 @@ class Trainer:
         g = done.pending.generation
         centre_return = _finite(g, "centre return", float(out.returns[0]))
         if loss is _NOT_TRAINED:
-            self.scorer.add(out.behaviors, centre=True)
+            self.scorer.add(out.behaviors, centre=True, steps=out.steps)
             loss = self.scorer.update()
         loss = _finite(g, "autoencoder loss", loss)
         self.normalizer.update(out)
@@ -193,15 +193,17 @@ class Trainer:
         population against the archive, archive population and centre, train the AE. With
         centre_eval=after_update the members only: the centre is added, and the model trains,
         in tell_centre."""
-        novelty = self.scorer.score(self.population_behaviors(out))  # N_i against the archive
+        members, steps = self.population_behaviors(out)
+        novelty = self.scorer.score(members, steps=steps)            # N_i against the archive
         if self.after_update:
-            self.scorer.add(out.behaviors, centre=False)
+            self.scorer.add(out.behaviors, centre=False, steps=out.steps)
             return novelty, None
-        self.scorer.add(out.behaviors)                               # archive: population and centre
+        self.scorer.add(out.behaviors, steps=out.steps)              # archive: population and centre
         return novelty, self.scorer.update()                         # the AE's training step (None: no model)
 
-    def population_behaviors(self, out: Rollouts) -> np.ndarray:
-        return out.behaviors[: self.es.population]
+    def population_behaviors(self, out: Rollouts) -> tuple[np.ndarray, np.ndarray]:
+        """The members' behaviours and episode lengths (the centre's row left out)."""
+        return out.behaviors[: self.es.population], out.steps[: self.es.population]
 
     def _wants_qpos(self, g: int) -> bool:
         """A callback with wants_qpos(g) true (the recorder's 3-D replay) gets every member's

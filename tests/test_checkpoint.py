@@ -95,7 +95,8 @@ def test_atomic_files_get_the_mode_a_plain_open_would(tmp_path, umask):
      "novelty.archive_size": 10},  # 14 seen by the checkpoint, 10 kept: only the count says k was passed
     {"method": "nsr_ae", "es.obs_norm": "true", "pressure.patience": 1},
     {"method": "ns_ae", "variant": "authors", "env": "inverted_pendulum"},
-], ids=["knn-normaliser-zero_until_k", "ae-normaliser-pressure", "authors-variant"])
+    {"method": "nsr_seq_ae", "pressure.patience": 1, "novelty.archive_size": 40},  # Hopper falls: masked points
+], ids=["knn-normaliser-zero_until_k", "ae-normaliser-pressure", "authors-variant", "seq_ae-pressure"])
 def test_a_resume_restores_every_stateful_part(tmp_path, over):
     """Stop after 2 generations, checkpoint, build a fresh trainer from the config and resume: the
     rest of the run equals an unbroken one (the observation normaliser, the archive and its

@@ -53,7 +53,8 @@ def test_the_methods_compose_their_novelty_and_pressure_from_the_schema():
     from nsbench.config.store import method_options
 
     kinds = method_options()
-    assert kinds == {"es": None, "ns_knn": "knn", "nsr_knn": "knn", "ns_ae": "ae", "nsr_ae": "ae"}
+    assert kinds == {"es": None, "ns_knn": "knn", "nsr_knn": "knn", "ns_ae": "ae", "nsr_ae": "ae",
+                     "ns_seq_ae": "seq_ae", "nsr_seq_ae": "seq_ae"}
     for method, kind in kinds.items():
         cfg = smoke_config(method=method)
         if kind is None:
@@ -199,12 +200,13 @@ def test_an_option_set_to_its_default_or_absent_leaves_the_identity_alone():
     assert config_hash(renamed) == config_hash(one_layer) != config_hash(cfg)
 
 
-@pytest.mark.parametrize("key,value,needle", [
-    ("policy.centre_action", "sample", "needs policy.stochastic=true"),
-    ("novelty.batch_order", "fixed", "needs novelty.epochs_per_generation"),
+@pytest.mark.parametrize("method,key,value,needle", [
+    ("ns_ae", "policy.centre_action", "sample", "needs policy.stochastic=true"),
+    ("ns_ae", "novelty.batch_order", "fixed", "needs novelty.epochs_per_generation"),
+    ("ns_seq_ae", "behavior.sampling", "episode", "^novelty.lengths='episode': needs behavior.sampling=horizon"),
 ])
-def test_options_that_need_another_key_say_which(key, value, needle):
-    cfg = smoke_config(method="ns_ae")
+def test_options_that_need_another_key_say_which(method, key, value, needle):
+    cfg = smoke_config(method=method)
     _set(cfg, key, value)
     with pytest.raises(ConfigError, match=needle):
         validate(cfg)

@@ -16,13 +16,14 @@ def _config(*overrides):
 
 
 # Two groups (InvertedPendulum, Hopper) and the authors' variant (stochastic policy, observation
-# normalisation per run, their BC sampling) with two evaluation workers; ES, kNN and AE novelty.
+# normalisation per run, their BC sampling) with two evaluation workers; ES, kNN, AE and sequence-AE novelty.
 CONFIGS = {
     "ip_es": ("env=inverted_pendulum", "method=es", "seed=0"),
     "ip_ns_ae": ("env=inverted_pendulum", "method=ns_ae", "seed=1"),
     "ip_nsr_ae": ("env=inverted_pendulum", "method=nsr_ae", "seed=5"),  # trains together with ip_ns_ae
     "ip_nsr_knn": ("env=inverted_pendulum", "method=nsr_knn", "seed=2", "es.population=10"),
     "hopper_ns_knn": ("env=hopper", "method=ns_knn", "seed=0"),
+    "hopper_ns_seq_ae": ("env=hopper", "method=ns_seq_ae", "seed=6"),  # alone in the fleet; masks by episode length
     "ip_authors_a": ("env=inverted_pendulum", "method=ns_knn", "variant=authors", "seed=3", "workers=2",
                      "es.obs_norm=true"),
     "ip_authors_b": ("env=inverted_pendulum", "method=nsr_ae", "variant=authors", "seed=4", "workers=2",

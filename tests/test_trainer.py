@@ -162,11 +162,11 @@ def test_after_update_replays_the_authors_order_of_a_generation():
         def __init__(self):
             self.archive = []
 
-        def score(self, b):
+        def score(self, b, steps=None):
             events.append(("score", [tuple(r) for r in self.archive]))
             return np.zeros(len(b))
 
-        def add(self, b, centre=True):
+        def add(self, b, centre=True, steps=None):
             events.append(("add", len(b), centre))
             self.archive += [tuple(r) for r in np.asarray(b)]
 

@@ -1,5 +1,5 @@
 # @package _global_
-# Pure novelty: w = 0 fixed. kNN novelty (defaults: nsbench/config/schema.py).
+# Pure novelty: w = 0 fixed. kNN novelty (defaults: nsbench/config/novelty.py).
 defaults:
   - /novelty: knn
   - optional /variant_novelty/knn@novelty: ${variant}  # the variant's knn options

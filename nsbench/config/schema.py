@@ -2,7 +2,8 @@
 run's identity, in one place. Hydra composes the tree (conf/, and the groups that store.py
 registers from these dataclasses); validate.py walks it; config_hash() reads identity from it.
 
-A section is a dataclass; each field is declared with `key(default, check, meaning)`. Groups
+A section is a dataclass; each field is declared with `key(default, check, meaning)` (fields.py);
+the novelty sections, one per kind, are in novelty.py. Groups
 whose options are files in conf/ (env, method, budget) have no defaults here, only their keys.
 
 Keys added after the first release carry `added=`: they may be absent from a config (older run
@@ -14,9 +15,8 @@ behaviour of the authors' code (rajcscw/novelty-guided-rl at 612a1c7) says so, a
 
 from __future__ import annotations
 
-import copy
 import dataclasses
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
 
 from nsbench.config.checks import (
     Anything,
@@ -31,24 +31,15 @@ from nsbench.config.checks import (
     Table,
     Text,
 )
+from nsbench.config.fields import key
+from nsbench.config.novelty import NOVELTY_KINDS  # the novelty sections, one per kind
 from nsbench.envs.backends import BACKENDS
 from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS
 from nsbench.es import UPDATES
-from nsbench.novelty.autoencoder import MASKS
-from nsbench.novelty.knn import METRICS as KNN_METRICS
 from nsbench.optim import OPTIMIZERS
 from nsbench.viz import RERUN_MODES
 
 MISSING = "???"  # Hydra's marker: a group (budget, env) must set it
-
-
-def key(default, check, meaning: str, identity: bool = True, added: str | None = None):
-    """A schema field. identity=False: it changes how a run is shown, never what it computes.
-    added: the version that introduced it (optional in a config, identity only off its default)."""
-    meta = {"check": check, "meaning": meaning, "identity": identity, "added": added}
-    if isinstance(default, (list, dict)) or dataclasses.is_dataclass(default):
-        return field(default_factory=lambda: copy.deepcopy(default), metadata=meta)
-    return field(default=default, metadata=meta)
 
 
 @dataclass
@@ -114,53 +105,6 @@ class Env:  # options: conf/env/*.yaml
 @dataclass
 class Method:  # options: conf/method/*.yaml (and a user's --config-dir), each a novelty kind and a pressure rule
     name: str = key(MISSING, Text(), "the method's name (its yaml's method.name; figures and folders show it)")
-
-
-@dataclass
-class KNNNovelty:  # group novelty=knn
-    kind: str = key("knn", Choice(("knn",)), "novelty kind")
-    k: int = key(10, Int(1), "neighbours averaged")
-    archive_size: int = key(1000, Int(1), "FIFO archive of the most recent behaviours (at least k)")
-    metric: str = key("euclidean", Choice(KNN_METRICS), "euclidean (the authors' code) or sqeuclidean (Eq. 2)")
-    sequential: bool = key(False, Bool(), "the authors' order: each member scored, then archived, before the next "
-                           "(+eps members first), so later members see earlier ones", added="0.2")
-    zero_until_k: bool = key(False, Bool(), "the authors' rule: novelty 0 until more than k behaviours were ever "
-                             "archived (default: the mean over those there are)", added="0.2")
-
-
-@dataclass
-class AENovelty:  # group novelty=ae
-    kind: str = key("ae", Choice(("ae",)), "novelty kind")
-    hidden: list = key([100], Layers(), "encoder layers; the code layer is the last")
-    sparsity: float = key(0.25, Num(0, 1, lo_open=True), "fraction of code units kept per sample")
-    archive_size: int = key(1000, Int(1), "FIFO archive of behaviours the AE trains on (the behaviour buffer)")
-    buffer: str = key("archive", Choice(("archive", "online")), "archive: the behaviour buffer of archive_size; online: "
-                      "none, the AE trains on this generation's members and centre alone (Sec. V-B)", added="0.5")
-    batch_size: int = key(100, Int(1), "minibatch size")
-    lr: float = key(0.001, Num(0, lo_open=True), "Adam learning rate")
-    steps_per_generation: int = key(5, Int(1), "Adam minibatch steps per generation")
-    epochs_per_generation: int = key(None, Optional(Int(1)), "set: passes over the archive instead (authors: 1, 5)")
-    reset_optimizer: bool = key(False, Bool(), "a fresh Adam every generation")
-    reset_per_pass: bool = key(False, Bool(), "a fresh Adam for every pass over the archive (the authors' code)",
-                               added="0.2")
-    batch_order: str = key("random", Choice(("random", "fixed")),
-                           "random minibatches; fixed: passes in stored order (the authors'; needs "
-                           "epochs_per_generation)", added="0.2")
-    loss: str = key("sse", Choice(("sse", "mse")), "sse: squared error summed over the BC (the paper); mse: "
-                    "mean over the BC and the batch (the authors' code)", added="0.2")
-    mask: str = key("topk", Choice(MASKS),
-                    "topk: the ceil(sparsity Z) largest code units per sample; authors: the floor(sparsity Z) "
-                    "smallest, and on a batch the union of every row's (a defect)", added="0.2")
-    archive_policy: str = key("fifo", Choice(("fifo", "first")),
-                              "fifo: the most recent behaviours; first: the first archive_size ever seen, frozen "
-                              "once full (behaviors[:1000] in the authors' code: a defect)", added="0.2")
-    archive_order: str = key("interleaved", Choice(("interleaved", "mirrored")),
-                             "the order a generation enters the archive: interleaved (+eps_j, -eps_j pairs, then the "
-                             "centre) or mirrored (every +eps member, every -eps member, then the centre: the "
-                             "authors' code); decides which members a first-policy buffer keeps", added="0.4")
-
-
-NOVELTY_KINDS = {"knn": KNNNovelty, "ae": AENovelty}
 
 
 @dataclass

@@ -80,6 +80,9 @@ def _options(cfg: Mapping) -> None:
     if nov.get("buffer") == "online" and nov.get("archive_policy") == "first":
         fail("novelty.buffer", "online", "needs novelty.archive_policy=fifo (a first-kept buffer would freeze "
              "on the first generation)")
+    if nov.get("lengths") == "episode" and cfg["behavior"]["sampling"] != "horizon":
+        fail("novelty.lengths", "episode", "needs behavior.sampling=horizon (the authors' episode sampling pads "
+             "at the front, not after the end: use novelty.lengths=fixed)")
 
 
 def _novelty(cfg: Mapping) -> None:

@@ -1,4 +1,5 @@
-"""Novelty scorers (base.NoveltyScorer): kNN over an archive, and a k-sparse autoencoder.
+"""Novelty scorers (base.NoveltyScorer): kNN over an archive, a k-sparse autoencoder, and a GRU
+sequence autoencoder (sequence.py: the paper's conjecture).
 
 Loaded lazily, so reading the kNN metrics or the null scorer does not import torch.
 """
@@ -6,7 +7,7 @@ Loaded lazily, so reading the kNN metrics or the null scorer does not import tor
 import importlib
 
 _WHERE = {"AENovelty": "autoencoder", "KSparseAutoencoder": "autoencoder", "KNNNovelty": "knn",
-          "NoNovelty": "base", "NoveltyScorer": "base"}
+          "NoNovelty": "base", "NoveltyScorer": "base", "SeqAENovelty": "sequence"}
 __all__ = sorted(_WHERE)
 
 

@@ -155,7 +155,7 @@ class AENovelty:
         err = ((self.model.forward_stacked(x, params, batch_union) - x) ** 2).sum(dim=-1)
         return err / self.dim if self.loss == "mse" else err
 
-    def score(self, behaviors: np.ndarray) -> np.ndarray:
+    def score(self, behaviors: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         return AENovelty.score_many([self], [behaviors])[0]
 
     def update(self) -> float | None:
@@ -165,7 +165,7 @@ class AENovelty:
     def archive_data(self) -> np.ndarray:
         return self.archive.data
 
-    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
+    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:
         """A generation's behaviours: its members (and, with centre=True, the centre last). With
         archive_order="mirrored" the members go in as the authors' code adds them (estimators.py
         _parse_obj_values at 612a1c7): every +eps member, then every -eps member, then the centre."""

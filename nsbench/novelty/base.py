@@ -8,14 +8,16 @@ import numpy as np
 
 
 class NoveltyScorer(Protocol):
-    """Plain arrays in and out. The scorer keeps its own archive of behaviours."""
+    """Plain arrays in and out. The scorer keeps its own archive of behaviours. steps: each
+    row's episode length in control steps (Rollouts.steps), for scorers that mask the BC's
+    points after an episode's end (the sequence AE); the others read all L points and ignore it."""
 
     enabled: bool  # False only for NoNovelty: the run logs no novelty values
 
-    def score(self, behaviors: np.ndarray) -> np.ndarray:
+    def score(self, behaviors: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         """(m, D) behaviours -> (m,) novelty, against what is stored (not the batch itself)."""
 
-    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
+    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:
         """Store a generation's behaviours: its members, then (centre=True) the centre's, the last row."""
 
     def update(self) -> float | None:
@@ -34,10 +36,10 @@ class NoNovelty:
 
     enabled = False
 
-    def score(self, behaviors: np.ndarray) -> np.ndarray:
+    def score(self, behaviors: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         return np.zeros(len(behaviors))
 
-    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:  # pragma: no mutate (nothing kept either way)
+    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:  # pragma: no mutate (nothing kept either way)
         pass
 
     def update(self) -> None:

@@ -41,7 +41,7 @@ class KNNNovelty:
         self.archive = FIFOArchive(archive_size, dim)
         self.seen = 0  # behaviours ever archived
 
-    def score(self, behaviors: np.ndarray) -> np.ndarray:
+    def score(self, behaviors: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         q = np.asarray(behaviors, dtype=np.float64)
         q = q.reshape(len(q), -1)  # pragma: no mutate (numpy reads any negative size as "the rest")
         if self.sequential:
@@ -83,7 +83,7 @@ class KNNNovelty:
     def archive_data(self) -> np.ndarray:
         return self.archive.data
 
-    def add(self, behaviors: np.ndarray, centre: bool = True) -> None:
+    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:
         """The population's behaviours, then (centre=True) the centre's, the last row."""
         rows = np.asarray(behaviors, dtype=np.float64).reshape(len(behaviors), -1)  # pragma: no mutate (the archive stores float64 rows)
         if self.sequential:  # in the order they were scored, then the centre

@@ -15,12 +15,14 @@ from __future__ import annotations
 import numpy as np
 
 
-def score_together(scorers: list, behaviors: list[np.ndarray]) -> list[np.ndarray]:
-    """scorers[i].score(behaviors[i]) for every i, each batchable group in one call."""
+def score_together(scorers: list, behaviors: list[np.ndarray], steps: list | None = None) -> list[np.ndarray]:
+    """scorers[i].score(behaviors[i], steps[i]) for every i, each batchable group in one call
+    (steps: each row's episode length, which only a scorer that runs alone reads)."""
     out = [None] * len(scorers)
+    steps = steps or [None] * len(scorers)
     for cls, idx in _groups(scorers, lambda s, i: s.batch_key(behaviors[i])):
         if cls is None:
-            out[idx[0]] = scorers[idx[0]].score(behaviors[idx[0]])
+            out[idx[0]] = scorers[idx[0]].score(behaviors[idx[0]], steps=steps[idx[0]])
             continue
         for i, novelty in zip(idx, cls.score_many([scorers[i] for i in idx], [behaviors[i] for i in idx])):
             out[i] = novelty
@@ -51,11 +53,13 @@ def _groups(scorers: list, key) -> list[tuple[type | None, list[int]]]:
     return [(cls, idx) for (cls, _), idx in groups.items()] + alone
 
 
-def step_together(scorers: list, populations: list[np.ndarray], generations: list[np.ndarray]) -> list[tuple]:
+def step_together(scorers: list, populations: list[np.ndarray], generations: list[np.ndarray],
+                  population_steps: list | None = None, generation_steps: list | None = None) -> list[tuple]:
     """Each scorer's part of a generation (as Trainer.novelty_step takes it alone): its
     population's novelty against its archive, then the generation (population and centre)
-    archived, then its model trained. (novelty, loss) per scorer."""
-    novelty = score_together(scorers, populations)
-    for scorer, rows in zip(scorers, generations):
-        scorer.add(rows)
+    archived, then its model trained. (novelty, loss) per scorer. The steps: each row's
+    episode length (Rollouts.steps), for the scorers that read it."""
+    novelty = score_together(scorers, populations, population_steps)
+    for scorer, rows, steps in zip(scorers, generations, generation_steps or [None] * len(scorers)):
+        scorer.add(rows, steps=steps)
     return list(zip(novelty, update_together(scorers)))
