@@ -1,4 +1,4 @@
-"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,fig_aggregate,fig_maze,validate,report}
+"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,fig_aggregate,fig_maze,fig_conjectures,validate,report}
                     [--from BUNDLE.parquet | --root DIR | --results DIR ...] [--budget B] [--out DIR]
                     [--variant paper|authors] [--final paper|authors]
        python -m nsbench.analysis pack ROOT [ROOT|BUNDLE ...] -o BUNDLE.parquet [--fresh]
@@ -21,11 +21,11 @@ import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from nsbench.analysis import data, fig_aggregate, report, walker2d
+from nsbench.analysis import conjectures, data, fig_aggregate, report, walker2d
 
 from nsbench import bundle, packing
 
-FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze"]
+FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze", "fig_conjectures"]
 BUNDLE_COMMANDS = ("pack", "merge", "unpack", "publish")
 PUBLISHED_BUNDLE = "docs/results/quick.parquet"
 REPORT_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")
@@ -86,7 +86,20 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
                          variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
                          coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant), scale=scale,
-                         walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)))
+                         walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)),
+                         conjectures=_conjectures(source, budget, variant, final, scale))
+
+
+def _conjectures(source: data.Results, budget: str, variant: str, final: str, scale) -> tuple | None:
+    """The conjectures section's (verdicts, means), or None where the sweep was not run."""
+    runs = source.runs(conjectures.SWEEP, budget) if source.has(conjectures.SWEEP, budget) else data.pd.DataFrame()
+    runs = runs[data.variant_of(runs) == variant] if len(runs) else runs
+    if not len(runs):
+        return None
+    anchors = scale.set_index("task") if scale is not None else None
+    span = (abs(anchors.loc[conjectures.TASK, "reference"] - anchors.loc[conjectures.TASK, "random"])
+            if anchors is not None and conjectures.TASK in anchors.index else None)
+    return conjectures.table(runs, final, span), conjectures.means(runs, final)
 
 
 def _scale(parts: dict):

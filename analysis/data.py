@@ -12,9 +12,13 @@ REFERENCE = Path(__file__).resolve().parent / "reference"
 TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]  # the paper's four
 TASK_LABEL = {"inverted_pendulum": "InvertedPendulum", "inverted_double_pendulum": "InvertedDoublePendulum",
               "half_cheetah": "HalfCheetah", "hopper": "Hopper", "walker2d": "Walker2d"}
+PAPER_METHODS = ("es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae")
 METHOD_LABEL = {"es": "ES", "ns_knn": "NS-KNN", "ns_ae": "NS-AE", "nsr_knn": "NSR-KNN", "nsr_ae": "NSR-AE"}
 METHOD_COLOR = {"es": "tab:gray", "ns_knn": "tab:blue", "ns_ae": "tab:orange", "nsr_knn": "tab:green",
                 "nsr_ae": "tab:red"}
+# the paper's conjecture (Sec. VI), beyond its five methods: figures and tables name it, claims never pool it
+METHOD_LABEL.update(ns_seq_ae="NS-SEQ-AE", nsr_seq_ae="NSR-SEQ-AE")
+METHOD_COLOR.update(ns_seq_ae="tab:purple", nsr_seq_ae="tab:brown")
 
 
 def load_runs(*paths, per="run") -> pd.DataFrame:

@@ -81,11 +81,14 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
 
 def box_panels(panels: list[tuple[str, pd.DataFrame, str, str]], hue: str | None,
                title: str, final: str = "paper") -> tuple[plt.Figure, pd.DataFrame]:
-    """One panel per (label, subset, x column, x label): boxes of the subset's `final` column per
-    x value (and per hue), each seed drawn as a point. Returns the figure and the plotted table."""
+    """One panel per (label, subset, x column, x label[, its own hue]): boxes of the subset's
+    `final` column per x value (and per hue), each seed drawn as a point. Returns the figure and
+    the plotted table."""
     fig, axes = grid(len(panels))
     table = []
-    for ax, (label, sub, x, xlabel) in zip(axes, panels):
+    shared_hue = hue
+    for ax, (label, sub, x, xlabel, *own) in zip(axes, panels):
+        hue = own[0] if own else shared_hue
         xs = sorted(sub[x].unique(), key=lambda v: (float(v) if _numeric(v) else str(v)))
         hues = sorted(sub[hue].unique(), key=str) if hue else [None]
         width = 0.8 / len(hues)

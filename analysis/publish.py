@@ -15,7 +15,7 @@ from nsbench.analysis import data
 # figure -> the file stem it has in docs/ ({stem}.png, {stem}.csv); {budget} is filled in
 FIGURES = {"fig1": "fig1_{budget}", "fig2": "fig2_{budget}", "fig3": "fig3_{budget}", "fig4": "fig4_{budget}",
            "fig5": "fig5_{budget}", "fig_aggregate": "fig_aggregate_{budget}", "fig_maze": "fig_maze_{budget}",
-           "validate": "validate"}
+           "fig_conjectures": "fig_conjectures_{budget}", "validate": "validate"}
 REPORT = "REPORT_{budget}.md"
 
 

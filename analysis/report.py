@@ -131,10 +131,21 @@ def novelty_cost(text: str | None, where: str = "bench/novelty.json") -> pd.Data
         return None
     try:
         rows = json.loads(text)["rows"]
-        return pd.DataFrame({"size": [r["archive_size"] for r in rows], "knn_ms": [r["knn_score_ms"] for r in rows],
+        cost = pd.DataFrame({"size": [r["archive_size"] for r in rows], "knn_ms": [r["knn_score_ms"] for r in rows],
                              "ae_ms": [r["ae_score_ms"] for r in rows]})
+        if all("seq_ae_score_ms" in r for r in rows):  # timings from before novelty=seq_ae have none
+            cost["seq_ae_ms"] = [r["seq_ae_score_ms"] for r in rows]
+        return cost
     except (ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{where}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
+
+
+def _seq_cost(cost: pd.DataFrame) -> str:
+    """The sequence AE's slope beside the claim (not a claim of the paper: its conjecture's model)."""
+    if "seq_ae_ms" not in cost:
+        return ""
+    return (f" The sequence AE (novelty=seq_ae, not in the paper): slope {stats.loglog_slope(cost['size'], cost['seq_ae_ms']):.2f}, "
+            f"{cost['seq_ae_ms'].median() / cost['ae_ms'].median():.0f}x the AE's time per query batch.")
 
 
 def side_by_side(claims_by_variant: dict) -> pd.DataFrame:
@@ -170,7 +181,8 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
            cost_source: str = "bench/novelty.json", final: str = "paper", variant: str = "paper",
            bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
            both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None,
-           scale: pd.DataFrame | None = None, walker2d: tuple | None = None) -> str:
+           scale: pd.DataFrame | None = None, walker2d: tuple | None = None,
+           conjectures: tuple | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}.", "",
              "How a verdict is reached (analysis/verdicts.py):", "",
@@ -231,7 +243,7 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                   _md(cost), "",
                   f"Slopes of log(time) on log(size) from {cost['size'].iloc[0]:,} to {cost['size'].iloc[-1]:,} "
                   f"archived behaviours: kNN {knn:.2f} (linear: 0.8-1.2), AE {ae:.2f} (flat: |slope| < 0.1): "
-                  f"**{v}** (timings from {cost_source}).", ""]
+                  f"**{v}** (timings from {cost_source})." + _seq_cost(cost), ""]
     if agg is not None and len(agg):
         lines += ["## Final performance per task and method", "",
                   "Mean over seeds with its 95% t interval (the claims' intervals); IQM from 4 seeds on.", "",
@@ -267,7 +279,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
         from nsbench.analysis.walker2d import section
 
         lines += section(*walker2d, _md)
-    return "\n".join(lines)
+    from nsbench.analysis.conjectures import section as conjectures_section  # Sec. V-B and VI, tested
+
+    return "\n".join(lines + conjectures_section(conjectures, _md))
 
 
 def _md(df: pd.DataFrame) -> str:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import pandas as pd
 from nsbench.analysis import verdicts
-from nsbench.analysis.data import METHOD_LABEL, REFERENCE, final_per_run
+from nsbench.analysis.data import METHOD_LABEL, PAPER_METHODS, REFERENCE, final_per_run
 
 TASK = "walker2d"
 # (family, a, b): the report's claims 1, 2a and 2b, each a Holm family here as in the report
@@ -52,7 +52,7 @@ def authors_table(finals: pd.DataFrame | None = None) -> pd.DataFrame:
     finals = authors_finals() if finals is None else finals
     tables = []
     for selection in SELECTIONS:
-        runs = pd.concat([chosen(finals, m, selection) for m in METHOD_LABEL], ignore_index=True)
+        runs = pd.concat([chosen(finals, m, selection) for m in PAPER_METHODS], ignore_index=True)
         # unseeded runs: each its own 'seed', so no two arms pair
         runs = runs.assign(**{"method.name": runs["method"], "seed": runs["run_dir"]})
         t = _families(runs, lambda a, b: f"{METHOD_LABEL[a]} - {METHOD_LABEL[b]}")

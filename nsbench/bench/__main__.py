@@ -15,7 +15,7 @@ import nsbench.bench as bench
 from nsbench.bench.evaluation import bench_evaluation
 from nsbench.bench.fleet import bench_fleet
 from nsbench.bench.generation import bench_generation
-from nsbench.bench.novelty import bench_novelty, bench_novelty_fleet
+from nsbench.bench.novelty import bench_novelty, bench_novelty_fleet, bench_seq_fleet
 from nsbench.bench.peers import evotorch, stop_ray
 
 TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
@@ -69,10 +69,12 @@ def run_evaluation(args) -> list[dict]:
 def run_novelty(args) -> list[dict]:
     sizes = tuple(int(s) for s in args.novelty_sizes.split(","))
     print("\n# novelty cost: BC dim 100, 50 queries (ms, median)")
-    print(f"{'archive/buffer':>15}{'kNN score':>12}{'AE score':>11}{'AE update':>11}")
+    print(f"{'archive/buffer':>15}{'kNN score':>12}{'AE score':>11}{'AE update':>11}{'seq AE score':>14}"
+          f"{'seq AE update':>15}")
     rows = bench_novelty(sizes)
     for r in rows:
-        print(f"{r['archive_size']:>15,}{r['knn_score_ms']:>12.2f}{r['ae_score_ms']:>11.2f}{r['ae_update_ms']:>11.2f}")
+        print(f"{r['archive_size']:>15,}{r['knn_score_ms']:>12.2f}{r['ae_score_ms']:>11.2f}{r['ae_update_ms']:>11.2f}"
+              f"{r['seq_ae_score_ms']:>14.2f}{r['seq_ae_update_ms']:>15.2f}")
         print(json.dumps(r))
     return rows
 
@@ -84,7 +86,13 @@ def run_novelty_fleet(args) -> list[dict]:
     print(f"one at a time {1e3 * r['alone_s']:.0f} ms, together {1e3 * r['together_s']:.0f} ms: "
           f"together/alone {r['together_over_alone']:.2f}")
     print(json.dumps(r))
-    return [r]
+    seq = bench_seq_fleet(runs=min(args.novelty_fleet, 10))  # 10: ~0.7 s per run's update on 2 cores
+    print(f"\n# would stacking pay for the sequence AE? {seq['runs']} runs' update (5 Adam steps, batch 100, "
+          f"{seq['points']} points) one at a time vs one model on all their rows at once (a stacked update's arithmetic)")
+    print(f"one at a time {1e3 * seq['alone_s']:.0f} ms, one batch {1e3 * seq['one_batch_s']:.0f} ms: "
+          f"one batch/alone {seq['one_batch_over_alone']:.2f} (near 1: stacking saves nothing, the fleet runs each alone)")
+    print(json.dumps(seq))
+    return [r, seq]
 
 
 def run_fleet_part(args) -> list[dict]:
