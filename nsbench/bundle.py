@@ -8,9 +8,10 @@ as dotted columns and as JSON (exact), run.json's fields (`run.` columns) and, w
 kept behaviors.npz, each generation's end points. The file's metadata holds what is not a run:
 each sweep folder's recorded grid (from Hydra's multirun.yaml) and the bench's novelty timings.
 
-A run is identified by (config_hash, seed). Packing or merging keeps an identical duplicate once
-(identical: every metric equal but the timing columns) and refuses two different results for one
-identity. The same runs give the same bytes with the same pyarrow and pandas (the file records
+A run is identified by (config_hash, seed, its CPU kernels: run.kernels.*, nsbench/kernels.py).
+Packing or merging keeps an identical duplicate once (identical: every metric equal but the timing
+columns) and refuses two different results for one identity; one config and seed computed on
+other kernels is a result of its own, kept in its own folder. The same runs give the same bytes with the same pyarrow and pandas (the file records
 the writer's version, and pandas' string type decides a column's Parquet type).
 """
 

@@ -107,8 +107,21 @@ def _cell(v):
     return v if v is None or isinstance(v, (bool, int, float, str)) else str(v)
 
 
+KERNEL_KEYS = ("machine", "blas", "numpy_simd", "torch_cpu")  # what decides the arithmetic (nsbench/kernels.py)
+
+
+def _kernels(rows: pd.DataFrame) -> str:
+    """The run's CPU kernels as one text; "unknown" for runs made before run.json recorded them."""
+    values = [rows[f"run.kernels.{k}"].iloc[0] if f"run.kernels.{k}" in rows else None for k in KERNEL_KEYS]
+    if all(v is None or (isinstance(v, float) and np.isnan(v)) for v in values):
+        return "unknown"
+    return " | ".join(str(v) for v in values)
+
+
 def _identity(rows: pd.DataFrame) -> tuple:
-    return rows["config_hash"].iloc[0], int(rows["cfg.seed"].iloc[0])
+    """(config_hash, seed, kernels): one config and seed computed on other CPU kernels is another
+    result, as legitimate as the first (nsbench/kernels.py), so both are kept."""
+    return rows["config_hash"].iloc[0], int(rows["cfg.seed"].iloc[0]), _kernels(rows)
 
 
 def _same_result(a: pd.DataFrame, b: pd.DataFrame) -> bool:
@@ -121,8 +134,8 @@ def _same_result(a: pd.DataFrame, b: pd.DataFrame) -> bool:
 
 def _deduplicate(runs: list[tuple[str, pd.DataFrame]]) -> list[pd.DataFrame]:
     """One frame per run folder. `runs`: (source, frame) pairs. A run is identified by
-    (config_hash, seed): every copy of one identity must hold the same result (else an error
-    naming both), and copies in one run folder are kept once, the first by run.started whatever
+    (config_hash, seed, kernels): every copy of one identity must hold the same result (else an
+    error naming both), and copies in one run folder are kept once, the first by run.started whatever
     order the sources came in. Copies in different folders (one configuration that two sweeps
     share: Fig 5's seq_length L=50 is archive_size 1000) are all kept, so each sweep keeps its grid."""
     first_of: dict[tuple, tuple[str, pd.DataFrame]] = {}
@@ -133,17 +146,18 @@ def _deduplicate(runs: list[tuple[str, pd.DataFrame]]) -> list[pd.DataFrame]:
             kept_source, kept = first_of[key]
             if not _same_result(kept, rows):
                 raise BundleError(
-                    f"two different results for run config_hash={key[0]} seed={key[1]}: "
-                    f"{kept_source}:{kept['run_dir'].iloc[0]} and {source}:{rows['run_dir'].iloc[0]}")
+                    f"two different results for run config_hash={key[0]} seed={key[1]} on the same kernels "
+                    f"({key[2]}): {kept_source}:{kept['run_dir'].iloc[0]} and {source}:{rows['run_dir'].iloc[0]}")
         else:
             first_of[key] = (source, rows)
         folder = rows["run_dir"].iloc[0]
-        other = next((k for k in by_folder if k[2] == folder and k[:2] != key), None)
-        if other is not None:  # one grid point, two computations (a config changed between two packs)
-            raise BundleError(f"{folder} holds two different runs: config_hash={other[0]} seed={other[1]} and "
-                              f"config_hash={key[0]} seed={key[1]} ({source}); pack one of them")
+        other = next((k for k in by_folder if k[-1] == folder and k[:-1] != key), None)
+        if other is not None:  # one grid point, two computations (a config changed, or another machine's run)
+            what = (f"config_hash={other[0]} seed={other[1]} and config_hash={key[0]} seed={key[1]}"
+                    if other[:2] != key[:2] else f"one run on two CPUs' kernels ({other[2]}; {key[2]})")
+            raise BundleError(f"{folder} holds two different runs: {what} ({source}); pack one of them")
         by_folder.setdefault((*key, folder), rows)
-    return [rows for _, rows in sorted(by_folder.items(), key=lambda kv: kv[0][2])]
+    return [rows for _, rows in sorted(by_folder.items(), key=lambda kv: kv[0][-1])]
 
 
 def _merge_meta(metas: list[dict]) -> dict:

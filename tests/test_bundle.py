@@ -136,6 +136,34 @@ def test_two_different_results_for_one_run_are_an_error_naming_both(roots, tmp_p
     assert not (tmp_path / "both.parquet").exists()
 
 
+def test_one_run_on_another_cpus_kernels_is_a_result_of_its_own(roots, tmp_path):
+    """nsbench/kernels.py: the same config and seed on other kernels gives other numbers, both
+    legitimate. In another sweep's folder both are kept; in the same folder it is an error."""
+    import json
+
+    a, _ = roots
+    run = "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0"
+
+    def elsewhere(to, folder):
+        root = _copy_with_metrics(a, to, lambda df: df.assign(centre_return=df["centre_return"] + 1.0))
+        info = json.loads((root / run / "run.json").read_text())
+        info["kernels"] = {**info["kernels"], "blas": "openblas Sandybridge"}
+        (root / run / "run.json").write_text(json.dumps(info))
+        if folder != run:
+            (root / folder).parent.mkdir(parents=True)
+            shutil.move(root / run, root / folder)
+        return root
+
+    moved = elsewhere(tmp_path / "other_sweep", "sweeps/conjectures/smoke/method=es,seed=0")
+    packing.pack([a, moved], tmp_path / "both.parquet")
+    kept = pd.read_parquet(tmp_path / "both.parquet").drop_duplicates("run_dir")
+    both = kept[kept["config_hash"] == kept.loc[kept["run_dir"] == run, "config_hash"].iloc[0]]
+    assert set(both["run_dir"]) == {run, "sweeps/conjectures/smoke/method=es,seed=0"}
+    assert both["run.kernels.blas"].nunique() == 2
+    with pytest.raises(bundle.BundleError, match=r"holds two different runs: one run on two CPUs' kernels"):
+        packing.pack([a, elsewhere(tmp_path / "same_folder", run)], tmp_path / "clash.parquet")
+
+
 def test_an_unpacked_bundle_lets_a_relaunched_sweep_skip_its_runs(roots, tmp_path):
     a, _ = roots
     path = packing.pack([a], tmp_path / "a.parquet")
