@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow mutation tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-validate report pack unpack publish config-reference browse browse-web clean-venv
+.PHONY: run test test-slow mutation tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 # One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
@@ -96,6 +96,8 @@ fig5: $(call needs,sweep-seq_length sweep-archive_size)
 	$(DRAW) $@
 fig-maze: $(call needs,sweep-maze)              ## the deceptive maze: 5 methods x 5 seeds, minutes on 2 cores
 	$(DRAW) fig_maze
+fig-tuning: $(call needs,tune tuned)  ## tuning curves and the tuned methods on the evaluation seeds (TASK, TRIALS)
+	$(DRAW) fig_tuning
 fig-conjectures: $(call needs,sweep-conjectures)  ## the paper's two conjectures on Hopper: 40 runs, ~40 min on 2 cores
 	$(DRAW) fig_conjectures
 # claim 6 of the report: the bench's novelty timings (make bench writes them too)

@@ -1,4 +1,5 @@
-"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,fig_aggregate,fig_maze,fig_conjectures,validate,report}
+"""python -m nsbench.analysis (or nsbench-analysis) {fig1..fig5,fig_aggregate,fig_maze,fig_conjectures,fig_tuning,
+                    validate,report}
                     [--from BUNDLE.parquet | --root DIR | --results DIR ...] [--budget B] [--out DIR]
                     [--variant paper|authors] [--final paper|authors]
        python -m nsbench.analysis pack ROOT [ROOT|BUNDLE ...] -o BUNDLE.parquet [--fresh]
@@ -21,11 +22,12 @@ import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from nsbench.analysis import conjectures, data, fig_aggregate, report, walker2d
+from nsbench.analysis import conjectures, data, equal_tuning, fig_aggregate, report, walker2d
 
-from nsbench import bundle, packing
+from nsbench import bundle, packing, unpacking
 
-FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze", "fig_conjectures"]
+FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze", "fig_conjectures",
+           "fig_tuning"]
 BUNDLE_COMMANDS = ("pack", "merge", "unpack", "publish")
 PUBLISHED_BUNDLE = "docs/results/quick.parquet"
 REPORT_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")
@@ -45,9 +47,13 @@ def load_metrics(source: data.Results, sweeps, budget: str, behaviors: bool = Fa
     return data.pd.concat(frames, ignore_index=True) if frames else data.pd.DataFrame()
 
 
-def draw(name: str, metrics, out: Path, variant: str = "paper", final: str = "paper", where: str = "") -> Path:
+def draw(name: str, metrics, out: Path, variant: str = "paper", final: str = "paper", where: str = "",
+         studies: dict | None = None) -> Path:
+    """studies: the tuning studies, for a figure that draws them (fig_tuning)."""
     mod = importlib.import_module(f"nsbench.analysis.{name}")
     options = {"final": final} if "final" in inspect.signature(mod.make).parameters else {}
+    if getattr(mod, "WANTS_STUDIES", False):
+        options["studies"] = studies
     if name != "validate":  # the validation figure shows both variants side by side
         metrics = metrics[data.variant_of(metrics) == variant] if len(metrics) else metrics
     if metrics.empty:
@@ -87,7 +93,18 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
                          aggregate=aggregate, both=both,
                          coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant), scale=scale,
                          walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)),
-                         conjectures=_conjectures(source, budget, variant, final, scale))
+                         conjectures=_conjectures(source, budget, variant, final, scale),
+                         tuning=_tuning(source, budget, variant, final, parts["methods"]))
+
+
+def _tuning(source: data.Results, budget: str, variant: str, final: str, methods) -> tuple | None:
+    """The equal-tuning section's (chosen configurations, claims), or None where nothing was tuned."""
+    found = equal_tuning.studies(source, budget)
+    tuned = source.runs(equal_tuning.TUNED, budget) if source.has(equal_tuning.TUNED, budget) else data.pd.DataFrame()
+    tuned = tuned[data.variant_of(tuned) == variant] if len(tuned) else tuned
+    if not found or not len(tuned):
+        return None
+    return equal_tuning.chosen(found), equal_tuning.claims(tuned, methods, final)
 
 
 def _conjectures(source: data.Results, budget: str, variant: str, final: str, scale) -> tuple | None:
@@ -155,7 +172,7 @@ def bundle_main(argv) -> None:
         elif args.command == "merge":
             path = packing.merge(args.bundles, out)
         else:
-            n = packing.unpack(args.bundle, out)
+            n = unpacking.unpack(args.bundle, out)
             print(f"unpack: {n} run folders written under {out}")
             return
     except (bundle.BundleError, ValueError) as exc:
@@ -196,7 +213,8 @@ def main(argv=None) -> None:
                 metrics, where = data.results.load(*args.results, behaviors=behaviors), ", ".join(args.results)
             else:
                 metrics, where = load_metrics(source, mod.SWEEPS, args.budget, behaviors), source.where()
-            draw(args.what, metrics, out, args.variant, args.final, where)
+            draw(args.what, metrics, out, args.variant, args.final, where, equal_tuning.studies(source, args.budget)
+                 if getattr(mod, "WANTS_STUDIES", False) else None)
             return
         text = write_report(source, args.budget, args.variant, args.final)
     except bundle.BundleError as exc:

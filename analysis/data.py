@@ -135,6 +135,23 @@ class Results:
         return {p.name for p in d.iterdir() if p.is_dir() and count_with_status(d, [p.name], ("complete",))} \
             if d.exists() else set()
 
+    def study_folders(self, budget: str) -> list[str]:
+        """The tuning studies' folders at a budget (sweeps/tune/<budget>/<env>/<method>)."""
+        under = f"sweeps/tune/{budget}/"
+        if self.bundle:
+            return sorted(f for f in bundle.metadata(self.bundle).get("studies", {}) if f.startswith(under))
+        from nsbench.studies import STUDY_FILE
+
+        return sorted(db.parent.relative_to(self.root).as_posix() for db in (self.root / under).glob(f"*/*/{STUDY_FILE}"))
+
+    def study(self, folder: str) -> list[dict] | None:
+        """A tuning study's finished trials in order (nsbench.tuning.study_record), or None."""
+        if self.bundle:
+            return bundle.metadata(self.bundle).get("studies", {}).get(folder)
+        from nsbench.studies import STUDY_FILE, study_record
+
+        return study_record(self.root / folder) if (self.root / folder / STUDY_FILE).exists() else None
+
     def bench(self, name: str) -> str | None:
         """A bench result's text (e.g. the novelty timings of claim 6), or None."""
         if self.bundle:

@@ -86,42 +86,47 @@ def box_panels(panels: list[tuple[str, pd.DataFrame, str, str]], hue: str | None
     the plotted table."""
     fig, axes = grid(len(panels))
     table = []
-    shared_hue = hue
     for ax, (label, sub, x, xlabel, *own) in zip(axes, panels):
-        hue = own[0] if own else shared_hue
-        xs = sorted(sub[x].unique(), key=lambda v: (float(v) if _numeric(v) else str(v)))
-        hues = sorted(sub[hue].unique(), key=str) if hue else [None]
-        width = 0.8 / len(hues)
-        ticks = []
-        for i, xv in enumerate(xs):
-            ticks.append(i)
-            for j, hv in enumerate(hues):
-                vals = sub[(sub[x] == xv) & ((sub[hue] == hv) if hue else True)]["final"].to_numpy()
-                if vals.size == 0:
-                    continue
-                pos = i - 0.4 + width * (j + 0.5)
-                color = f"C{j}"
-                ax.boxplot(vals, positions=[pos], widths=width * 0.8, patch_artist=True,
-                           boxprops={"facecolor": color, "alpha": 0.35}, medianprops={"color": "k"},
-                           showfliers=False)
-                jitter = np.linspace(-width * 0.25, width * 0.25, vals.size) if vals.size > 1 else [0.0]
-                ax.scatter(pos + np.asarray(jitter), vals, s=12, color=color, zorder=3,
-                           label=METHOD_LABEL.get(hv, str(hv)) if (hue and i == 0) else None)
-                table.append({"panel": label, "x": x, "x_value": xv, **({hue: hv} if hue else {}),
-                              "n_seeds": vals.size,
-                              "median": float(np.median(vals)), "mean": float(np.mean(vals)),
-                              "values": ";".join(f"{v:.6g}" for v in vals)})
-        ax.set_xticks(ticks)
-        ax.set_xticklabels([str(v) for v in xs])
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("final performance")
-        ax.set_title(label)
-        if hue:
-            ax.legend(title={"method.name": "method", "novelty.hidden": "hidden"}.get(hue, hue), fontsize=7,
-                      title_fontsize=7)
+        table += box_panel(ax, label, sub, x, xlabel, own[0] if own else hue)
     fig.suptitle(f"{title}\nfinal performance = {FINAL_DEFINITIONS[final]}; each point is one seed", fontsize=9)
     fig.tight_layout()
     return fig, pd.DataFrame(table)
+
+
+def box_panel(ax, label: str, sub: pd.DataFrame, x: str, xlabel: str, hue: str | None) -> list[dict]:
+    """One panel of box_panels on `ax`; the plotted rows."""
+    table = []
+    xs = sorted(sub[x].unique(), key=lambda v: (float(v) if _numeric(v) else str(v)))
+    hues = sorted(sub[hue].unique(), key=str) if hue else [None]
+    width = 0.8 / len(hues)
+    ticks = []
+    for i, xv in enumerate(xs):
+        ticks.append(i)
+        for j, hv in enumerate(hues):
+            vals = sub[(sub[x] == xv) & ((sub[hue] == hv) if hue else True)]["final"].to_numpy()
+            if vals.size == 0:
+                continue
+            pos = i - 0.4 + width * (j + 0.5)
+            color = f"C{j}"
+            ax.boxplot(vals, positions=[pos], widths=width * 0.8, patch_artist=True,
+                       boxprops={"facecolor": color, "alpha": 0.35}, medianprops={"color": "k"},
+                       showfliers=False)
+            jitter = np.linspace(-width * 0.25, width * 0.25, vals.size) if vals.size > 1 else [0.0]
+            ax.scatter(pos + np.asarray(jitter), vals, s=12, color=color, zorder=3,
+                       label=METHOD_LABEL.get(hv, str(hv)) if (hue and i == 0) else None)
+            table.append({"panel": label, "x": x, "x_value": xv, **({hue: hv} if hue else {}),
+                          "n_seeds": vals.size,
+                          "median": float(np.median(vals)), "mean": float(np.mean(vals)),
+                          "values": ";".join(f"{v:.6g}" for v in vals)})
+    ax.set_xticks(ticks)
+    ax.set_xticklabels([str(v) for v in xs])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("final performance")
+    ax.set_title(label)
+    if hue:
+        ax.legend(title={"method.name": "method", "novelty.hidden": "hidden"}.get(hue, hue), fontsize=7,
+                  title_fontsize=7)
+    return table
 
 
 def _numeric(v) -> bool:

@@ -10,12 +10,12 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-from nsbench.analysis import data
+from nsbench.analysis import data, equal_tuning
 
 # figure -> the file stem it has in docs/ ({stem}.png, {stem}.csv); {budget} is filled in
 FIGURES = {"fig1": "fig1_{budget}", "fig2": "fig2_{budget}", "fig3": "fig3_{budget}", "fig4": "fig4_{budget}",
            "fig5": "fig5_{budget}", "fig_aggregate": "fig_aggregate_{budget}", "fig_maze": "fig_maze_{budget}",
-           "fig_conjectures": "fig_conjectures_{budget}", "validate": "validate"}
+           "fig_conjectures": "fig_conjectures_{budget}", "fig_tuning": "fig_tuning_{budget}", "validate": "validate"}
 REPORT = "REPORT_{budget}.md"
 
 
@@ -24,7 +24,11 @@ def sweeps_of(figure: str) -> list[str]:
 
 
 def incomplete(source: data.Results, figure: str, budget: str) -> list[str]:
-    """The sweeps of a figure that the source does not hold complete (their recorded grids)."""
+    """The sweeps of a figure that the source does not hold complete (their recorded grids); a
+    figure that knows its own completeness (fig_tuning: studies and evaluations) says it."""
+    mod = importlib.import_module(f"nsbench.analysis.{figure}")
+    if hasattr(mod, "incomplete"):
+        return mod.incomplete(source, budget)
     cov = data.sweep_coverage(source, budget, sweeps_of(figure), "paper")
     if figure == "validate":  # both variants side by side
         other = data.sweep_coverage(source, budget, sweeps_of(figure), "authors")
@@ -48,7 +52,7 @@ def publish(bundle_path: Path, docs: Path, budget: str = "quick") -> dict:
             continue
         metrics = load_metrics(source, sweeps_of(figure), budget, behaviors=figure == "fig_maze")
         tmp = docs / f".{figure}"
-        draw(figure, metrics, tmp, where=str(bundle_path))
+        draw(figure, metrics, tmp, where=str(bundle_path), studies=equal_tuning.studies(source, budget))
         for ext in ("png", "csv"):
             (tmp / f"{figure}.{ext}").replace(docs / f"{stem}.{ext}")
         for leftover in tmp.iterdir():

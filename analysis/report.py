@@ -182,7 +182,7 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
            bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
            both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None,
            scale: pd.DataFrame | None = None, walker2d: tuple | None = None,
-           conjectures: tuple | None = None) -> str:
+           conjectures: tuple | None = None, tuning: tuple | None = None) -> str:
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}.", "",
              "How a verdict is reached (analysis/verdicts.py):", "",
@@ -279,9 +279,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
         from nsbench.analysis.walker2d import section
 
         lines += section(*walker2d, _md)
-    from nsbench.analysis.conjectures import section as conjectures_section  # Sec. V-B and VI, tested
+    from nsbench.analysis import conjectures as conj, equal_tuning  # beyond the paper's own comparisons
 
-    return "\n".join(lines + conjectures_section(conjectures, _md))
+    return "\n".join(lines + equal_tuning.section(tuning, _md) + conj.section(conjectures, _md))
 
 
 def _md(df: pd.DataFrame) -> str:

@@ -228,3 +228,16 @@ def compare(finals: pd.DataFrame, a: dict, b: dict, expect: str, label: str, ext
         row["_power"] = power_seeds(ar.a.to_numpy(), ar.b.to_numpy(), ar.paired, row["difference"],
                                     ALPHA / family_size)
     return row
+
+
+def claim_families(finals: pd.DataFrame, comparisons, label) -> pd.DataFrame:
+    """Claims on one task: comparisons (family, method a, method b), each a one-sided a > b, Holm
+    within each family; label(a, b) names a row. Walker2d's and the tuned comparison's tables."""
+    out = []
+    for fam in dict.fromkeys(f for f, _, _ in comparisons):
+        pairs = [(a, b) for f, a, b in comparisons if f == fam]
+        rows = [{"claim": fam, **compare(finals, {"method.name": a}, {"method.name": b}, ">", label(a, b),
+                                         family_size=len(pairs))} for a, b in pairs]
+        out.append(family(rows, [">"] * len(rows)))
+    return pd.concat(out, ignore_index=True).rename(columns={"p_other": "p_other_way"})
+

@@ -38,13 +38,7 @@ def chosen(finals: pd.DataFrame, method: str, selection: str) -> pd.DataFrame:
 
 def _families(finals: pd.DataFrame, label) -> pd.DataFrame:
     """One table: every comparison, Holm within its family (claims 1, 2a, 2b)."""
-    out = []
-    for fam in dict.fromkeys(f for f, _, _ in COMPARISONS):
-        pairs = [(a, b) for f, a, b in COMPARISONS if f == fam]
-        rows = [{"claim": fam, **verdicts.compare(finals, {"method.name": a}, {"method.name": b}, ">", label(a, b),
-                                                  family_size=len(pairs))} for a, b in pairs]
-        out.append(verdicts.family(rows, [">"] * len(rows)))
-    return pd.concat(out, ignore_index=True).rename(columns={"p_other": "p_other_way"})
+    return verdicts.claim_families(finals, COMPARISONS, label)
 
 
 def authors_table(finals: pd.DataFrame | None = None) -> pd.DataFrame:

@@ -1,6 +1,8 @@
 """Writing results bundles (nsbench/bundle.py reads them): pack the complete runs of results
-folders (and bundles) into one, merge bundles, and unpack one into run folders again so that a
-relaunched sweep on a fresh machine skips what it holds. Identities and duplicates: _deduplicate.
+folders (and bundles) into one, and merge bundles (unpacking.py turns one into run folders again).
+Identities and duplicates: _deduplicate. Beside the runs, the metadata keeps each sweep folder's
+recorded grid, the bench's novelty timings, and each tuning study's finished trials in order
+(the tuning curve: the order lives in Optuna's database, not in the run folders).
 """
 
 from __future__ import annotations
@@ -160,10 +162,30 @@ def _deduplicate(runs: list[tuple[str, pd.DataFrame]]) -> list[pd.DataFrame]:
     return [rows for _, rows in sorted(by_folder.items(), key=lambda kv: kv[0][-1])]
 
 
+def _studies(root: Path, include=()) -> dict:
+    """Each tuning study's finished trials under the root (nsbench/tuning.py), by sweep folder."""
+    from nsbench.studies import STUDY_FILE, study_record
+
+    return {db.parent.relative_to(root).as_posix(): study_record(db.parent) for db in sorted(root.rglob(STUDY_FILE))
+            if _included(db.parent.relative_to(root).as_posix() + "/", include)}
+
+
+def _merge_studies(studies: dict, more: dict) -> None:
+    """A study's trials from two sources: equal, or one the other's first trials (it went on)."""
+    for folder, trials in more.items():
+        have = studies.get(folder, [])
+        short, long = sorted((have, trials), key=len)
+        if long[:len(short)] != short:
+            raise BundleError(f"two different tuning studies for {folder} among the inputs: keep one")
+        studies[folder] = long
+
+
 def _merge_meta(metas: list[dict]) -> dict:
     grids: dict = {}
     bench: dict = {}
+    studies: dict = {}
     for meta in metas:
+        _merge_studies(studies, meta.get("studies", {}))
         for folder, grid in meta.get("grids", {}).items():
             g = grids.setdefault(folder, {"points": [], "overrides": []})
             g["points"] = sorted(set(g["points"]) | set(grid["points"]))
@@ -173,7 +195,7 @@ def _merge_meta(metas: list[dict]) -> dict:
                 raise BundleError(f"two different bench results '{name}' among the inputs: keep one (pack its root "
                                   "without the other's bench/ folder)")
             bench[name] = text
-    return {"format": FORMAT, "grids": grids, "bench": bench}
+    return {"format": FORMAT, "grids": grids, "bench": bench, **({"studies": studies} if studies else {})}
 
 
 def _write(frames: list[pd.DataFrame], meta: dict, out: Path) -> Path:
@@ -220,7 +242,7 @@ def _from_folder(root: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]]
         if (root / rel).exists():
             bench[name] = (root / rel).read_text()
     grids = {k: v for k, v in _grids(root).items() if _included(k + "/", include)}
-    return runs, {"grids": grids, "bench": bench}
+    return runs, {"grids": grids, "bench": bench, "studies": _studies(root, include)}
 
 
 def _from_bundle(path: Path) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
@@ -254,56 +276,3 @@ def merge(bundles, out) -> Path:
     if bad:
         raise BundleError(f"not a bundle (*.parquet): {', '.join(bad)}")
     return pack(bundles, out, onto=False)
-
-
-# --- unpacking -----------------------------------------------------------------------------
-
-def unpack(path, root) -> int:
-    """Run folders under `root` again (config, metrics.csv, run.json, behaviors.npz), so that a
-    relaunched sweep on a fresh machine skips what the bundle already holds. Existing folders
-    are left alone. Returns how many run folders were written."""
-    import yaml
-
-    from nsbench.atomic import atomic_write_text
-
-    df, meta = read_table(path)
-    root = Path(root)
-    written = 0
-    for run_dir, g in df.groupby("run_dir", sort=True):
-        if Path(run_dir).is_absolute() or ".." in Path(run_dir).parts:
-            raise BundleError(f"{path}: run folder {run_dir!r} is outside the root; refusing to unpack it")
-        d = root / run_dir
-        if (d / results.RUN_FILE).exists():
-            continue
-        (d / ".hydra").mkdir(parents=True, exist_ok=True)
-        cfg = json.loads(g["config_json"].iloc[0])
-        (d / results.CONFIG_FILE).write_text(yaml.safe_dump(cfg, sort_keys=False))
-        recorded = g["overrides_yaml"].iloc[0] if "overrides_yaml" in g else None
-        sweep = g["sweep"].iloc[0]
-        (d / results.OVERRIDES_FILE).write_text(recorded if isinstance(recorded, str) else
-                                                yaml.safe_dump([f"+sweep={sweep}"] if sweep else []))
-        g[[c for c in COLUMNS if c in g]].to_csv(d / results.METRICS_FILE, index=False)
-        if "end_points" in g and g["end_points"].notna().any():
-            kept = g[g["end_points"].notna()]
-            dim = int(kept["end_dim"].iloc[0])
-            arrays = {"generation": kept["generation"].to_numpy(),
-                      "final": np.stack([np.asarray(p, np.float32).reshape(-1, dim) for p in kept["end_points"]]),
-                      "returns": np.stack([np.asarray(r, np.float32) for r in kept["end_returns"]])}
-            with open(d / BEHAVIORS_FILE, "wb") as f:
-                np.savez(f, **arrays)
-        atomic_write_text(d / results.RUN_FILE, g["run_json"].iloc[0])  # last: the folder is complete only now
-        written += 1
-    from nsbench.sweep_grid import LAUNCHES_FILE
-
-    for folder, grid in meta["grids"].items():  # the launches the bundle recorded, so a report reads the same grids
-        log = root / folder / LAUNCHES_FILE
-        if not log.exists():
-            log.parent.mkdir(parents=True, exist_ok=True)
-            log.write_text("".join(json.dumps({"points": grid["points"], "overrides": o.split(" ") if o else []}) + "\n"
-                                   for o in (grid["overrides"] or [""])))
-    for name, rel in BENCH_FILES.items():
-        text = meta["bench"].get(name)
-        if text is not None and not (root / rel).exists():
-            (root / rel).parent.mkdir(parents=True, exist_ok=True)
-            (root / rel).write_text(text)
-    return written

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from hydra_plugins.nsbench_optuna_sweeper.optuna_sweeper import STUDY_FILE
+from nsbench.studies import STUDY_FILE, finished, study_record, trials_table
 
 METHODS = ("es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae")
 
@@ -26,24 +26,9 @@ def study_dir(root: Path, budget: str, env: str, method: str) -> Path:
     return Path(root) / "sweeps" / "tune" / budget / env / method
 
 
-def finished(sweep_dir: Path) -> list:
-    """The study's finished trials, by number (their parameters with the types Optuna gave them)."""
-    import optuna
-
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.load_study(study_name="tune", storage=f"sqlite:///{Path(sweep_dir) / STUDY_FILE}")
-    done = [t for t in study.get_trials(deepcopy=False) if t.state == optuna.trial.TrialState.COMPLETE]
-    return sorted(done, key=lambda t: t.number)
-
-
 def trials(sweep_dir: Path) -> pd.DataFrame:
     """One row per finished trial, in order: its number, value, the best so far, and its parameters."""
-    rows = [{"trial": i + 1, "number": t.number, "value": t.value, **{f"param {k}": v for k, v in t.params.items()}}
-            for i, t in enumerate(finished(sweep_dir))]
-    df = pd.DataFrame(rows)
-    if len(df):
-        df["best so far"] = df["value"].cummax()
-    return df
+    return trials_table(study_record(sweep_dir))
 
 
 def best_overrides(sweep_dir: Path) -> list[str]:

@@ -18,10 +18,11 @@ FLOORS = [
     ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.behavior_log", "nsbench.progress",
      "nsbench.viz.curve",
      "nsbench.viz.rerun_recorder", "nsbench.viz.bodies", "nsbench.viz.plots", "nsbench.config", "nsbench.bundle",
-     "nsbench.packing", "nsbench.sweep_grid"],
+     "nsbench.packing", "nsbench.unpacking", "nsbench.studies", "nsbench.sweep_grid"],
     ["nsbench.build", "nsbench.trackers"],  # trackers: sinks the runner adds as callbacks
     ["nsbench.runner", "nsbench.fleet"],  # one run in one folder; many runs of one task stepped together
-    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.plan", "nsbench.folders", "nsbench.bench"],
+    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.plan", "nsbench.folders", "nsbench.bench",
+     "nsbench.tuning"],
     ["nsbench.analysis"],
 ]
 

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nsbench import bundle, packing, results
+from nsbench import bundle, packing, results, unpacking
 from tests.helpers import ROOT, run_cli
 
 SWEEP = ("-m", "+sweep=methods", "budget=smoke", "rerun=off", "quiet=true", "budget.sweep_envs=inverted_pendulum")
@@ -84,7 +84,7 @@ def test_end_points_travel_with_the_bundle_and_back(roots, tmp_path):
     kept = kept[kept["run_dir"] == "sweeps/maze/smoke/env=point_maze,method=ns_knn,seed=0"]
     original = results.read_behaviors(run_dir)
     np.testing.assert_array_equal(np.stack(kept[bundle.END_POINTS].to_list()), original["final"])
-    packing.unpack(path, tmp_path / "fresh")
+    unpacking.unpack(path, tmp_path / "fresh")
     back = results.read_behaviors(tmp_path / "fresh" / run_dir.relative_to(a))
     for k in ("generation", "final", "returns"):
         np.testing.assert_array_equal(back[k], original[k])
@@ -168,7 +168,7 @@ def test_an_unpacked_bundle_lets_a_relaunched_sweep_skip_its_runs(roots, tmp_pat
     a, _ = roots
     path = packing.pack([a], tmp_path / "a.parquet")
     fresh = tmp_path / "fresh"
-    assert packing.unpack(path, fresh) == 3
+    assert unpacking.unpack(path, fresh) == 3
     proc = run_cli(*SWEEP, "method=es,ns_ae", "budget.method_seeds=0", f"hydra.sweep.dir={fresh}/sweeps/methods/smoke")
     text = proc.stdout + proc.stderr
     assert text.count("already complete") == 2 and "complete: final performance" not in text  # nothing trained

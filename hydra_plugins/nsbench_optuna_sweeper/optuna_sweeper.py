@@ -30,9 +30,9 @@ from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf
 
-log = logging.getLogger("nsbench")
+from nsbench.studies import STUDY_FILE  # where nsbench.studies reads the study back
 
-STUDY_FILE = "optuna.db"
+log = logging.getLogger("nsbench")
 KINDS = ("float", "int", "categorical")
 
 

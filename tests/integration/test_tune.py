@@ -113,3 +113,22 @@ def test_each_methods_best_is_re_run_on_the_evaluation_seeds_and_unequal_budgets
     run_cli("+tune=ns_knn", "env=inverted_pendulum", "budget=smoke", "rerun=off", "quiet=true",
             "hydra.sweeper.trials=3", f"hydra.sweep.dir={tuning.study_dir(root, 'smoke', 'inverted_pendulum', 'ns_knn')}")
     assert tuning.main(["tuned", "--root", str(root), "--budget", "smoke", "--env", "inverted_pendulum"]) == 2
+
+
+def test_a_bundle_keeps_each_studys_trials_in_order_and_reads_them_as_the_folders_do(tmp_path):
+    """The tuning curve's order lives in optuna.db, not in the run folders: pack keeps it."""
+    from nsbench import packing
+    from nsbench.analysis import data
+
+    root = tmp_path / "results"
+    for method in ("es", "ns_knn"):
+        tune = [a.replace("+tune=es", f"+tune={method}") for a in ARGS]
+        run_cli(*tune, "hydra.sweeper.trials=2", f"hydra.sweep.dir={root}/sweeps/tune/smoke/inverted_pendulum/{method}")
+    path = packing.pack([root], tmp_path / "b.parquet")
+    folders, bundled = data.Results(root), data.Results(tmp_path / "none", path)
+    assert folders.study_folders("smoke") == bundled.study_folders("smoke") == [
+        "sweeps/tune/smoke/inverted_pendulum/es", "sweeps/tune/smoke/inverted_pendulum/ns_knn"]
+    for folder in folders.study_folders("smoke"):
+        record = bundled.study(folder)
+        assert record == folders.study(folder) and [t["number"] for t in record] == [0, 1]
+        assert [t["value"] for t in record] == [t.value for t in _trials(root / folder)]

@@ -1,0 +1,42 @@
+"""The tuning figure (make fig-tuning): per tuned task, (a) each method's tuning curve, the best
+objective so far against trials (Optuna's TPE on the tuning seed 1000, the same number of trials
+for every method), and (b) each method's final performance with its tuned configuration on the
+evaluation seeds 0-4 beside its untuned one (the methods sweep). Verdicts: the report's section
+"Equal tuning budgets" (analysis/equal_tuning.py)."""
+
+import matplotlib.pyplot as plt
+import pandas as pd
+from nsbench.analysis import plots
+from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, PAPER_METHODS, final_per_run, task_label
+from nsbench.analysis.equal_tuning import curves, incomplete  # noqa: F401 (publish asks the figure whether it is whole)
+
+from nsbench.results import FINAL_DEFINITIONS
+
+SWEEPS = ["tuned", "methods"]
+WANTS_STUDIES = True  # draw() passes the source's tuning studies
+
+
+def make(metrics, reference=None, final="paper", studies=None):
+    c = curves(studies or {})
+    f = final_per_run(metrics, ["env.name", "method.name", "seed", "sweep"], final)
+    tasks = sorted(c["env"].unique()) if len(c) else []
+    fig, axes = plt.subplots(len(tasks), 2, figsize=(10, 3.6 * len(tasks)), squeeze=False)
+    table = []
+    for row, env in zip(axes, tasks):
+        for method in PAPER_METHODS:
+            m = c[(c["env"] == env) & (c["method"] == method)]
+            row[0].step(m["trial"], m["best so far"], where="post", color=METHOD_COLOR[method],
+                        label=f"{METHOD_LABEL[method]} ({len(m)} trials)")
+            table += [{"panel": "curve", "task": env, "method": method, "trial": int(t), "value": v, "best so far": b}
+                      for t, v, b in zip(m["trial"], m["value"], m["best so far"])]
+        row[0].set(xlabel="trial", ylabel="best objective so far (seed 1000)", title=f"(a) {task_label(env)}: tuning")
+        row[0].legend(fontsize=7)
+        sub = f[f["env.name"] == env].assign(settings=lambda d: d["sweep"].map({"tuned": "tuned", "methods": "untuned"}))
+        sub = sub[sub["method.name"].isin(PAPER_METHODS)]
+        boxes = pd.DataFrame(plots.box_panel(row[1], "", sub, "method.name", "", "settings"))
+        row[1].set_xticklabels([METHOD_LABEL.get(t.get_text(), t.get_text()) for t in row[1].get_xticklabels()])
+        row[1].set(xlabel="method", title=f"(b) {task_label(env)}: evaluation seeds 0-4")
+        table += boxes.assign(panel="evaluation", task=env).to_dict("records") if len(boxes) else []
+    fig.suptitle(f"Equal tuning budgets\nfinal performance = {FINAL_DEFINITIONS[final]}", fontsize=9)
+    fig.tight_layout()
+    return fig, pd.DataFrame(table)

@@ -1,0 +1,65 @@
+"""Unpacking a results bundle (nsbench/bundle.py) into run folders again, so a relaunched sweep on
+a fresh machine skips the runs the bundle holds (make unpack)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from nsbench import results
+from nsbench.behavior_log import BEHAVIORS_FILE
+from nsbench.bundle import BENCH_FILES, BundleError, read_table
+from nsbench.metrics import COLUMNS
+
+
+def unpack(path, root) -> int:
+    """Run folders under `root` again (config, metrics.csv, run.json, behaviors.npz), so that a
+    relaunched sweep on a fresh machine skips what the bundle already holds. Existing folders
+    are left alone. Returns how many run folders were written."""
+    import yaml
+
+    from nsbench.atomic import atomic_write_text
+
+    df, meta = read_table(path)
+    root = Path(root)
+    written = 0
+    for run_dir, g in df.groupby("run_dir", sort=True):
+        if Path(run_dir).is_absolute() or ".." in Path(run_dir).parts:
+            raise BundleError(f"{path}: run folder {run_dir!r} is outside the root; refusing to unpack it")
+        d = root / run_dir
+        if (d / results.RUN_FILE).exists():
+            continue
+        (d / ".hydra").mkdir(parents=True, exist_ok=True)
+        cfg = json.loads(g["config_json"].iloc[0])
+        (d / results.CONFIG_FILE).write_text(yaml.safe_dump(cfg, sort_keys=False))
+        recorded = g["overrides_yaml"].iloc[0] if "overrides_yaml" in g else None
+        sweep = g["sweep"].iloc[0]
+        (d / results.OVERRIDES_FILE).write_text(recorded if isinstance(recorded, str) else
+                                                yaml.safe_dump([f"+sweep={sweep}"] if sweep else []))
+        g[[c for c in COLUMNS if c in g]].to_csv(d / results.METRICS_FILE, index=False)
+        if "end_points" in g and g["end_points"].notna().any():
+            kept = g[g["end_points"].notna()]
+            dim = int(kept["end_dim"].iloc[0])
+            arrays = {"generation": kept["generation"].to_numpy(),
+                      "final": np.stack([np.asarray(p, np.float32).reshape(-1, dim) for p in kept["end_points"]]),
+                      "returns": np.stack([np.asarray(r, np.float32) for r in kept["end_returns"]])}
+            with open(d / BEHAVIORS_FILE, "wb") as f:
+                np.savez(f, **arrays)
+        atomic_write_text(d / results.RUN_FILE, g["run_json"].iloc[0])  # last: the folder is complete only now
+        written += 1
+    from nsbench.sweep_grid import LAUNCHES_FILE
+
+    for folder, grid in meta["grids"].items():  # the launches the bundle recorded, so a report reads the same grids
+        log = root / folder / LAUNCHES_FILE
+        if not log.exists():
+            log.parent.mkdir(parents=True, exist_ok=True)
+            log.write_text("".join(json.dumps({"points": grid["points"], "overrides": o.split(" ") if o else []}) + "\n"
+                                   for o in (grid["overrides"] or [""])))
+    for name, rel in BENCH_FILES.items():
+        text = meta["bench"].get(name)
+        if text is not None and not (root / rel).exists():
+            (root / rel).parent.mkdir(parents=True, exist_ok=True)
+            (root / rel).write_text(text)
+    return written
