@@ -21,6 +21,7 @@ nav:
       - Figures and the claims report: manual/figures.md
       - The replica and its validation: manual/replica.md
       - The deceptive maze: manual/maze.md
+      - The paper's conjectures: manual/conjectures.md
       - Recordings: manual/recordings.md
       - Experiment trackers: manual/trackers.md
       - Equal tuning budgets: manual/tuning.md

@@ -264,9 +264,13 @@ def pack(sources, out, onto: bool = True, include=()) -> Path:
     existing `out` is merged in first when `onto`. `include`: glob patterns of run folders
     relative to their root (e.g. "sweeps/*/quick/*"); none: every run."""
     sources = list(sources)
-    if onto and Path(out).exists():
+    onto = onto and Path(out).exists()
+    if onto:
         sources = [out, *sources]
     runs, metas = _gather(sources, include)
+    if onto:  # a bench result packed onto the bundle is a re-measurement: it replaces the bundle's
+        newer = {name for meta in metas[1:] for name in meta.get("bench", {})}
+        metas[0] = {**metas[0], "bench": {n: t for n, t in metas[0].get("bench", {}).items() if n not in newer}}
     return _write(_deduplicate(runs), _merge_meta(metas), Path(out))
 
 

@@ -258,3 +258,22 @@ def test_one_run_folder_holding_two_different_runs_is_an_error(roots, tmp_path):
     info_path.write_text(json.dumps(info))
     with pytest.raises(bundle.BundleError, match="env=inverted_pendulum,method=es,seed=0 holds two different runs"):
         packing.pack([a, other], tmp_path / "both.parquet")
+
+
+def test_a_bench_result_packed_onto_a_bundle_replaces_its_own_but_two_bundles_still_conflict(roots, tmp_path):
+    """make bench re-measures: packing the root onto the bundle keeps the newer timings; merging
+    two bundles whose timings differ is still an error (neither is newer)."""
+    a, _ = roots
+    root = tmp_path / "root"
+    shutil.copytree(a, root)
+    (root / "bench").mkdir(exist_ok=True)
+    (root / "bench/novelty.json").write_text('{"rows": "first"}')
+    path = packing.pack([root], tmp_path / "b.parquet")
+    (root / "bench/novelty.json").write_text('{"rows": "again"}')
+    packing.pack([root], path)
+    assert bundle.metadata(path)["bench"]["novelty"] == '{"rows": "again"}'
+    other = packing.pack([root], tmp_path / "other.parquet", onto=False)
+    (root / "bench/novelty.json").write_text('{"rows": "third"}')
+    third = packing.pack([root], tmp_path / "third.parquet", onto=False)
+    with pytest.raises(bundle.BundleError, match="two different bench results 'novelty'"):
+        packing.merge([other, third], tmp_path / "merged.parquet")
