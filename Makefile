@@ -98,7 +98,7 @@ fig-maze: $(call needs,sweep-maze)              ## the deceptive maze: 5 methods
 	$(DRAW) fig_maze
 fig-tuning: $(call needs,tune tuned)  ## tuning curves and the tuned methods on the evaluation seeds (TASK, TRIALS)
 	$(DRAW) fig_tuning
-fig-conjectures: $(call needs,sweep-conjectures)  ## the paper's two conjectures on Hopper: 40 runs, ~40 min on 2 cores
+fig-conjectures: $(call needs,sweep-conjectures)  ## the paper's two conjectures on Hopper: 40 runs (66 min on 2 cores shared with another sweep)
 	$(DRAW) fig_conjectures
 # claim 6 of the report: the bench's novelty timings (make bench writes them too)
 $(RESULTS)/bench/novelty.json: | $(BIN)/.installed

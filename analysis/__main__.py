@@ -114,9 +114,9 @@ def _conjectures(source: data.Results, budget: str, variant: str, final: str, sc
     if not len(runs):
         return None
     anchors = scale.set_index("task") if scale is not None else None
-    span = (abs(anchors.loc[conjectures.TASK, "reference"] - anchors.loc[conjectures.TASK, "random"])
-            if anchors is not None and conjectures.TASK in anchors.index else None)
-    return conjectures.table(runs, final, span), conjectures.means(runs, final)
+    random = anchors.loc[conjectures.TASK, "random"] if anchors is not None and conjectures.TASK in anchors.index \
+        else None
+    return conjectures.table(runs, final, random), conjectures.per_method(runs, final), conjectures.means(runs, final)
 
 
 def _scale(parts: dict):

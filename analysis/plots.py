@@ -107,7 +107,7 @@ def box_panel(ax, label: str, sub: pd.DataFrame, x: str, xlabel: str, hue: str |
             if vals.size == 0:
                 continue
             pos = i - 0.4 + width * (j + 0.5)
-            color = f"C{j}"
+            color = METHOD_COLOR.get(hv, f"C{j}") if hue == "method.name" else f"C{j}"  # a method's own colour
             ax.boxplot(vals, positions=[pos], widths=width * 0.8, patch_artist=True,
                        boxprops={"facecolor": color, "alpha": 0.35}, medianprops={"color": "k"},
                        showfliers=False)
@@ -125,7 +125,7 @@ def box_panel(ax, label: str, sub: pd.DataFrame, x: str, xlabel: str, hue: str |
     ax.set_title(label)
     if hue:
         ax.legend(title={"method.name": "method", "novelty.hidden": "hidden"}.get(hue, hue), fontsize=7,
-                  title_fontsize=7)
+                  title_fontsize=7, loc="best", framealpha=0.6)
     return table
 
 

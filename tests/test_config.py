@@ -212,6 +212,19 @@ def test_options_that_need_another_key_say_which(method, key, value, needle):
         validate(cfg)
 
 
+@pytest.mark.parametrize("method,key,value,needle", [
+    ("ns_ae", "novelty.archive_policy", "first", "^novelty.buffer='online': needs novelty.archive_policy=fifo"),
+    ("ns_ae", "novelty.archive_size", 500, "^novelty.archive_size=500: is unused with novelty.buffer=online"),
+    ("nsr_seq_ae", "novelty.archive_size", 500, "^novelty.archive_size=500: is unused with novelty.buffer=online"),
+])
+def test_an_online_buffer_refuses_the_options_it_would_ignore_or_freeze(method, key, value, needle):
+    cfg = smoke_config(method=method, **{"novelty.buffer": "online"})
+    validate(cfg)  # online alone is fine
+    _set(cfg, key, value)
+    with pytest.raises(ConfigError, match=needle):
+        validate(cfg)
+
+
 def test_the_authors_preset_composes_each_tasks_policy_as_their_runs_had_it():
     """analysis/reference/settings.csv: what the authors' trainer read (stochastic_effective) in
     every main run of a task; InvertedDoublePendulum's runs were deterministic."""

@@ -80,6 +80,10 @@ def _options(cfg: Mapping) -> None:
     if nov.get("buffer") == "online" and nov.get("archive_policy") == "first":
         fail("novelty.buffer", "online", "needs novelty.archive_policy=fifo (a first-kept buffer would freeze "
              "on the first generation)")
+    default_size = schema.NOVELTY_KINDS[nov["kind"]].__dataclass_fields__["archive_size"].default if nov else None
+    if nov.get("buffer") == "online" and nov.get("archive_size", default_size) != default_size:
+        fail("novelty.archive_size", nov["archive_size"], "is unused with novelty.buffer=online (the buffer is one "
+             f"generation, its members and centre): leave it at its default, {default_size}")
     if nov.get("lengths") == "episode" and cfg["behavior"]["sampling"] != "horizon":
         fail("novelty.lengths", "episode", "needs behavior.sampling=horizon (the authors' episode sampling pads "
              "at the front, not after the end: use novelty.lengths=fixed)")

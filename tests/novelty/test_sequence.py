@@ -56,7 +56,7 @@ def test_the_error_is_per_real_point_so_short_and_full_episodes_compare():
     nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=8, seed=0)
     b = np.zeros((1, L * D))  # an untrained model: its per-step error on zeros is roughly constant
     short, full = nov.score(b, np.array([20]))[0], nov.score(b, np.array([100]))[0]
-    assert 0.2 < short / full < 5  # a sum over points would differ by the ratio of lengths, 5
+    assert 0.6 < short / full < 1.7  # a sum over points (or a mean over all L) would differ by 5
 
 
 def test_fixed_lengths_read_every_point_as_the_mlp_autoencoder_does():
