@@ -104,7 +104,7 @@ def _tuning(source: data.Results, budget: str, variant: str, final: str, methods
     tuned = tuned[data.variant_of(tuned) == variant] if len(tuned) else tuned
     if not found or not len(tuned):
         return None
-    return equal_tuning.chosen(found), equal_tuning.claims(tuned, methods, final)
+    return equal_tuning.chosen(found), equal_tuning.claims(tuned, methods, final), equal_tuning.incomplete(source, budget)
 
 
 def _conjectures(source: data.Results, budget: str, variant: str, final: str, scale) -> tuple | None:

@@ -92,12 +92,13 @@ COLUMNS = ["task", "settings", "claim", "comparison", "seeds", "difference", "ci
 
 
 def section(tuning: tuple | None, md) -> list[str]:
-    """The report's section from (chosen, claims), or a line saying nothing was tuned."""
+    """The report's section from (chosen, claims, what is incomplete), or a line saying nothing was tuned."""
     lines = ["## Equal tuning budgets", ""]
     if tuning is None:
         return lines + ["_Not run: no tuning study at this budget (`make tune TASK=hopper TRIALS=12`, then "
                         "`make tuned`)._", ""]
-    picked, table = tuning
+    picked, table, missing = tuning
+    lines += [f"_Incomplete, so rows without data say *no data*: {'; '.join(missing)}._", ""] if missing else []
     return lines + [
         "The paper compares each method at the settings its authors chose, with 1 configuration for ES, 1-2 for "
         "kNN and 12-36 for each AE method (the selection-bias tables above). Here every method was tuned by "

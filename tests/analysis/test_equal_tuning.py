@@ -46,5 +46,7 @@ def test_the_figure_draws_every_methods_curve_and_both_settings():
         **{(m, "tuned"): 102.0 for m in METHODS}, **{(m, "untuned"): 52.0 for m in METHODS}}
 
 
-def test_without_studies_the_section_says_what_to_run():
+def test_without_studies_the_section_says_what_to_run_and_an_unfinished_one_what_is_missing():
     assert "Not run" in "\n".join(equal_tuning.section(None, str))
+    text = "\n".join(equal_tuning.section((pd.DataFrame(), pd.DataFrame(columns=["task"]), ["nsr_ae: 0 of 5"]), str))
+    assert "Incomplete" in text and "nsr_ae: 0 of 5" in text
