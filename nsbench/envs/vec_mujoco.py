@@ -91,7 +91,8 @@ class PlanarWalker(Kernel):
         return xp.concatenate([q[:, 1:], xp.clip(v, -10, 10)], axis=1)
 
     def healthy(self, q, v, xp=np):
-        raise NotImplementedError
+        """Each task's health rule (HopperV5, Walker2dV5): the base class is never a task itself."""
+        raise NotImplementedError(f"{type(self).__name__} states no health rule: a PlanarWalker task defines healthy()")
 
     def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
         healthy = self.healthy(q, v, xp)
