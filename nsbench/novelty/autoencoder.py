@@ -13,7 +13,6 @@ loss="mse", batch_order="fixed" passes, reset_per_pass (a fresh Adam for every p
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
@@ -21,6 +20,7 @@ import torch
 from torch import nn
 
 from nsbench.novelty.archive import FIFOArchive, FirstArchive
+from nsbench.novelty.base import TrainedScorerState
 from nsbench.shaping import mirrored_order
 
 
@@ -116,7 +116,7 @@ class KSparseAutoencoder(nn.Module):
 ARCHIVE_ORDERS = ("interleaved", "mirrored")
 
 
-class AENovelty:
+class AENovelty(TrainedScorerState):
     """Novelty = the reconstruction error of b (summed over the BC; loss="mse": its mean).
     `update()` takes `steps_per_generation` Adam minibatch steps on the archive of behaviours
     (the paper's behaviour buffer), or, if `epochs_per_generation` is set, that many passes over
@@ -250,14 +250,3 @@ class AENovelty:
                 if stacked in optimizer.state:
                     s.optimizer.state[p] = {k: (v[r] if v.dim() else v).clone() for k, v in optimizer.state[stacked].items()}
         return [float(v) for v in loss.detach()]
-
-    def state_dict(self) -> dict:
-        """A deep copy: later training never changes a state already taken."""
-        return copy.deepcopy({"model": self.model.state_dict(), "optimizer": self.optimizer.state_dict(),
-                "generator": self.generator.get_state(), "archive": self.archive.state_dict()})
-
-    def load_state_dict(self, state: dict) -> None:
-        self.model.load_state_dict(state["model"])
-        self.optimizer.load_state_dict(state["optimizer"])
-        self.generator.set_state(state["generator"])
-        self.archive.load_state_dict(state["archive"] if "archive" in state else state["buffer"])  # older name

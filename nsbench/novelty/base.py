@@ -53,3 +53,22 @@ class NoNovelty:
 
     def load_state_dict(self, state) -> None:
         pass
+
+
+class TrainedScorerState:
+    """state_dict / load_state_dict of a scorer with a torch model, its Adam, its minibatch
+    generator and its archive (AENovelty, SeqAENovelty): a deep copy, so later training never
+    changes a state already taken. "buffer": the archive's older name in checkpoints."""
+
+    def state_dict(self) -> dict:
+        import copy
+
+        return copy.deepcopy({"model": self.model.state_dict(), "optimizer": self.optimizer.state_dict(),
+                              "generator": self.generator.get_state(), "archive": self.archive.state_dict()})
+
+    def load_state_dict(self, state: dict) -> None:
+        self.model.load_state_dict(state["model"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.generator.set_state(state["generator"])
+        self.archive.load_state_dict(state["archive"] if "archive" in state else state["buffer"])
+

@@ -19,14 +19,13 @@ each one alone (novelty/together.py).
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import torch
 from torch import nn
 
 from nsbench.envs.behaviors import sample_steps
 from nsbench.novelty.archive import FIFOArchive
+from nsbench.novelty.base import TrainedScorerState
 
 LENGTHS = ("episode", "fixed")
 
@@ -48,7 +47,7 @@ class SequenceAutoencoder(nn.Module):
         return self.readout(out)
 
 
-class SeqAENovelty:
+class SeqAENovelty(TrainedScorerState):
     """Novelty of a behaviour (L * d values, point by point) = its mean squared error per real
     point under a GRU sequence autoencoder trained on the behaviour buffer. `steps` (each row's
     episode length in control steps, Rollouts.steps) tells the real points; without it, all L are."""
@@ -116,14 +115,3 @@ class SeqAENovelty:
 
     def archive_data(self) -> np.ndarray:
         return self.archive.data[:, :-1]
-
-    def state_dict(self) -> dict:
-        """A deep copy: later training never changes a state already taken."""
-        return copy.deepcopy({"model": self.model.state_dict(), "optimizer": self.optimizer.state_dict(),
-                              "generator": self.generator.get_state(), "archive": self.archive.state_dict()})
-
-    def load_state_dict(self, state: dict) -> None:
-        self.model.load_state_dict(state["model"])
-        self.optimizer.load_state_dict(state["optimizer"])
-        self.generator.set_state(state["generator"])
-        self.archive.load_state_dict(state["archive"])
