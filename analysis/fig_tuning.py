@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from nsbench.analysis import plots
 from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, PAPER_METHODS, final_per_run, task_label
-from nsbench.analysis.equal_tuning import curves, incomplete  # noqa: F401 (publish asks the figure whether it is whole)
+from nsbench.analysis.equal_tuning import TUNED, curves, incomplete  # noqa: F401 (publish asks the figure whether it is whole)
 
 from nsbench.results import FINAL_DEFINITIONS
 
@@ -16,9 +16,15 @@ SWEEPS = ["tuned", "methods"]
 WANTS_STUDIES = True  # draw() passes the source's tuning studies
 
 
+def settings_of(run_dirs: pd.Series) -> pd.Series:
+    """'tuned' for an evaluation run of make tune's best configuration, 'untuned' for the methods
+    sweep's. By folder: make tuned launches its runs without a +sweep= name."""
+    return run_dirs.str.contains(f"sweeps/{TUNED}/", regex=False).map({True: "tuned", False: "untuned"})
+
+
 def make(metrics, reference=None, final="paper", studies=None):
     c = curves(studies or {})
-    f = final_per_run(metrics, ["env.name", "method.name", "seed", "sweep"], final)
+    f = final_per_run(metrics, ["env.name", "method.name", "seed"], final)  # each row keeps its run_dir
     tasks = sorted(c["env"].unique()) if len(c) else []
     fig, axes = plt.subplots(len(tasks), 2, figsize=(10, 3.6 * len(tasks)), squeeze=False)
     table = []
@@ -31,7 +37,7 @@ def make(metrics, reference=None, final="paper", studies=None):
                       for t, v, b in zip(m["trial"], m["value"], m["best so far"])]
         row[0].set(xlabel="trial", ylabel="best objective so far (seed 1000)", title=f"(a) {task_label(env)}: tuning")
         row[0].legend(fontsize=7)
-        sub = f[f["env.name"] == env].assign(settings=lambda d: d["sweep"].map({"tuned": "tuned", "methods": "untuned"}))
+        sub = f[f["env.name"] == env].assign(settings=lambda d: settings_of(d["run_dir"]))
         sub = sub[sub["method.name"].isin(PAPER_METHODS)]
         boxes = pd.DataFrame(plots.box_panel(row[1], "", sub, "method.name", "", "settings"))
         row[1].set_xticklabels([METHOD_LABEL.get(t.get_text(), t.get_text()) for t in row[1].get_xticklabels()])

@@ -13,8 +13,10 @@ def record(values):
 
 
 def runs(sweep, level):
-    return pd.DataFrame([{"env.name": "hopper", "method.name": m, "seed": s, "generation": g, "sweep": sweep,
-                          "centre_return": level[m] + s, "run_dir": f"/{sweep}/{m}/{s}"}
+    """Runs as results.load gives them: make tuned's have no +sweep= name, only their folder."""
+    return pd.DataFrame([{"env.name": "hopper", "method.name": m, "seed": s, "generation": g,
+                          "sweep": None if sweep == "tuned" else sweep, "centre_return": level[m] + s,
+                          "run_dir": f"/home/me/results/sweeps/{sweep}/quick/hopper/{m}/seed={s}"}
                          for m in METHODS for s in range(5) for g in range(10)])
 
 
