@@ -102,7 +102,9 @@ def section(tuning: tuple | None, md) -> list[str]:
     return lines + [
         "The paper compares each method at the settings its authors chose, with 1 configuration for ES, 1-2 for "
         "kNN and 12-36 for each AE method (the selection-bias tables above). Here every method was tuned by "
-        "Optuna (TPE, seeded) with the same number of trials on the tuning seed 1000, and its best "
+        "Optuna (TPE, seeded; TPE draws its first `hydra.sweeper.startup_trials` trials, 10 unless set, "
+        "at random, so a study of 12 trials is mostly random search) with the same number of trials on the "
+        "tuning seed 1000, and its best "
         "configuration run on the evaluation seeds 0-4, which no trial used (`make tune`, `make tuned`; the "
         "search spaces and their reasons: conf/tune/space/). The chosen configurations:", "",
         md(picked), "",

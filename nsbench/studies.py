@@ -21,6 +21,15 @@ def finished(sweep_dir: Path) -> list:
     return sorted(done, key=lambda t: t.number)
 
 
+def trial_seed(sweep_dir: Path) -> int | None:
+    """The seed the study's trials ran on (its last launch's multirun.yaml), None if unknown."""
+    import yaml
+
+    p = Path(sweep_dir) / "multirun.yaml"
+    seed = (yaml.safe_load(p.read_text()) or {}).get("seed") if p.exists() else None
+    return None if seed is None else int(seed)
+
+
 def study_record(sweep_dir: Path) -> list[dict]:
     """The finished trials as a bundle keeps them (nsbench/packing.py): number, value, parameters."""
     return [{"number": t.number, "value": t.value, "params": dict(t.params)} for t in finished(sweep_dir)]

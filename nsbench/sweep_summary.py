@@ -56,7 +56,7 @@ def summarize(config: DictConfig) -> pd.DataFrame:
         rows.append({"grid_point": name, "status": status, "run_dir": str(run_dir),
                      "final_performance": (info or {}).get("final_performance"),
                      "error": (info or {}).get("error")})
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=["grid_point", "status", "run_dir", "final_performance", "error"])
 
 
 class SweepSummary(Callback):

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from nsbench.studies import STUDY_FILE, finished, study_record, trials_table
+from nsbench.studies import STUDY_FILE, finished, study_record, trial_seed, trials_table
 
 METHODS = ("es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae")
 
@@ -40,12 +40,29 @@ def best_overrides(sweep_dir: Path) -> list[str]:
     return [f"{k}={v}" for k, v in best.params.items()]
 
 
+def check_seeds(found: dict, seeds: str, extra: list[str]) -> None:
+    """Evaluation seeds are ones no trial ran on: a seed= among the overrides, or a --seeds naming a
+    study's tuning seed, is refused before anything runs."""
+    if any(o.lstrip("+~").partition("=")[0] == "seed" for o in extra):
+        raise ValueError(f"{next(o for o in extra if o.lstrip('+~').startswith('seed='))}: give the evaluation "
+                         "seeds with --seeds (default 0,1,2,3,4)")
+    try:
+        wanted = {int(s) for s in seeds.split(",")}
+    except ValueError:
+        raise ValueError(f"--seeds {seeds}: a comma-separated list of integers, e.g. 0,1,2,3,4") from None
+    for method, d in found.items():
+        if trial_seed(d) in wanted:
+            raise ValueError(f"--seeds {seeds}: {method}'s trials ran on seed {trial_seed(d)}; evaluate on "
+                             "seeds no trial used")
+
+
 def tuned(root: Path, budget: str, env: str, seeds: str, extra: list[str]) -> int:
     """Each tuned method's best configuration on the evaluation seeds; every method must have
     been tuned with the same number of finished trials, or nothing runs."""
     found = {m: study_dir(root, budget, env, m) for m in METHODS if (study_dir(root, budget, env, m) / STUDY_FILE).exists()}
     if not found:
         raise ValueError(f"no study under {Path(root) / 'sweeps' / 'tune' / budget / env} (make tune first)")
+    check_seeds(found, seeds, extra)
     counts = {m: len(trials(d)) for m, d in found.items()}
     if len(set(counts.values())) > 1:
         raise ValueError("unequal tuning budgets: " + ", ".join(f"{m} {n} trials" for m, n in counts.items())

@@ -8,8 +8,16 @@ the study in SQLite in the sweep folder:
 - a relaunch continues it: finished trials are kept, and a trial left running by a crash or
   Ctrl-C is asked again with the same parameters, so its run folder (named by them) resumes from
   its checkpoint: no trial repeated, none lost;
-- the TPE sampler is seeded afresh before each ask with (seed, trial number), so what it proposes
-  depends on the study's history alone, and a resumed study proposes what an unbroken one would.
+- the TPE sampler is seeded afresh before each ask with (seed, trial number; a trial asked again
+  after a crash takes its old number's place), so what it proposes depends on the study's history
+  alone, and a resumed study proposes what an unbroken one would;
+- a study continues only under the config its trials ran with (the identity of the composed
+  config before the tuned keys: generations, task, budget...); launcher and output keys may change.
+
+TPE draws its first `startup_trials` (Optuna's n_startup_trials, default 10) at random before it
+models the objective: a 12-trial study is mostly random search. Trial i draws from the same seed
+in every method's study, so the methods' first trials share their ES parameters (common random
+numbers).
 
 (No `from __future__ import annotations`: Hydra's plugin scan imports this module under a name
 sys.modules lacks, where dataclasses cannot resolve string annotations.)
@@ -42,6 +50,7 @@ class OptunaSweeperConf:
     trials: int = 20        # finished trials the study runs to (failed ones do not count)
     batch: int = 2          # trials asked and launched together (the launcher runs them in parallel)
     seed: int = 0           # the TPE sampler's seed
+    startup_trials: int = 10  # TPE's random trials before it models the objective (Optuna's n_startup_trials)
     max_failures: int = 5   # trials whose run failed (no finite final performance) before the study stops
     space: dict = field(default_factory=dict)  # key -> {type: float|int|categorical, low, high, log, step, choices}
 
@@ -99,24 +108,64 @@ def objective(ret) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def open_study(sweep_dir: Path, seed: int):
+def open_study(sweep_dir: Path, seed: int, startup_trials: int = 10):
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     sweep_dir.mkdir(parents=True, exist_ok=True)
     return optuna.create_study(storage=f"sqlite:///{sweep_dir / STUDY_FILE}", study_name="tune",
                                direction="maximize", load_if_exists=True,
-                               sampler=optuna.samplers.TPESampler(seed=seed))
+                               sampler=optuna.samplers.TPESampler(seed=seed, n_startup_trials=startup_trials))
+
+
+def sampler_index(study) -> int:
+    """The next trial's place in the study's history: its number, less the trials that a crash
+    left running (each was asked again, as a trial carrying `resumes`), so a resumed study seeds
+    its sampler as an unbroken one would."""
+    trials = study.get_trials(deepcopy=False)
+    return len(trials) - sum("resumes" in t.user_attrs for t in trials)
+
+
+def base_identity(config: DictConfig) -> str:
+    """The identity hash (nsbench.config.identity) of the config every trial starts from: what a
+    trial computes, less the tuned keys' values. Launcher, output and Hydra keys are not in it."""
+    from nsbench.config.identity import config_hash
+
+    plain = OmegaConf.to_container(config, resolve=False)
+    plain.pop("hydra", None)  # Hydra's node resolves only inside a job; nsbench's keys do not read it
+    return config_hash(OmegaConf.to_container(OmegaConf.create(plain), resolve=True))
+
+
+def check_same_config(study, sweep_dir: Path, config: DictConfig, fixed: list[str]) -> None:
+    """A study continues only with the config its trials ran with: one line naming both launches'
+    overrides otherwise. A study written before the check was kept is judged by the multirun.yaml
+    of its last launch."""
+    mine = base_identity(config)
+    before, said = study.user_attrs.get("base_identity"), study.user_attrs.get("overrides")
+    if before is None and study.get_trials(deepcopy=False) and (sweep_dir / "multirun.yaml").exists():
+        last = OmegaConf.load(sweep_dir / "multirun.yaml")
+        before, said = base_identity(last), list(last.hydra.overrides.task)
+    if before is not None and before != mine:
+        raise AnotherConfig(f"{sweep_dir}: its trials ran with the overrides {' '.join(said or [])!r}, this launch "
+                         f"has {' '.join(fixed)!r}, which change what a trial computes; relaunch with "
+                         "the study's overrides, or give a new hydra.sweep.dir")
+    study.set_user_attr("base_identity", mine)
+    study.set_user_attr("overrides", fixed)
 
 
 class TooManyFailures(RuntimeError):
     pass
 
 
+class AnotherConfig(ValueError):
+    """A study relaunched under a config that changes what its trials compute."""
+
+
 class OptunaSweeper(Sweeper):
     def __init__(self, trials: int = 20, batch: int = 2, seed: int = 0, max_failures: int = 5,
-                 space: dict | None = None):
+                 space: dict | None = None, startup_trials: int = 10):
         self.trials, self.batch, self.seed, self.max_failures = int(trials), int(batch), int(seed), int(max_failures)
+        self.startup_trials = int(startup_trials)
         self.space = OmegaConf.to_container(space, resolve=True) if isinstance(space, DictConfig) else dict(space or {})
 
     def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig) -> None:
@@ -147,6 +196,9 @@ class OptunaSweeper(Sweeper):
             sys.exit(2)
         try:
             return self._tune(fixed)
+        except AnotherConfig as exc:  # nothing ran
+            print(f"nsbench: error: {exc}", file=sys.stderr)
+            sys.exit(2)
         except TooManyFailures as exc:
             print(f"nsbench: error: {exc}", file=sys.stderr)
             sys.exit(1)
@@ -156,7 +208,8 @@ class OptunaSweeper(Sweeper):
         from optuna.trial import TrialState
 
         sweep_dir = Path(str(self.config.hydra.sweep.dir))
-        study = open_study(sweep_dir, self.seed)
+        study = open_study(sweep_dir, self.seed, self.startup_trials)
+        check_same_config(study, sweep_dir, self.config, fixed)
         OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
         stale = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.RUNNING]
         for t in stale:  # left running by a crash: asked again with its parameters (its run resumes)
@@ -175,7 +228,8 @@ class OptunaSweeper(Sweeper):
                                    f"see their run folders under {sweep_dir}")
             asked = []
             for _ in range(min(self.batch, self.trials - done)):
-                study.sampler = optuna.samplers.TPESampler(seed=self.seed + len(study.get_trials(deepcopy=False)))
+                study.sampler = optuna.samplers.TPESampler(seed=self.seed + sampler_index(study),
+                                                           n_startup_trials=self.startup_trials)
                 asked.append(study.ask())
             batch = [fixed + [override(k, suggest(t, k, spec)) for k, spec in self.space.items()] for t in asked]
             self.validate_batch_is_legal(batch)

@@ -1,11 +1,17 @@
 """hydra/sweeper=nsbench_optuna (make tune): the same trials for every method, a study that a
 relaunch continues without repeating or losing a trial, and bad input refused before any run."""
 
+import json
+import signal
+import subprocess
+import sys
+import time
+
 import optuna
 import pytest
 
 from hydra_plugins.nsbench_optuna_sweeper import optuna_sweeper as tuner
-from tests.helpers import run_cli
+from tests.helpers import ROOT, run_cli
 
 ARGS = ["+tune=es", "env=inverted_pendulum", "budget=smoke", "rerun=off", "quiet=true"]
 
@@ -19,20 +25,63 @@ def _runs(sweep_dir):
     return sorted(p.parent.name for p in sweep_dir.glob("*/run.json"))
 
 
-def test_a_relaunch_continues_the_study_and_proposes_what_an_unbroken_one_would(tmp_path):
-    whole, pieces = tmp_path / "whole", tmp_path / "pieces"
-    run_cli(*ARGS, "hydra.sweeper.trials=4", f"hydra.sweep.dir={whole}")
-    run_cli(*ARGS, "hydra.sweeper.trials=2", f"hydra.sweep.dir={pieces}")
-    again = run_cli(*ARGS, "hydra.sweeper.trials=4", f"hydra.sweep.dir={pieces}")
-    assert "tune: 4/4 trials" in again.stdout + again.stderr
-    a, b = _trials(whole), _trials(pieces)
-    assert [t.params for t in a] == [t.params for t in b] and len(b) == 4  # none repeated, none lost
-    assert all(t.state == optuna.trial.TrialState.COMPLETE for t in b)
-    assert [t.value for t in a] == [t.value for t in b]
-    assert _runs(whole) == _runs(pieces) and len(_runs(pieces)) == 4
-    assert all("es.lr=" in name and "tune" not in name for name in _runs(pieces))
-    run_json = (pieces / _runs(pieces)[0] / ".hydra" / "config.yaml").read_text()
+CRASHABLE = ["hydra.sweeper.trials=3", "hydra.sweeper.batch=1", "hydra.sweeper.startup_trials=1", "generations=30"]
+
+
+def _kill_while_a_trial_runs(args, sweep_dir, finished_before: int) -> None:
+    """Start a study and SIGKILL it once `finished_before` trials are complete and the next one's
+    run is under way with a checkpoint: the state a crash or a killed job leaves."""
+    proc = subprocess.Popen([sys.executable, "-m", "nsbench", *args, f"hydra.sweep.dir={sweep_dir}"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        status = {}
+        for p in sweep_dir.glob("*/run.json"):
+            try:
+                status[p.parent] = json.loads(p.read_text())["status"]
+            except (ValueError, KeyError):  # being written
+                pass
+        done = sum(s == "complete" for s in status.values())
+        if done == finished_before and any(s == "running" and (d / "checkpoint.pt").exists() for d, s in status.items()):
+            break
+        time.sleep(0.01)
+    proc.kill()
+    assert proc.wait() == -signal.SIGKILL, "the study ended before it could be killed mid-trial"
+
+
+def test_two_methods_killed_mid_trial_resume_to_exactly_their_trials_as_unbroken_studies_would(tmp_path):
+    """Killed in trial 2 (ES) and in trial 3 (NS-KNN), each relaunch finishes at exactly 3 trials,
+    none repeated: the killed trial is asked again with its parameters and its run resumes from its
+    checkpoint, and the trials after it (TPE modelling from trial 2 on) are those of an unbroken study."""
+    for method, killed_in in (("es", 2), ("ns_knn", 3)):
+        args = [a.replace("+tune=es", f"+tune={method}") for a in ARGS] + CRASHABLE
+        whole, broken = tmp_path / method / "whole", tmp_path / method / "broken"
+        run_cli(*args, f"hydra.sweep.dir={whole}")
+        _kill_while_a_trial_runs(args, broken, finished_before=killed_in - 1)
+        assert [t.state for t in _trials(broken)][-1] == optuna.trial.TrialState.RUNNING
+        again = run_cli(*args, f"hydra.sweep.dir={broken}")
+        assert "tune: 3/3 trials" in again.stdout + again.stderr
+        done = [t for t in _trials(broken) if t.state == optuna.trial.TrialState.COMPLETE]
+        unbroken = _trials(whole)
+        assert len(done) == 3 and [t.params for t in done] == [t.params for t in unbroken]
+        assert [t.value for t in done] == [t.value for t in unbroken]  # the resumed run bit for bit
+        (left,) = [t for t in _trials(broken) if t.state == optuna.trial.TrialState.FAIL]
+        assert left.number == killed_in - 1 and done[killed_in - 1].user_attrs["resumes"] == left.number
+        assert _runs(whole) == _runs(broken) and len(_runs(broken)) == 3
+    run_json = (broken / _runs(broken)[0] / ".hydra" / "config.yaml").read_text()
     assert "seed: 1000" in run_json  # the tuning seed, which no evaluation uses
+
+
+def test_a_study_continues_only_under_the_config_its_trials_ran_with(tmp_path):
+    run_cli(*ARGS, "hydra.sweeper.trials=1", f"hydra.sweep.dir={tmp_path}")
+    out = run_cli(*ARGS, "generations=5", "hydra.sweeper.trials=2", f"hydra.sweep.dir={tmp_path}", check=False)
+    assert out.returncode == 2 and len(_trials(tmp_path)) == 1
+    assert out.stderr.strip().splitlines()[-1] == (
+        f"nsbench: error: {tmp_path}: its trials ran with the overrides '{' '.join(ARGS)}', this launch has "
+        f"'{' '.join(ARGS)} generations=5', which change what a trial computes; relaunch with the study's "
+        "overrides, or give a new hydra.sweep.dir")
+    again = run_cli(*[a for a in ARGS if a != "quiet=true"], "hydra.sweeper.trials=2", f"hydra.sweep.dir={tmp_path}")
+    assert again.returncode == 0 and len(_trials(tmp_path)) == 2  # output keys may change
 
 
 def test_a_trial_left_running_by_a_crash_is_asked_again_with_its_parameters(tmp_path):
@@ -103,6 +152,9 @@ def test_each_methods_best_is_re_run_on_the_evaluation_seeds_and_unequal_budgets
     assert list(t["trial"]) == [1, 2] and list(t["best so far"]) == list(t["value"].cummax())
     best = tuning.best_overrides(tuning.study_dir(root, "smoke", "inverted_pendulum", "es"))
     assert [o.split("=")[0] for o in best] == ["es.lr", "es.sigma"]
+    for bad in (["--seeds", "0,1000"], ["--seeds", "0", "seed=1000"]):  # a trial's seed: refused, nothing run
+        assert tuning.main(["tuned", "--root", str(root), "--budget", "smoke", "--env", "inverted_pendulum", *bad]) == 2
+    assert not (root / "sweeps" / "tuned").exists()
     assert tuning.main(["tuned", "--root", str(root), "--budget", "smoke", "--env", "inverted_pendulum",
                         "--seeds", "0", "rerun=off", "quiet=true"]) == 0
     for method in ("es", "ns_knn"):
