@@ -154,3 +154,17 @@ def test_weight_decay_pulls_theta_towards_zero_in_the_step():
     grad = es.tell(eps, np.array([1.0, -1.0]))
     np.testing.assert_allclose(grad, [2.0 - 0.2, 0.0 + 0.4])  # eps.T s / (n sigma) - wd theta
     np.testing.assert_allclose(es.theta, [2.0 + 0.01 * 1.8, -4.0 + 0.01 * 0.4])
+
+
+@pytest.mark.parametrize("start", [[1, 2, 3], np.ones(3, dtype=np.float32)])
+def test_an_integer_or_float32_start_is_stepped_in_float64(start):
+    """theta is float64 whatever the caller's array holds, and so is what is kept beside it: the
+    authors' update keeps each layer's last gradient in an array shaped like theta, which an
+    integer start would make integer (every kept gradient truncated)."""
+    kw = dict(seed=1, sigma=0.2, population=4, update="authors", layer_slices=[slice(0, 1), slice(1, 3)])
+    es, want = ES(start, optimizer=SGD(lr=0.5), **kw), ES(np.array(start, dtype=np.float64), optimizer=SGD(lr=0.5), **kw)
+    for g in range(3):
+        for e in (es, want):
+            e.tell(e.ask(g), np.array([0.3, -0.1, 0.7, 0.25]))
+    assert es.theta.dtype == np.float64
+    np.testing.assert_array_equal(es.theta, want.theta)

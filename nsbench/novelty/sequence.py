@@ -61,12 +61,14 @@ class SeqAENovelty(TrainedScorerState):
             raise ValueError(f"lengths={lengths!r}: allowed are {', '.join(LENGTHS)}")
         if dim % points:
             raise ValueError(f"dim={dim}: must be a multiple of points={points} (L points of d values each)")
+        if int(steps_per_generation) < 1:
+            raise ValueError(f"steps_per_generation={steps_per_generation}: must be an integer >= 1")
         self.dim, self.points, self.point_dim = int(dim), int(points), int(dim) // int(points)
         self.samples = sample_steps(int(horizon), self.points)
         self.lengths, self.batch_size, self.lr = lengths, int(batch_size), float(lr)
         self.steps_per_generation = int(steps_per_generation)
         self.generator = torch.Generator().manual_seed(int(seed))
-        with torch.random.fork_rng(devices=[]):
+        with torch.random.fork_rng(devices=[]):  # pragma: no mutate (None forks every CUDA device too: the model is made on the CPU alike)
             torch.manual_seed(int(seed))
             self.model = SequenceAutoencoder(self.point_dim, int(hidden)).double()
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
@@ -77,15 +79,15 @@ class SeqAENovelty(TrainedScorerState):
         and the one that recorded where it ended (lengths=fixed, or no steps given: all L)."""
         if steps is None or self.lengths == "fixed":
             return np.full(n, self.points)
-        ended = np.searchsorted(self.samples, np.asarray(steps, dtype=np.int64), side="left") + 1
-        return np.clip(ended, 1, self.points)
+        ended = np.searchsorted(self.samples, np.asarray(steps, dtype=np.int64)) + 1  # the first sample at or after the end
+        return np.minimum(ended, self.points)
 
     def _error(self, x: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
         """(b, L*d) behaviours and (b,) real points -> (b,) squared error per real point."""
         seq = x.reshape(len(x), self.points, self.point_dim)
         err = ((self.model(seq, points) - seq) ** 2).sum(dim=-1)                     # (b, L)
-        mask = (torch.arange(self.points).unsqueeze(0) < points.unsqueeze(1)).to(err.dtype)
-        return (err * mask).sum(dim=-1) / points.to(err.dtype)
+        mask = torch.arange(self.points).unsqueeze(0) < points.unsqueeze(1)
+        return (err * mask).sum(dim=1) / points
 
     @torch.no_grad()
     def score(self, behaviors: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
@@ -93,8 +95,8 @@ class SeqAENovelty(TrainedScorerState):
         points = torch.as_tensor(self.real_points(len(x), steps))
         return self._error(x, points).numpy()
 
-    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:
-        rows = np.asarray(behaviors, dtype=np.float64).reshape(-1, self.dim)
+    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:  # pragma: no mutate (centre unread: every row is archived, the centre's too)
+        rows = np.asarray(behaviors, dtype=np.float64).reshape(-1, self.dim)  # pragma: no mutate (-2 and no dtype alike: numpy reads a negative size as unknown, the buffer is float64)
         self.archive.add(np.column_stack([rows, self.real_points(len(rows), steps)]))
 
     def update(self) -> float | None:
@@ -104,11 +106,10 @@ class SeqAENovelty(TrainedScorerState):
         if n == 0:
             return None
         data = torch.as_tensor(self.archive.data)
-        loss = None
-        for _ in range(self.steps_per_generation):
+        for _ in range(self.steps_per_generation):  # at least one (__init__)
             batch = data[torch.randint(n, (min(self.batch_size, n),), generator=self.generator)]
             loss = self._error(batch[:, :-1], batch[:, -1].long()).mean()
-            self.optimizer.zero_grad(set_to_none=True)
+            self.optimizer.zero_grad()
             loss.backward()
             self.optimizer.step()
         return float(loss.detach())

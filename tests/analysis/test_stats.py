@@ -180,3 +180,18 @@ def test_the_sign_flip_p_is_exact_to_16_seeds_and_sampled_from_its_seed_beyond()
     signs = np.random.default_rng(stats.PERMUTATION_SEED).choice([-1.0, 1.0], size=(stats.N_PERMUTATIONS, 17))
     hits = np.count_nonzero(signs @ d17 >= d17.sum() - 1e-12 * max(1.0, abs(d17.sum())))
     assert stats.sign_flip_p(d17, "greater") == (hits + 1) / (stats.N_PERMUTATIONS + 1)
+
+
+def test_no_seeds_give_no_interval_and_no_warning():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numpy warns on the mean of nothing
+        assert all(np.isnan(stats.paired_t_ci([])))
+
+
+def test_two_runs_per_arm_already_have_a_bootstrap_interval():
+    d, lo, hi = stats.diff_ci([1.0, 2.0], [0.0, 0.5])
+    assert d == 1.25 and np.isfinite(lo) and np.isfinite(hi) and lo <= d <= hi
+    d, lo, hi = stats.diff_ci([0.0, 0.5], [1.0, 2.0])
+    assert d == -1.25 and np.isfinite(lo) and np.isfinite(hi)

@@ -520,3 +520,26 @@ def test_an_arm_is_every_condition_at_once_and_two_runs_of_a_cell_are_named():
 def test_arms_without_a_shared_seed_leave_none_out():
     ar = verdicts.arms(_finals([1.0, 2.0], [3.0, 4.0], seeds_a=[0, 1], seeds_b=[2, 3]), {"m": "a"}, {"m": "b"})
     assert ar.unshared == [] and not ar.paired and len(ar.a) == len(ar.b) == 2
+
+
+def test_claim_families_holm_within_each_family_in_the_order_given():
+    """Walker2d's and the tuned comparison's tables: one-sided a > b per row, Holm within a family
+    only, rows named by label(a, b), families in their first-mentioned order."""
+    base = np.arange(5.0) * 100
+    level = {"x": base + 1, "y": base, "z": base + 2, "w": base - 3}
+    finals = pd.DataFrame([{"method.name": m, "seed": s, "final": v, "run_dir": f"{m}/{s}"}
+                           for m, vals in level.items() for s, v in enumerate(vals)])
+    t = verdicts.claim_families(finals, [("2", "z", "y"), ("1", "x", "y"), ("2", "w", "y")], lambda a, b: f"{a}>{b}")
+    assert t["claim"].tolist() == ["2", "2", "1"] and t["comparison"].tolist() == ["z>y", "w>y", "x>y"]
+    assert "p_other_way" in t and "p_other" not in t
+    assert t["p"].tolist() == [1 / 32, 1.0, 1 / 32]
+    assert np.allclose(t["p_holm"], [2 / 32, 1.0, 1 / 32])  # a family of two, and a family of one
+    assert np.allclose(t["p_holm_other_way"], [1.0, 2 / 32, 1.0])
+    assert t["verdict"].tolist() == ["inconclusive", "inconclusive", "holds"]
+
+
+@pytest.mark.parametrize("expect, shift", [("<", 0.5), (">", -0.5)])
+def test_a_difference_against_the_claim_says_so_however_small(expect, shift):
+    b = np.array([1.0, 4.0, 2.0, 8.0, 5.0, 3.0])
+    row = _one(_finals(b + shift + np.array([0.1, -0.1, 0.05, -0.05, 0.0, 0.0]), b), expect=expect)
+    assert row["difference"] == pytest.approx(shift) and row["seeds_needed"].endswith("(to show the opposite of the claim)")

@@ -112,3 +112,14 @@ def test_resetting_fewer_members_than_the_batch_holds_gives_theirs_alone():
     obs = big.reset([5, 6])
     assert big.members == 4 and obs.shape == (2, big.obs_dim)
     np.testing.assert_array_equal(obs[1], small.reset([6])[0])
+
+
+def test_a_reset_of_more_members_than_the_batch_holds_grows_it():
+    """An env made for 2 members and reset with 5 seeds steps 5, as one made for 5 does."""
+    task = spec("Hopper-v5")
+    grown, made = MuJoCoVecEnv(task, 2), MuJoCoVecEnv(task, 5)
+    np.testing.assert_array_equal(grown.reset([4, 5, 6, 7, 8]), made.reset([4, 5, 6, 7, 8]))
+    assert grown.members == 5
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(5, 3))
+    for a, b in zip(grown.step(np.arange(5), actions), made.step(np.arange(5), actions)):
+        np.testing.assert_array_equal(a, b)

@@ -158,3 +158,43 @@ def test_a_hopper_that_never_terminates_says_so_for_every_member():
     q = np.zeros((3, 6))  # z = 0: unhealthy, yet no episode ends
     _, term = kernel.outcome(q, np.zeros((3, 6)), None, q[:, 0], np.zeros((3, 3)), 0.008, None)
     assert term.dtype == bool and term.tolist() == [False, False, False]
+
+
+def test_a_planar_walker_without_its_own_health_rule_says_so():
+    from nsbench.envs.vec_mujoco import PlanarWalker
+
+    class Stilt(PlanarWalker):
+        pass
+
+    with pytest.raises(NotImplementedError, match=r"^Stilt states no health rule: a PlanarWalker task defines healthy\(\)$"):
+        Stilt().outcome(np.zeros((1, 3)), np.zeros((1, 3)), None, np.zeros(1), np.zeros((1, 1)), 0.01, None)
+
+
+class _Spy:
+    """numpy, noting each name asked of it: a kernel given xp= must compute its rule with it (the
+    GPU backend passes jax.numpy, under which a numpy call inside jit fails)."""
+
+    def __init__(self):
+        self.used = set()
+
+    def __getattr__(self, name):
+        self.used.add(name)
+        return getattr(np, name)
+
+
+@pytest.mark.parametrize("gym_id", ["Hopper-v5", "InvertedDoublePendulum-v5", "HalfCheetah-v5"])
+def test_each_kernels_outcome_computes_with_the_array_module_it_is_given(gym_id):
+    env = gym.make(gym_id)
+    env.reset(seed=0)
+    u = env.unwrapped
+    kernel = KERNELS[gym_id]()
+    q, v = u.data.qpos.copy()[None], u.data.qvel.copy()[None]
+    ex = np.r_[u.data.site_xpos[0], u.data.qfrc_constraint[0]][None] if kernel.extras else None
+    act = np.full((1, env.action_space.shape[0]), 0.3)
+    spy = _Spy()
+    with_spy = kernel.outcome(q, v, ex, q[:, 0] - 0.01, act, u.dt, kernel.observe(q, v, ex), xp=spy)
+    plain = kernel.outcome(q, v, ex, q[:, 0] - 0.01, act, u.dt, kernel.observe(q, v, ex))
+    for a, b in zip(with_spy, plain):
+        np.testing.assert_array_equal(a, b)
+    assert spy.used >= {"Hopper-v5": {"sum", "square", "concatenate", "all"},  # its health rule reads xp too
+                        "InvertedDoublePendulum-v5": {"where"}, "HalfCheetah-v5": {"sum", "square"}}[gym_id]

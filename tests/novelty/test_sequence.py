@@ -107,8 +107,82 @@ def test_online_keeps_one_generation_and_nothing_older():
     np.testing.assert_array_equal(scorer.archive_data(), np.full((7, scorer.dim), 2.0))
 
 
-@pytest.mark.parametrize("bad,match", [({"lengths": "ragged"}, "lengths='ragged'"), ({"dim": 21}, "dim=21")])
+@pytest.mark.parametrize("bad,match", [
+    ({"lengths": "ragged"}, "lengths='ragged': allowed are episode, fixed"),
+    ({"dim": 21}, "dim=21: must be a multiple of points=10 (L points of d values each)"),
+    ({"steps_per_generation": 0}, "steps_per_generation=0: must be an integer >= 1")])
 def test_bad_options_are_refused_naming_the_value(bad, match):
     args = {"dim": L * D, "points": L, "horizon": 100, **bad}
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match="^" + match.replace("(", r"\(").replace(")", r"\)") + "$"):
         SeqAENovelty(**args)
+
+
+def _sigmoid(x):
+    return 1.0 / (1.0 + np.exp(-x))
+
+
+def _gru(gru, inputs, h):
+    """torch.nn.GRU's equations (its documentation), one step at a time in numpy: (b, T, in) -> (b, T, H)."""
+    w_ih, w_hh = gru.weight_ih_l0.detach().numpy(), gru.weight_hh_l0.detach().numpy()
+    b_ih, b_hh = gru.bias_ih_l0.detach().numpy(), gru.bias_hh_l0.detach().numpy()
+    out = []
+    for t in range(inputs.shape[1]):
+        gi, gh = inputs[:, t] @ w_ih.T + b_ih, h @ w_hh.T + b_hh
+        (ir, iz, in_), (hr, hz, hn) = np.split(gi, 3, axis=1), np.split(gh, 3, axis=1)
+        r, z = _sigmoid(ir + hr), _sigmoid(iz + hz)
+        h = (1 - z) * np.tanh(in_ + r * hn) + z * h
+        out.append(h)
+    return np.stack(out, axis=1)
+
+
+def test_the_novelty_is_the_squared_error_per_real_point_of_the_encoded_and_decoded_sequence():
+    """An independent reading of the model: the encoder's state at each row's last real point is
+    the code, the decoder starts from it and is fed it at every step, and the error is summed over
+    a point's d values and averaged over the row's real points."""
+    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=5, seed=3)
+    rng = np.random.default_rng(1)
+    b, steps = rng.normal(size=(4, L * D)), np.array([100, 35, 1, 61])
+    seq = b.reshape(4, L, D)
+    points = nov.real_points(4, steps)
+    assert list(points) == [10, 4, 1, 7]
+    m = nov.model
+    states = _gru(m.encoder, seq, np.zeros((4, 5)))
+    code = states[np.arange(4), points - 1]
+    decoded = _gru(m.decoder, np.repeat(code[:, None], L, axis=1), code)
+    recon = decoded @ m.readout.weight.detach().numpy().T + m.readout.bias.detach().numpy()
+    per_point = ((recon - seq) ** 2).sum(axis=2)
+    expected = [per_point[i, :n].mean() for i, n in enumerate(points)]
+    np.testing.assert_allclose(nov.score(b, steps), expected, rtol=1e-12)
+
+
+def test_one_adam_step_at_the_given_rate_on_a_buffer_of_one_behaviour():
+    """The loss returned is the buffer's error before the step, and Adam's first step moves every
+    parameter with a gradient by the learning rate (its normalised step is +-1)."""
+    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=4, steps_per_generation=1, lr=0.02, seed=0)
+    b = path()
+    nov.add(b, steps=np.array([35]))
+    before = [p.detach().clone() for p in nov.model.parameters()]
+    error = nov.score(b, np.array([35]))[0]
+    assert nov.update() == pytest.approx(error, rel=1e-12)
+    moved = np.concatenate([(p.detach() - q).abs().flatten().numpy() for p, q in zip(nov.model.parameters(), before)])
+    assert moved.max() == pytest.approx(0.02, rel=1e-6) and np.median(moved) == pytest.approx(0.02, rel=1e-3)
+
+
+def test_the_defaults_are_the_configs_and_its_seed_zero():
+    from nsbench.config.novelty import SeqAENovelty as Config
+
+    c = Config()
+    nov = SeqAENovelty(L * D, points=L, horizon=100)
+    assert nov.model.encoder.hidden_size == c.hidden and nov.archive.capacity == c.archive_size
+    assert (nov.batch_size, nov.lr, nov.steps_per_generation, nov.lengths) == (
+        c.batch_size, c.lr, c.steps_per_generation, c.lengths)
+    assert nov.optimizer.param_groups[0]["lr"] == c.lr
+    seeded = SeqAENovelty(L * D, points=L, horizon=100, seed=0)
+    np.testing.assert_array_equal(nov.score(path()), seeded.score(path()))
+
+
+def test_real_points_read_float_lengths_as_steps_and_stop_at_l():
+    """Lengths read back from a table come as floats; an episode longer than the horizon has L points."""
+    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=4)
+    assert list(nov.real_points(4, np.array([40.0, 40.5, 41.0, 1e6]))) == list(nov.real_points(4, np.array([40, 40, 41, 10**6])))
+    assert list(nov.real_points(2, np.array([40, 10**6]))) == [4, L]

@@ -213,3 +213,27 @@ def test_training_batches_what_it_can_and_updates_every_other_scorer_alone(monke
     losses = together.update_together([own[0], *aes, own[1]])
     assert calls == [3] and losses[0] == 1.5 and losses[-1] == 2.5
     assert [o.updates for o in own] == [1, 1] and all(isinstance(x, float) for x in losses[1:4])
+
+
+def test_each_rows_episode_length_reaches_a_scorer_that_reads_it():
+    """A sequence AE masks what a member did after its episode ended: in a fleet it must get its
+    own rows' lengths when scoring and archiving, as alone (the held points here are noise, so a
+    scorer that missed the lengths would read them)."""
+    from nsbench.novelty.sequence import SeqAENovelty
+    from nsbench.novelty.together import step_together
+
+    rng = np.random.default_rng(0)
+    make = lambda: [SeqAENovelty(20, points=10, horizon=100, hidden=4, seed=s, batch_size=8) for s in range(2)]  # noqa: E731
+    alone, together = make(), make()
+    pops = [rng.normal(size=(POP, 20)) for _ in range(2)]
+    gens = [np.vstack([p, p[:1]]) for p in pops]
+    steps = [rng.integers(5, 60, size=POP) for _ in range(2)]
+    gen_steps = [np.append(s, s[0]) for s in steps]
+    out = step_together(together, pops, gens, steps, gen_steps)
+    for scorer, pop, gen, s, gs, (novelty, loss) in zip(alone, pops, gens, steps, gen_steps, out):
+        np.testing.assert_array_equal(novelty, scorer.score(pop, s))
+        scorer.add(gen, steps=gs)
+        assert loss == scorer.update()
+    for a, b in zip(alone, together):
+        np.testing.assert_array_equal(a.archive.data, b.archive.data)
+    assert not np.array_equal(out[0][0], make()[0].score(pops[0]))  # without the lengths the scores differ
