@@ -140,9 +140,11 @@ $(BIN)/.mutation-installed: $(BIN)/.installed
 	touch $@
 
 # mutmut on the core modules ([tool.mutmut] in pyproject.toml), with the tests that cover them; it
-# resumes: a second run checks only mutants without a result (or whose code or tests changed).
+# resumes: a second run keeps the kills, traces every test again, and checks the mutants without a
+# result, those whose code changed, and every survivor again (tests/mutation/fresh.py says why).
 MUTATION_JOBS ?= 1
 mutation: $(BIN)/.mutation-installed  ## mutation score of the core modules and every survivor (README, "Tests")
+	$(PYTHON) -m tests.mutation.fresh
 	$(BIN)/mutmut run --max-children $(MUTATION_JOBS) > $(RESULTS)/mutation.log 2>&1 || (tail -20 $(RESULTS)/mutation.log; exit 1)
 	$(PYTHON) -m tests.mutation.score
 

@@ -241,9 +241,7 @@ class AENovelty(TrainedScorerState):
                 loss.sum().backward()
                 optimizer.step()
         for r, s in enumerate(scorers):  # each model's weights and Adam state back to its own
-            if first.reset_optimizer or first.reset_per_pass:  # a fresh Adam, as the last one alone was
-                s.optimizer = torch.optim.Adam(s.model.parameters(), lr=s.lr)
-            s.optimizer.state.clear()
+            s.optimizer.state.clear()  # (its own Adam only holds the state: update_many steps the stacked one)
             for p, stacked in zip(s.model.parameters(), params):
                 with torch.no_grad():
                     p.copy_(stacked[r])

@@ -201,3 +201,110 @@ def test_a_saved_state_does_not_move_when_the_model_trains_on():
     ae.update()
     assert all(torch.equal(state["model"][k], frozen[k]) for k in frozen)  # a checkpoint, not a view
     assert not all(torch.equal(ae.model.state_dict()[k], frozen[k]) for k in frozen)
+
+
+def test_the_defaults_are_the_configs_and_train_as_they_do():
+    """AENovelty(dim) is the novelty=ae config's defaults (seed 0): every option, and the numbers."""
+    import dataclasses
+
+    from nsbench.config.novelty import AENovelty as Config
+    from nsbench.novelty.archive import FIFOArchive
+
+    c = {f.name: f.default for f in dataclasses.fields(Config) if f.name not in ("kind", "buffer")}
+    c["hidden"] = tuple(Config().hidden)
+    plain, explicit = AENovelty(12), AENovelty(12, **c, seed=0)
+    assert isinstance(plain.archive, FIFOArchive) and plain.archive.capacity == c["archive_size"]
+    assert [layer.out_features for layer in plain.model.encoder] == list(c["hidden"])
+    assert plain.model.active == math.ceil(c["sparsity"] * c["hidden"][-1]) and plain.model.mask == c["mask"]
+    assert (plain.batch_size, plain.lr, plain.steps_per_generation, plain.epochs_per_generation) == (
+        c["batch_size"], c["lr"], c["steps_per_generation"], c["epochs_per_generation"])
+    assert (plain.reset_optimizer, plain.reset_per_pass, plain.batch_order, plain.loss, plain.archive_order) == (
+        c["reset_optimizer"], c["reset_per_pass"], c["batch_order"], c["loss"], c["archive_order"])
+    assert plain.optimizer.param_groups[0]["lr"] == c["lr"]
+    rows = np.random.default_rng(0).normal(size=(51, 12))
+    for scorer in (plain, explicit):
+        scorer.add(rows)
+        scorer.update()
+    np.testing.assert_array_equal(plain.score(rows), explicit.score(rows))
+
+
+def _error_by_hand(model, x, mask_union, mse):
+    """The AE's per-sample error with the layers read off the model: sigmoid encoder layers, the
+    k-sparse code, sigmoid decoder layers but a linear last one."""
+    h = x
+    for layer in model.encoder:
+        h = torch.sigmoid(h @ layer.weight.T + layer.bias)
+    if model.mask == "authors":
+        keep = torch.zeros_like(h).scatter_(-1, torch.argsort(h, dim=-1)[:, :model.active], 1.0)
+        h = h * (keep.amax(dim=0, keepdim=True) if mask_union else keep)
+    else:
+        h = h * torch.zeros_like(h).scatter_(-1, torch.topk(h, model.active, dim=-1).indices, 1.0)
+    for i, layer in enumerate(model.decoder):
+        h = h @ layer.weight.T + layer.bias
+        h = torch.sigmoid(h) if i < len(model.decoder) - 1 else h
+    err = ((h - x) ** 2).sum(dim=-1)
+    return err / x.shape[-1] if mse else err
+
+
+AE_TRAINING = {
+    "paper": dict(hidden=(6, 4), sparsity=0.5, archive_size=30, batch_size=8),
+    "fresh Adam": dict(hidden=(6, 4), sparsity=0.5, archive_size=30, batch_size=8, reset_optimizer=True),
+    "authors": dict(hidden=(6,), sparsity=0.5, archive_size=12, batch_size=5, mask="authors", loss="mse",
+                    archive_policy="first", batch_order="fixed", epochs_per_generation=2, reset_per_pass=True),
+    "epochs": dict(hidden=(6,), sparsity=0.5, archive_size=12, batch_size=5, epochs_per_generation=2),
+}
+
+
+@pytest.mark.parametrize("name", AE_TRAINING)
+def test_training_is_a_plain_torch_loop_over_the_archive(name):
+    """update() against torch.optim.Adam driven by hand over the same minibatches: the scores, the
+    losses and the weights after three generations (one Adam kept across generations unless the
+    options say fresh ones), so the machinery that stacks models for a fleet changes nothing."""
+    import copy
+
+    options = AE_TRAINING[name]
+    nov = AENovelty(5, lr=0.03, seed=2, **options)
+    ref = copy.deepcopy(nov)  # the same weights, archive and minibatch generator
+    adam = torch.optim.Adam(ref.model.parameters(), lr=0.03)
+    rng = np.random.default_rng(4)
+    for g in range(3):
+        rows = rng.normal(size=(7, 5))
+        nov.add(rows)
+        ref.add(rows)
+        loss = nov.update()
+        if ref.reset_optimizer:
+            adam = torch.optim.Adam(ref.model.parameters(), lr=0.03)
+        data = torch.as_tensor(ref.archive.ordered() if ref.batch_order == "fixed" else ref.archive.data)
+        for batches in ref._passes(len(ref.archive)):
+            if ref.reset_per_pass:
+                adam = torch.optim.Adam(ref.model.parameters(), lr=0.03)
+            for idx in batches:
+                want = _error_by_hand(ref.model, data[idx], True, ref.loss == "mse").mean()
+                adam.zero_grad()
+                want.backward()
+                adam.step()
+        assert loss == pytest.approx(float(want), rel=1e-12, abs=1e-15)
+        for p, q in zip(nov.model.parameters(), ref.model.parameters()):
+            torch.testing.assert_close(p, q, rtol=1e-12, atol=1e-14)
+        with torch.no_grad():
+            want_scores = _error_by_hand(ref.model, torch.as_tensor(rows), False, ref.loss == "mse").numpy()
+        np.testing.assert_allclose(nov.score(rows), want_scores, rtol=1e-12)
+
+
+def test_a_stacked_code_keeps_each_rows_largest_units_whatever_the_batch_size():
+    """(R, b, Z) codes of R stacked models, with fewer rows than kept units: each row as alone."""
+    from nsbench.novelty.autoencoder import sparse_code
+
+    h = torch.rand(3, 2, 16, generator=torch.Generator().manual_seed(0), dtype=torch.float64)
+    stacked = sparse_code(h, 5, "topk")
+    for r in range(3):
+        torch.testing.assert_close(stacked[r], sparse_code(h[r], 5, "topk"), rtol=0, atol=0)
+        assert (stacked[r] != 0).sum(dim=-1).tolist() == [5, 5]
+
+
+@pytest.mark.parametrize("kw, message", [({"sparsity": 0.0}, "sparsity=0.0: must be in (0, 1]"),
+                                         ({"sparsity": 0.25, "mask": "largest"}, "mask='largest': allowed are topk, authors")])
+def test_a_bad_code_option_is_named_with_what_is_allowed(kw, message):
+    with pytest.raises(ValueError) as e:
+        KSparseAutoencoder(4, (8,), **kw)
+    assert str(e.value) == message
