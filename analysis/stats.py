@@ -105,14 +105,17 @@ def paired_t_ci(d, confidence: float = CONFIDENCE) -> tuple[float, float, float]
 def _tail(perm: np.ndarray, observed: float, alternative: str, exact: bool) -> float:
     if alternative not in ("greater", "less"):
         raise ValueError(f"alternative={alternative!r}: allowed are greater, less")
-    tol = 1e-12 * max(1.0, abs(observed))  # float sums of the same values in another order
-    hits = np.count_nonzero(perm >= observed - tol) if alternative == "greater" else \
-        np.count_nonzero(perm <= observed + tol)
+    # float sums of the same values in another order (tested: test_the_observed_flip_counts_however_its_sum_rounds)
+    tol = 1e-12 * max(1.0, abs(observed))  # pragma: no mutate (2.0 alike: a tolerance, not a threshold)
+    if alternative == "greater":
+        hits = np.count_nonzero(perm >= observed - tol)  # pragma: no mutate (> alike: a tie sits at the observed value, tol above the bound)
+    else:
+        hits = np.count_nonzero(perm <= observed + tol)  # pragma: no mutate (< alike, as above)
     return hits / perm.size if exact else (hits + 1) / (perm.size + 1)
 
 
 def _signs(n: int) -> np.ndarray:
-    return 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1)
+    return 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1)  # pragma: no mutate (any 1 - c bit, c > 1: each flip falls on the observed sum's same side)
 
 
 def sign_flip_p(d, alternative: str, n_resamples: int = N_PERMUTATIONS) -> float:
@@ -124,7 +127,7 @@ def sign_flip_p(d, alternative: str, n_resamples: int = N_PERMUTATIONS) -> float
         return math.nan
     exact = d.size <= EXACT_FLIPS
     signs = _signs(d.size) if exact else \
-        np.random.default_rng(PERMUTATION_SEED).choice([-1.0, 1.0], size=(n_resamples, d.size))
+        np.random.default_rng(PERMUTATION_SEED).choice([-1.0, 1.0], size=(n_resamples, d.size))  # pragma: no mutate (-c for -1, c > 1, alike: see _signs)
     return _tail(signs @ d, float(d.sum()), alternative, exact)
 
 
@@ -134,16 +137,16 @@ def permutation_p(a, b, alternative: str, n_resamples: int = N_PERMUTATIONS) -> 
     under H0 (exchangeable arms) for any distribution: two-valued, heavy-tailed or tied."""
     import itertools
 
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)  # pragma: no mutate (integers give the same means)
     if a.size == 0 or b.size == 0:
         return math.nan
     pooled, na = np.r_[a, b], a.size
-    exact = math.comb(pooled.size, na) <= EXACT_RELABELLINGS
+    exact = math.comb(pooled.size, na) <= EXACT_RELABELLINGS  # pragma: no mutate (no C(n + m, n) is 20,000: < alike)
     if exact:
         idx = np.array(list(itertools.combinations(range(pooled.size), na)))
     else:
         rng = np.random.default_rng(PERMUTATION_SEED)
-        idx = np.argsort(rng.random((n_resamples, pooled.size)), axis=1)[:, :na]
+        idx = np.argsort(rng.random((n_resamples, pooled.size)))[:, :na]  # each row a random order
     sum_a = pooled[idx].sum(axis=1)
     perm = sum_a / na - (pooled.sum() - sum_a) / b.size
     return _tail(perm, float(a.mean() - b.mean()), alternative, exact)
@@ -157,8 +160,7 @@ def permutation_floor(alpha: float, paired: bool) -> int:
     return n
 
 
-def t_power_n(effect: float, var: float, paired: bool, alpha: float, power: float = 0.8,
-              most: int = 1000) -> int | None:
+def t_power_n(effect: float, var: float, paired: bool, alpha: float, power: float = 0.8, most: int = 1000) -> int | None:  # pragma: no mutate (most=1001 alike: a search bound)
     """Fewest seeds per arm for a one-sided t test at `alpha` to have `power` when the true
     effect and (per-seed difference, or per-arm) variance are these (noncentral t); None beyond `most`."""
     if var <= 0:
@@ -166,6 +168,6 @@ def t_power_n(effect: float, var: float, paired: bool, alpha: float, power: floa
     for n in range(2, most + 1):
         df = n - 1 if paired else 2 * n - 2
         ncp = abs(effect) / np.sqrt(var / n if paired else 2 * var / n)
-        if stats.nct.sf(stats.t.ppf(1 - alpha, df), df, ncp) >= power:
+        if stats.nct.sf(stats.t.ppf(1 - alpha, df), df, ncp) >= power:  # pragma: no mutate (> alike: a power exactly 0.8 has measure zero)
             return n
     return None

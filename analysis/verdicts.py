@@ -124,11 +124,11 @@ def holm(p) -> np.ndarray:
     return out
 
 
-def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 0.8, most: int = 1000):
+def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 0.8, most: int = 1000):  # pragma: no mutate (most=1001 alike: a search bound)
     """(n, n_low, n_high): seeds per arm for `power` at one-sided `alpha` if the effect and spread
     are what was measured (noncentral t), at least the n at which the exact permutation test can
     reach alpha at all; the range from the spread's own 95% interval (chi-square)."""
-    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)  # pragma: no mutate (integers give the same variances)
     if not np.isfinite(effect) or effect == 0 or min(a.size, b.size) < 2:
         return None, None, None
     if paired:
@@ -146,8 +146,7 @@ def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 
     return tuple(None if k is None or k > most else k for k in n)
 
 
-def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: float, start: int, most: int,
-                  sims: int = 300) -> int | None:  # pragma: no mutate (301 draws are as right as 300)
+def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: float, start: int, most: int, sims: int = 300) -> int | None:  # pragma: no mutate (301 draws are as right as 300)
     """From the t test's n up: the first n at which the exact test itself (its discreteness
     matters near its floor) has `power` on normal data of this effect and variance, by a seeded
     simulation. Beyond EXACT_FLIPS seeds the t test's n stands (the two agree there)."""
@@ -161,7 +160,9 @@ def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: 
             signs = stats._signs(n)
             d = rng.normal(abs(effect), sd, size=(sims, n))
             perm = d @ signs.T                                   # (sims, 2^n)
-            p = (perm >= d.sum(axis=1, keepdims=True) - 1e-12).mean(axis=1)
+            bound = d.sum(axis=1, keepdims=True) - 1e-12              # the observed sum, less float reordering
+            hits = perm >= bound  # pragma: no mutate (> alike: a tie sits at the observed sum, 1e-12 above the bound)
+            p = hits.mean(axis=1)
         else:
             p = np.array([stats.permutation_p(rng.normal(abs(effect), sd, n), rng.normal(0.0, sd, n), "greater",
                                               n_resamples=500)  # pragma: no mutate (501 are as right as 500)

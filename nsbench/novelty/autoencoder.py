@@ -52,7 +52,7 @@ def _sigmoid(z: torch.Tensor) -> torch.Tensor:
     and where the split falls depends on the whole tensor's size: applied to R models at once, an
     element could be a lane in one case and a leftover in the other. Slice by slice, each model's
     tensor has the shape it has alone, so stacked and alone agree bit for bit (test_together)."""
-    if z.dim() < 3 or z.shape[0] == 1:  # one model: its tensor is already the shape it has alone
+    if z.dim() < 3:  # one model alone (a stack of one unbinds to the same tensor: bit for bit alike)
         return torch.sigmoid(z)
     return torch.stack([torch.sigmoid(one) for one in z.unbind(0)])
 
@@ -61,13 +61,13 @@ def sparse_code(h: torch.Tensor, active: int, mask: str, batch_union: bool = Fal
     """Zero all but `active` code units of each row (the last axis): its largest (topk), or its
     smallest (mask="authors"; with batch_union, the union over the batch's rows, the second-to-last axis)."""
     if mask == "authors":
-        smallest = torch.argsort(h, dim=-1)[..., :active]
+        smallest = torch.argsort(h)[..., :active]  # (argsort and topk work on the last axis)
         keep = torch.zeros_like(h).scatter_(-1, smallest, 1.0)
         if batch_union:
             keep = keep.amax(dim=-2, keepdim=True).expand_as(h)
         return h * keep
-    if active < h.shape[-1]:
-        top = torch.topk(h, active, dim=-1).indices
+    if active < h.shape[-1]:  # pragma: no mutate (<= alike: keeping every unit multiplies by 1)
+        top = torch.topk(h, active).indices
         h = h * torch.zeros_like(h).scatter_(-1, top, 1.0)
     return h
 
@@ -105,7 +105,7 @@ class KSparseAutoencoder(nn.Module):
     def forward(self, x: torch.Tensor, batch_union: bool = False) -> torch.Tensor:
         return self.decode(self.encode(x, batch_union))
 
-    def forward_stacked(self, x: torch.Tensor, params: list[torch.Tensor], batch_union: bool = False) -> torch.Tensor:
+    def forward_stacked(self, x: torch.Tensor, params: list[torch.Tensor], batch_union: bool) -> torch.Tensor:
         """x (R, b, D) through R models of this one's shape, whose parameters are `params`:
         each of this model's parameters (in .parameters() order) stacked over the R models."""
         pairs = list(zip(params[0::2], params[1::2]))
@@ -114,6 +114,7 @@ class KSparseAutoencoder(nn.Module):
 
 
 ARCHIVE_ORDERS = ("interleaved", "mirrored")
+ARCHIVE_POLICIES, BATCH_ORDERS, LOSSES = ("fifo", "first"), ("random", "fixed"), ("sse", "mse")
 
 
 class AENovelty(TrainedScorerState):
@@ -135,6 +136,15 @@ class AENovelty(TrainedScorerState):
             raise ValueError(f"hidden={list(hidden)}: needs at least one layer of >= 1 unit")
         if archive_order not in ARCHIVE_ORDERS:
             raise ValueError(f"archive_order={archive_order!r}: allowed are {', '.join(ARCHIVE_ORDERS)}")
+        if archive_policy not in ARCHIVE_POLICIES:
+            raise ValueError(f"archive_policy={archive_policy!r}: allowed are {', '.join(ARCHIVE_POLICIES)}")
+        if batch_order not in BATCH_ORDERS:
+            raise ValueError(f"batch_order={batch_order!r}: allowed are {', '.join(BATCH_ORDERS)}")
+        if loss not in LOSSES:
+            raise ValueError(f"loss={loss!r}: allowed are {', '.join(LOSSES)}")
+        if int(steps_per_generation) < 1 or (epochs_per_generation is not None and int(epochs_per_generation) < 1):
+            raise ValueError(f"steps_per_generation={steps_per_generation}, epochs_per_generation="
+                             f"{epochs_per_generation}: each must be an integer >= 1 (epochs may be None)")
         if batch_order == "fixed" and not epochs_per_generation:
             raise ValueError("batch_order='fixed' needs epochs_per_generation (passes in stored order)")
         self.dim, self.batch_size, self.lr = int(dim), int(batch_size), float(lr)
@@ -143,10 +153,10 @@ class AENovelty(TrainedScorerState):
         self.reset_optimizer, self.reset_per_pass = reset_optimizer, reset_per_pass
         self.batch_order, self.loss, self.archive_order = batch_order, loss, archive_order
         self.generator = torch.Generator().manual_seed(int(seed))
-        with torch.random.fork_rng(devices=[]):
+        with torch.random.fork_rng(devices=[]):  # pragma: no mutate (None forks every CUDA device too: the model is made on the CPU alike)
             torch.manual_seed(int(seed))
             self.model = KSparseAutoencoder(self.dim, hidden, sparsity, mask).double()
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)  # pragma: no mutate (it only holds the Adam state: update_many steps at self.lr)
         self.archive = (FIFOArchive if archive_policy == "fifo" else FirstArchive)(archive_size, self.dim)
 
     def _error(self, x: torch.Tensor, params: list[torch.Tensor], batch_union: bool) -> torch.Tensor:
@@ -230,14 +240,13 @@ class AENovelty(TrainedScorerState):
         if not first.reset_optimizer:
             optimizer.state.update(_stacked_state(params, [s.optimizer for s in scorers]))
         data = [torch.as_tensor(s.archive.ordered() if s.batch_order == "fixed" else s.archive.data) for s in scorers]
-        loss = torch.full((len(scorers),), float("nan"))
         for passes in zip(*(s._passes(n) for s in scorers)):  # every scorer's draws from its own generator
             if first.reset_per_pass:
                 optimizer = torch.optim.Adam(params, lr=first.lr)
             for idx in zip(*passes):
                 x = torch.stack([rows[i] for rows, i in zip(data, idx)])  # only the minibatches are copied
-                loss = first._error(x, params, batch_union=first.model.mask == "authors").mean(dim=-1)
-                optimizer.zero_grad(set_to_none=True)
+                loss = first._error(x, params, batch_union=first.model.mask == "authors").mean(dim=1)
+                optimizer.zero_grad()
                 loss.sum().backward()
                 optimizer.step()
         for r, s in enumerate(scorers):  # each model's weights and Adam state back to its own

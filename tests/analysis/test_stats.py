@@ -195,3 +195,56 @@ def test_two_runs_per_arm_already_have_a_bootstrap_interval():
     assert d == 1.25 and np.isfinite(lo) and np.isfinite(hi) and lo <= d <= hi
     d, lo, hi = stats.diff_ci([0.0, 0.5], [1.0, 2.0])
     assert d == -1.25 and np.isfinite(lo) and np.isfinite(hi)
+
+
+def _t_power(effect, var, paired, n, alpha=0.05):
+    """A one-sided t test's power by its textbook formula: noncentral t with df n - 1 (paired) or
+    2n - 2 (two arms of n), noncentrality effect / sqrt(var / n) or effect / sqrt(2 var / n)."""
+    import scipy.stats as st
+
+    df = n - 1 if paired else 2 * n - 2
+    ncp = effect / np.sqrt(var / n if paired else 2 * var / n)
+    return st.nct.sf(st.t.ppf(1 - alpha, df), df, ncp)
+
+
+@pytest.mark.parametrize("paired", [True, False])
+@pytest.mark.parametrize("effect, var", [(1.0, 1.0), (0.4, 2.0), (3.0, 0.5)])
+def test_t_power_n_is_the_first_n_with_the_power_asked(paired, effect, var):
+    n = stats.t_power_n(effect, var, paired, 0.05)
+    assert _t_power(effect, var, paired, n) >= 0.8
+    assert n == 2 or _t_power(effect, var, paired, n - 1) < 0.8
+
+
+def test_t_power_n_edges_no_spread_a_sure_effect_and_too_many_seeds():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert stats.t_power_n(1.0, 0.0, True, 0.05) == 2  # no spread: the smallest sample decides
+    assert stats.t_power_n(100.0, 1.0, True, 0.05) == 2
+    n = stats.t_power_n(0.3, 1.0, True, 0.05)
+    assert stats.t_power_n(0.3, 1.0, True, 0.05, most=n) == n and stats.t_power_n(0.3, 1.0, True, 0.05, most=n - 1) is None
+
+
+def test_permutation_p_of_an_empty_arm_is_nan_and_of_one_seed_is_exact():
+    assert np.isnan(stats.permutation_p([], [1.0, 2.0], "greater"))
+    assert np.isnan(stats.permutation_p([1.0, 2.0], [], "greater"))
+    assert stats.permutation_p([3.0], [1.0, 2.0], "greater") == pytest.approx(1 / 3)  # 3 relabellings, the observed the largest
+    assert stats.permutation_p([1.0, 2.0], [3.0], "less") == pytest.approx(1 / 3)
+
+
+def test_the_sampled_permutation_p_is_the_same_on_every_call():
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(0.3, 1, 12), rng.normal(0, 1, 12)  # C(24, 12) relabellings: sampled
+    assert stats.permutation_p(a, b, "greater") == stats.permutation_p(a, b, "greater")
+    assert 0 < stats.permutation_p(a, b, "greater") < 1
+
+
+def test_the_observed_flip_counts_however_its_sum_rounds():
+    """Large per-seed differences: the all-plus flip's matrix product may round its sum apart
+    from d.sum(); it is the observed statistic itself and must count (p is then exactly 1/2^n)."""
+    d = np.array([262350.5221, 299192.6523, 814411.5149, 92824.0262, 600500.4254, 728831.9663, 188713.1723,
+                  56091.4807, 275694.3985])  # here the product's sum is 4.7e-10 below d.sum()
+    assert (stats._signs(9) @ d)[0] < d.sum()
+    assert stats.sign_flip_p(d, "greater") == 1 / 2**9
+    assert stats.sign_flip_p(-d, "less") == 1 / 2**9

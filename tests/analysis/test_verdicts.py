@@ -536,6 +536,11 @@ def test_claim_families_holm_within_each_family_in_the_order_given():
     assert np.allclose(t["p_holm"], [2 / 32, 1.0, 1 / 32])  # a family of two, and a family of one
     assert np.allclose(t["p_holm_other_way"], [1.0, 2 / 32, 1.0])
     assert t["verdict"].tolist() == ["inconclusive", "inconclusive", "holds"]
+    assert list(t.index) == [0, 1, 2]
+    assert [("opposite" in n) for n in t["seeds_needed"]] == [False, True, False]  # w is below y: against a > b
+    pair = [verdicts.compare(finals, {"method.name": a}, {"method.name": "y"}, ">", f"{a}>y", family_size=2)
+            for a in ("z", "w")]  # the seeds a family of two needs, as the report's families count them
+    assert t["seeds_needed"].tolist()[:2] == verdicts.family(pair, [">", ">"])["seeds_needed"].tolist()
 
 
 @pytest.mark.parametrize("expect, shift", [("<", 0.5), (">", -0.5)])
@@ -543,3 +548,58 @@ def test_a_difference_against_the_claim_says_so_however_small(expect, shift):
     b = np.array([1.0, 4.0, 2.0, 8.0, 5.0, 3.0])
     row = _one(_finals(b + shift + np.array([0.1, -0.1, 0.05, -0.05, 0.0, 0.0]), b), expect=expect)
     assert row["difference"] == pytest.approx(shift) and row["seeds_needed"].endswith("(to show the opposite of the claim)")
+
+
+@pytest.mark.parametrize("shift", [-1.5, 1.5])
+def test_unpaired_equivalence_reads_the_binding_side_whichever_it_is(shift):
+    """a below b makes the lower shifted test bind, a above b the upper: p is the larger either way."""
+    b = np.array([10.2, 10.6, 9.4, 10.0, 9.9])
+    a = b + shift + np.array([0.2, -0.3, 0.1, 0.0, -0.1])
+    ar = verdicts.arms(_finals(a, b, seeds_a=range(5), seeds_b=range(5, 10)), {"m": "a"}, {"m": "b"})
+    low, high = _all_relabellings_p(a + 2.0, b, "greater"), _all_relabellings_p(a - 2.0, b, "less")
+    assert (low > high) == (shift < 0)
+    assert verdicts.test(ar, "=", 2.0)["p"] == pytest.approx(max(low, high))
+
+
+def test_paired_equivalence_reads_the_binding_side_whichever_it_is():
+    b = np.array([10.2, 10.6, 9.4, 10.0, 9.9, 10.1])
+    for shift in (-1.5, 1.5):
+        a = b + shift + np.array([0.8, -0.9, 0.6, -0.7, 0.9, -0.4])  # one shifted side off the exact floor
+        d = a - b
+        low, high = _all_sign_flips_p(d + 2.0, "greater"), _all_sign_flips_p(d - 2.0, "less")
+        assert (low > high) == (shift < 0)
+        assert verdicts.test(verdicts.arms(_finals(a, b), {"m": "a"}, {"m": "b"}), "=", 2.0)["p"] == pytest.approx(max(low, high))
+
+
+def test_power_seeds_has_no_answer_without_an_effect_or_a_spread_to_read():
+    none = (None, None, None)
+    assert verdicts.power_seeds([1.0], [0.0], True, 1.0, 0.05) == none  # one seed: no spread
+    assert verdicts.power_seeds([1.0, 2.0], [0.0], False, 1.0, 0.05) == none
+    assert verdicts.power_seeds([1.0, 2.0], [0.0, 0.5], True, np.nan, 0.05) == none
+    assert verdicts.power_seeds([1.0, 2.0], [0.0, 0.5], True, 0.0, 0.05) == none
+    floor = stats.permutation_floor(0.05, True)
+    assert verdicts.power_seeds([1.0, 2.0, 3.0], [0.0, 1.0, 2.0], True, 1.0, 0.05) == (floor, floor, floor)  # no spread
+    b = np.array([5.0, 1.0, 3.0])
+    n, lo, hi = verdicts.power_seeds(b + np.array([0.0, 1.0, 2.0]), b, True, 1.0, 0.05)  # differences of variance 1
+    assert n > floor and lo <= n <= (hi or 10**9)
+    assert verdicts.power_seeds(b + np.array([0.0, 1.0, 2.0]), b, True, 0.05, 0.05, most=40) == (None, None, None)
+
+
+def test_exact_power_n_is_the_first_n_whose_seeded_sign_flip_tests_reach_the_power():
+    """By hand: at each n from start, 300 seeded normal samples of n differences, each judged by
+    every sign flip; the first n where 80% reach p <= alpha."""
+    import itertools
+
+    def by_hand(effect, var, start):
+        for n in range(start, 17):
+            d = np.random.default_rng(n).normal(effect, np.sqrt(var), size=(300, n))
+            flips = np.array(list(itertools.product((1.0, -1.0), repeat=n)))
+            p = np.array([np.mean(flips @ row >= row.sum() - 1e-12) for row in d])
+            if np.mean(p <= 0.05) >= 0.8:
+                return n
+        return 17
+
+    for effect, var in ((1.0, 1.0), (2.0, 1.0)):
+        assert verdicts.exact_power_n(effect, var, True, 0.05, 0.8, 5, 100) == by_hand(effect, var, 5)
+    assert verdicts.exact_power_n(0.05, 1.0, True, 0.05, 0.8, 16, 100) == 17  # not by 16: past the exact tests
+    assert verdicts.exact_power_n(1.0, 1.0, True, 0.05, 0.8, 9, 8) is None

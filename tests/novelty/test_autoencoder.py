@@ -213,7 +213,7 @@ def test_the_defaults_are_the_configs_and_train_as_they_do():
     c = {f.name: f.default for f in dataclasses.fields(Config) if f.name not in ("kind", "buffer")}
     c["hidden"] = tuple(Config().hidden)
     plain, explicit = AENovelty(12), AENovelty(12, **c, seed=0)
-    assert isinstance(plain.archive, FIFOArchive) and plain.archive.capacity == c["archive_size"]
+    assert type(plain.archive) is FIFOArchive and plain.archive.capacity == c["archive_size"]
     assert [layer.out_features for layer in plain.model.encoder] == list(c["hidden"])
     assert plain.model.active == math.ceil(c["sparsity"] * c["hidden"][-1]) and plain.model.mask == c["mask"]
     assert (plain.batch_size, plain.lr, plain.steps_per_generation, plain.epochs_per_generation) == (
@@ -228,22 +228,25 @@ def test_the_defaults_are_the_configs_and_train_as_they_do():
     np.testing.assert_array_equal(plain.score(rows), explicit.score(rows))
 
 
-def _error_by_hand(model, x, mask_union, mse):
-    """The AE's per-sample error with the layers read off the model: sigmoid encoder layers, the
-    k-sparse code, sigmoid decoder layers but a linear last one."""
+def _error_by_hand(model, x, options, mask_union):
+    """The AE's per-sample error with the weights read off the model and the rest from the
+    options: sigmoid encoder layers, the k-sparse code (topk: the ceil(s Z) largest units; authors:
+    the floor(s Z) smallest, their union over a training batch), sigmoid decoder layers but a
+    linear last one, the squared error summed (sse) or averaged (mse) over the BC."""
     h = x
     for layer in model.encoder:
         h = torch.sigmoid(h @ layer.weight.T + layer.bias)
-    if model.mask == "authors":
-        keep = torch.zeros_like(h).scatter_(-1, torch.argsort(h, dim=-1)[:, :model.active], 1.0)
+    z, s = options["hidden"][-1], options["sparsity"]
+    if options.get("mask") == "authors":
+        keep = torch.zeros_like(h).scatter_(-1, torch.argsort(h, dim=-1)[:, :int(z * s)], 1.0)
         h = h * (keep.amax(dim=0, keepdim=True) if mask_union else keep)
     else:
-        h = h * torch.zeros_like(h).scatter_(-1, torch.topk(h, model.active, dim=-1).indices, 1.0)
+        h = h * torch.zeros_like(h).scatter_(-1, torch.topk(h, math.ceil(z * s), dim=-1).indices, 1.0)
     for i, layer in enumerate(model.decoder):
         h = h @ layer.weight.T + layer.bias
         h = torch.sigmoid(h) if i < len(model.decoder) - 1 else h
     err = ((h - x) ** 2).sum(dim=-1)
-    return err / x.shape[-1] if mse else err
+    return err / x.shape[-1] if options.get("loss") == "mse" else err
 
 
 AE_TRAINING = {
@@ -252,6 +255,8 @@ AE_TRAINING = {
     "authors": dict(hidden=(6,), sparsity=0.5, archive_size=12, batch_size=5, mask="authors", loss="mse",
                     archive_policy="first", batch_order="fixed", epochs_per_generation=2, reset_per_pass=True),
     "epochs": dict(hidden=(6,), sparsity=0.5, archive_size=12, batch_size=5, epochs_per_generation=2),
+    "fixed order, wrapped": dict(hidden=(6,), sparsity=0.5, archive_size=12, batch_size=5, batch_order="fixed",
+                                 epochs_per_generation=1),
 }
 
 
@@ -272,14 +277,14 @@ def test_training_is_a_plain_torch_loop_over_the_archive(name):
         nov.add(rows)
         ref.add(rows)
         loss = nov.update()
-        if ref.reset_optimizer:
+        if options.get("reset_optimizer"):
             adam = torch.optim.Adam(ref.model.parameters(), lr=0.03)
-        data = torch.as_tensor(ref.archive.ordered() if ref.batch_order == "fixed" else ref.archive.data)
+        data = torch.as_tensor(ref.archive.ordered() if options.get("batch_order") == "fixed" else ref.archive.data)
         for batches in ref._passes(len(ref.archive)):
-            if ref.reset_per_pass:
+            if options.get("reset_per_pass"):
                 adam = torch.optim.Adam(ref.model.parameters(), lr=0.03)
             for idx in batches:
-                want = _error_by_hand(ref.model, data[idx], True, ref.loss == "mse").mean()
+                want = _error_by_hand(ref.model, data[idx], options, True).mean()
                 adam.zero_grad()
                 want.backward()
                 adam.step()
@@ -287,7 +292,7 @@ def test_training_is_a_plain_torch_loop_over_the_archive(name):
         for p, q in zip(nov.model.parameters(), ref.model.parameters()):
             torch.testing.assert_close(p, q, rtol=1e-12, atol=1e-14)
         with torch.no_grad():
-            want_scores = _error_by_hand(ref.model, torch.as_tensor(rows), False, ref.loss == "mse").numpy()
+            want_scores = _error_by_hand(ref.model, torch.as_tensor(rows), options, False).numpy()
         np.testing.assert_allclose(nov.score(rows), want_scores, rtol=1e-12)
 
 
@@ -308,3 +313,36 @@ def test_a_bad_code_option_is_named_with_what_is_allowed(kw, message):
     with pytest.raises(ValueError) as e:
         KSparseAutoencoder(4, (8,), **kw)
     assert str(e.value) == message
+
+
+@pytest.mark.parametrize("kw, message", [
+    ({"hidden": ()}, "hidden=[]: needs at least one layer of >= 1 unit"),
+    ({"hidden": (4, 0)}, "hidden=[4, 0]: needs at least one layer of >= 1 unit"),
+    ({"archive_order": "random"}, "archive_order='random': allowed are interleaved, mirrored"),
+    ({"archive_policy": "newest"}, "archive_policy='newest': allowed are fifo, first"),
+    ({"batch_order": "sorted"}, "batch_order='sorted': allowed are random, fixed"),
+    ({"loss": "l1"}, "loss='l1': allowed are sse, mse"),
+    ({"steps_per_generation": 0}, "steps_per_generation=0, epochs_per_generation=None: each must be an integer >= 1 "
+                                  "(epochs may be None)"),
+    ({"epochs_per_generation": 0}, "steps_per_generation=5, epochs_per_generation=0: each must be an integer >= 1 "
+                                   "(epochs may be None)"),
+    ({"batch_order": "fixed"}, "batch_order='fixed' needs epochs_per_generation (passes in stored order)"),
+])
+def test_a_bad_ae_option_is_one_line_naming_it(kw, message):
+    with pytest.raises(ValueError) as e:
+        AENovelty(4, **kw)
+    assert str(e.value) == message
+
+
+def test_a_one_unit_code_is_allowed():
+    assert AENovelty(4, hidden=(1,)).model.code_size == 1
+
+
+@pytest.mark.parametrize("centre", [True, False])
+def test_the_authors_archive_order_is_the_plus_block_then_the_minus_block_then_the_centre(centre):
+    """estimators.py _parse_obj_values at 612a1c7: every +eps member, every -eps member, the centre;
+    nsbench's generation interleaves +eps_j, -eps_j."""
+    generation = np.arange(14.0).reshape(7, 2)[: 7 if centre else 6]
+    nov = AENovelty(2, hidden=(2,), archive_size=20, archive_order="mirrored")
+    nov.add(generation, centre=centre)
+    assert nov.archive.ordered()[:, 0].tolist() == [0, 4, 8, 2, 6, 10] + ([12] if centre else [])
