@@ -334,8 +334,9 @@ def test_a_bad_ae_option_is_one_line_naming_it(kw, message):
     assert str(e.value) == message
 
 
-def test_a_one_unit_code_is_allowed():
+def test_a_one_unit_code_and_one_step_a_generation_are_allowed():
     assert AENovelty(4, hidden=(1,)).model.code_size == 1
+    assert AENovelty(4, steps_per_generation=1, epochs_per_generation=1).steps_per_generation == 1
 
 
 @pytest.mark.parametrize("centre", [True, False])
@@ -346,3 +347,13 @@ def test_the_authors_archive_order_is_the_plus_block_then_the_minus_block_then_t
     nov = AENovelty(2, hidden=(2,), archive_size=20, archive_order="mirrored")
     nov.add(generation, centre=centre)
     assert nov.archive.ordered()[:, 0].tolist() == [0, 4, 8, 2, 6, 10] + ([12] if centre else [])
+
+
+@pytest.mark.parametrize("centre", [True, False])
+def test_an_unpaired_last_member_stays_in_the_plus_block(centre):
+    """An odd population (es.mirrored=false): member 4 is a +eps member with no partner, and the
+    centre, when given, still comes last; the centre flag alone says which row is the centre."""
+    generation = np.arange(12.0).reshape(6, 2)[: 6 if centre else 5]
+    nov = AENovelty(2, hidden=(2,), archive_size=20, archive_order="mirrored")
+    nov.add(generation, centre=centre)
+    assert nov.archive.ordered()[:, 0].tolist() == [0, 4, 8, 2, 6] + ([10] if centre else [])
