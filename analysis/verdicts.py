@@ -129,7 +129,7 @@ def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 
     are what was measured (noncentral t), at least the n at which the exact permutation test can
     reach alpha at all; the range from the spread's own 95% interval (chi-square)."""
     a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)  # pragma: no mutate (integers give the same variances)
-    if not np.isfinite(effect) or effect == 0 or min(a.size, b.size) < 2:  # pragma: no mutate (and alike: a NaN effect finds no n either, after a longer search)
+    if not np.isfinite(effect) or effect == 0 or min(a.size, b.size) < 2:
         return None, None, None
     if paired:
         var, df = (a - b).var(ddof=1), a.size - 1

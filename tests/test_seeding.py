@@ -63,3 +63,25 @@ def test_every_stream_is_numpys_seed_sequence_of_its_cell():
     s = seeding.member_seeds(11, 3, 4, seeding.ACTION_NOISE)
     assert s.dtype == np.int64
     assert s.tolist() == [seeding.int_seed(11, 3, i, seeding.ACTION_NOISE) for i in (0, 1, 2, 3, seeding.CENTRE)]
+
+
+def test_after_the_update_the_centre_keeps_its_own_seeds():
+    """centre_eval=after_update (the authors' order) runs the centre alone after the step: its
+    episode gets the centre's seeds, as it does beside the population, never member 0's."""
+    seen = []
+
+    def evaluate(params, reset_seeds, noise_seeds=None, **kw):
+        from tests.test_trainer import _fake_eval
+
+        seen.append((np.asarray(reset_seeds).copy(), np.asarray(noise_seeds).copy()))
+        return _fake_eval(lambda m: np.arange(m, dtype=float))(params, reset_seeds)
+
+    es = ES(np.zeros(3), seed=0, population=6)
+    Trainer(es=es, evaluate=evaluate, pressure=RewardPressure(), generations=2, seed=0, stochastic=True,
+            centre_action="sample", centre_eval="after_update").run()
+    centre_runs = [(r, n) for r, n in seen if r.size == 1]
+    assert centre_runs
+    for g, (r, n) in enumerate(centre_runs):
+        want = seeding.member_seeds(0, g, 6, seeding.ENV_RESET)
+        assert r[0] == want[-1] and r[0] != want[0]
+        assert n[0] == seeding.member_seeds(0, g, 6, seeding.ACTION_NOISE)[-1]

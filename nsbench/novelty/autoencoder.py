@@ -206,7 +206,7 @@ class AENovelty(TrainedScorerState):
         if behaviors is not None:
             return (*model, np.shape(behaviors))
         # (a reset optimiser holds the same steps in every run of a group: counting them changes nothing)
-        steps = () if self.reset_optimizer else tuple({float(v["step"]) for v in self.optimizer.state.values()})  # pragma: no mutate
+        steps = () if self.reset_optimizer else tuple({float(v["step"]) for v in self.optimizer.state.values()})  # pragma: no mutate (a key: any spelling that groups the same scorers alike)
         return (*model, self.batch_size, self.lr, self.steps_per_generation, self.epochs_per_generation,
                 self.batch_order, self.reset_optimizer, self.reset_per_pass, len(self.archive), steps)
 

@@ -73,10 +73,7 @@ class KNNNovelty:
             np.maximum(d2, 0.0, out=d2)  # rounding can leave a point's distance to itself below 0
             both = d2 if best is None else np.concatenate([best, d2], axis=1)
             kk = min(k, both.shape[1])
-            # pragma: no mutate start (kth = kk - 2 or the default last axis give the same rows: numpy's
-            # introselect leaves the next smallest beside the kth in every trial; kk - 1 is its contract)
-            best = np.partition(both, kk - 1, axis=1)[:, :kk]
-            # pragma: no mutate end
+            best = np.partition(both, kk - 1)[:, :kk]  # each row's kk smallest (partition works on the last axis)
         dist = best if self.metric == "sqeuclidean" else np.sqrt(best)
         return dist.mean(axis=1)
 
@@ -89,7 +86,7 @@ class KNNNovelty:
         if self.sequential:  # in the order they were scored, then the centre
             # (for an even count of members the last row sorts last either way: mirrored_order(2k - 1) + [2k - 1]
             # is mirrored_order(2k))
-            members = len(rows) - 1 if centre else len(rows)  # pragma: no mutate
+            members = len(rows) - 1 if centre else len(rows)
             rows = rows[np.r_[mirrored_order(members), np.arange(members, len(rows))]]
         self.archive.add(rows)
         self.seen += len(rows)

@@ -579,6 +579,9 @@ def test_power_seeds_has_no_answer_without_an_effect_or_a_spread_to_read():
     assert verdicts.power_seeds([1.0, 2.0], [0.0, 0.5], True, 0.0, 0.05) == none
     floor = stats.permutation_floor(0.05, True)
     assert verdicts.power_seeds([1.0, 2.0, 3.0], [0.0, 1.0, 2.0], True, 1.0, 0.05) == (floor, floor, floor)  # no spread
+    for effect in (0.0, np.nan, np.inf):  # no effect to power, with no spread either
+        assert verdicts.power_seeds([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], True, effect, 0.05) == none
+        assert verdicts.power_seeds([1.0, 2.0, 3.0], [0.0, 1.0, 2.0], True, effect, 0.05) == none
     b = np.array([5.0, 1.0, 3.0])
     n, lo, hi = verdicts.power_seeds(b + np.array([0.0, 1.0, 2.0]), b, True, 1.0, 0.05)  # differences of variance 1
     assert n > floor and lo <= n <= (hi or 10**9)

@@ -161,3 +161,21 @@ def test_sequential_archiving_puts_plus_eps_members_first_then_the_rest_in_two_d
     after = KNNNovelty(2, k=1, archive_size=10, sequential=True)
     after.add(rows[:4], centre=False)  # the centre comes after the update: members only
     assert after.archive.ordered().tolist() == rows[[0, 2, 1, 3]].tolist() and after.seen == 4
+
+
+def test_many_queries_score_the_mean_of_exactly_their_k_nearest():
+    """A thousand queries against a full archive, vectorised against one at a time: partition's
+    kth must be k - 1 (numpy's selection leaves the kth's neighbour beside it in most rows, not all)."""
+    rng = np.random.default_rng(1)
+    archive, q = rng.normal(size=(1000, 73)), rng.normal(size=(1000, 73))
+    knn = KNNNovelty(dim=73, k=10, archive_size=1000, metric="sqeuclidean")
+    knn.add(archive)
+    want = np.array([np.sort(((archive - row) ** 2).sum(axis=1))[:10].mean() for row in q])
+    np.testing.assert_allclose(knn.score(q), want, rtol=1e-9)
+
+
+def test_an_unpaired_last_member_stays_in_the_plus_block_without_the_centre():
+    """An odd population (es.mirrored=false) under the authors' order: +eps members 0, 2, 4, then 1, 3."""
+    knn = KNNNovelty(1, k=1, archive_size=10, sequential=True)
+    knn.add(np.array([[0.0], [1.0], [2.0], [3.0], [4.0]]), centre=False)
+    assert knn.archive.ordered().ravel().tolist() == [0.0, 2.0, 4.0, 1.0, 3.0]
