@@ -140,9 +140,11 @@ def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 
         return floor, floor, floor
     lo_var = var * df / stats.stats.chi2.ppf(0.975, df)
     hi_var = var * df / stats.stats.chi2.ppf(0.025, df)
-    n = [exact_power_n(effect, v, paired, alpha, power,
-                       max(floor, stats.t_power_n(effect, v, paired, alpha, power, most) or most + 1), most)
-         for v in (var, lo_var, hi_var)]
+    def start(v):  # the t test's n, at least the exact test's floor; past `most` there is nothing to search
+        t_n = stats.t_power_n(effect, v, paired, alpha, power, most)  # pragma: no mutate (without most alike: a start past it is never searched)
+        return max(floor, t_n or most + 1)  # pragma: no mutate (most + 2 alike, as above)
+
+    n = [exact_power_n(effect, v, paired, alpha, power, start(v), most) for v in (var, lo_var, hi_var)]
     return tuple(None if k is None or k > most else k for k in n)
 
 

@@ -586,6 +586,9 @@ def test_power_seeds_has_no_answer_without_an_effect_or_a_spread_to_read():
     n, lo, hi = verdicts.power_seeds(b + np.array([0.0, 1.0, 2.0]), b, True, 1.0, 0.05)  # differences of variance 1
     assert n > floor and lo <= n <= (hi or 10**9)
     assert verdicts.power_seeds(b + np.array([0.0, 1.0, 2.0]), b, True, 0.05, 0.05, most=40) == (None, None, None)
+    # the t test says 8 seeds, the exact test needs 9: past most=8, so no answer
+    assert verdicts.exact_power_n(1.0, 1.0, True, 0.05, 0.8, 8, 8) == 9
+    assert verdicts.power_seeds(b + np.array([0.0, 1.0, 2.0]), b, True, 1.0, 0.05, most=8)[0] is None
 
 
 def test_exact_power_n_is_the_first_n_whose_seeded_sign_flip_tests_reach_the_power():
