@@ -32,3 +32,13 @@ def test_the_score_counts_kills_over_every_mutant_checked(tmp_path, capsys):
     line = next(r for r in out.splitlines() if r.startswith("nsbench/es.py"))
     assert line.split() == ["nsbench/es.py", "5", "2", "1", "1", "50%"]  # 2 killed of 4 checked
     assert "  survived  a__mutmut_3" in out and "  no tests  a__mutmut_5" in out and "a__mutmut_1" not in out
+
+
+def test_the_hidden_listing_shows_every_mutant_a_mark_drops(tmp_path):
+    pytest.importorskip("mutmut", reason="the listing uses mutmut's own mutation code: pip install -e '.[mutation]'")
+    from tests.mutation import hidden
+
+    src = tmp_path / "m.py"
+    src.write_text("def f(x):\n    y = x + 1  # pragma: no mutate (why)\n    return y * 2\n")
+    found = hidden.hidden(src)
+    assert list(found) == [2] and ("x + 1", "x - 1") in found[2]  # line 3 is not marked: not listed
