@@ -13,6 +13,9 @@ from scipy import stats
 BOOTSTRAP_SEED = 0        # fixed: figures regenerate identically
 CONFIDENCE = 0.95
 N_RESAMPLES = 2000
+# the percentile bootstrap's options, apart so that the marks cover them alone (a mark drops every mutant of its line)
+PERCENTILE_95 = {"method": "percentile",  # pragma: no mutate (scipy reads "PERCENTILE" alike)
+                 "confidence_level": CONFIDENCE}  # pragma: no mutate (scipy's default is 0.95 too)
 
 
 def iqm(x) -> float:
@@ -30,8 +33,7 @@ def bootstrap_ci(x, statistic=np.mean) -> tuple[float, float]:
     if x.min() == x.max():  # one seed, or all equal: no spread to resample
         return float(x[0]), float(x[0])
     res = stats.bootstrap((x,), statistic, n_resamples=N_RESAMPLES, random_state=np.random.default_rng(BOOTSTRAP_SEED),
-                          method="percentile",  # pragma: no mutate (scipy reads "PERCENTILE" alike)
-                          confidence_level=CONFIDENCE)  # pragma: no mutate (scipy's default is 0.95 too)
+                          **PERCENTILE_95)
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
@@ -42,9 +44,7 @@ def diff_ci(a, b) -> tuple[float, float, float]:
     if a.size < 2 or b.size < 2:
         return d, math.nan, math.nan
     res = stats.bootstrap((a, b), lambda x, y: np.mean(x) - np.mean(y), n_resamples=N_RESAMPLES,
-                          vectorized=False, random_state=np.random.default_rng(BOOTSTRAP_SEED),
-                          method="percentile",  # pragma: no mutate (scipy reads "PERCENTILE" alike)
-                          confidence_level=CONFIDENCE)  # pragma: no mutate (scipy's default is 0.95 too)
+                          vectorized=False, random_state=np.random.default_rng(BOOTSTRAP_SEED), **PERCENTILE_95)
     return d, float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 

@@ -96,7 +96,7 @@ class PlanarWalker(Kernel):
 
     def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
         healthy = self.healthy(q, v, xp)
-        reward = (q[:, 0] - x_before) / dt + healthy * 1.0 - 1e-3 * xp.sum(xp.square(actions), axis=1)  # pragma: no mutate (healthy / 1.0 alike)
+        reward = (q[:, 0] - x_before) / dt + healthy - 1e-3 * xp.sum(xp.square(actions), axis=1)  # +1 while healthy (a bool adds as 1.0)
         return reward, (~healthy if self.terminate else xp.zeros(q.shape[0], dtype=bool))
 
 
