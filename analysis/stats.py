@@ -43,8 +43,9 @@ def diff_ci(a, b) -> tuple[float, float, float]:
     d = float(a.mean() - b.mean())
     if a.size < 2 or b.size < 2:
         return d, math.nan, math.nan
+    # (scipy calls a statistic without an axis argument one resample at a time: vectorized=False)
     res = stats.bootstrap((a, b), lambda x, y: np.mean(x) - np.mean(y), n_resamples=N_RESAMPLES,
-                          vectorized=False, random_state=np.random.default_rng(BOOTSTRAP_SEED), **PERCENTILE_95)
+                          random_state=np.random.default_rng(BOOTSTRAP_SEED), **PERCENTILE_95)
     return d, float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
