@@ -33,4 +33,5 @@ def int_seed(seed: int, generation: int, member: int, stream: int) -> int:
 def member_seeds(seed: int, generation: int, members: int, stream: int) -> np.ndarray:
     """Seeds for `members` perturbed members and then the centre (last row)."""
     ids = list(range(members)) + [CENTRE]
-    return np.array([int_seed(seed, generation, i, stream) for i in ids], dtype=np.int64)  # pragma: no mutate (numpy's default for these ints)
+    seeds = [int_seed(seed, generation, i, stream) for i in ids]
+    return np.array(seeds, dtype=np.int64)  # pragma: no mutate (numpy 2's default; explicit for numpy 1 on Windows, whose default int is 32-bit)
