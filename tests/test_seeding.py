@@ -30,16 +30,22 @@ def test_the_same_cell_gives_the_same_seed_and_another_seed_another():
     assert np.array_equal(seeding.member_seeds(3, 5, 12, seeding.ENV_RESET)[:10], a[:10])
 
 
-def test_the_trainer_gives_each_episode_its_own_reset_and_noise_seeds():
-    """Mirrored members share their perturbation (+eps, -eps), never their episode's start or noise."""
+def _seed_recorder():
+    """An evaluator that notes each call's (reset seeds, noise seeds): the list, and the evaluator."""
+    from tests.test_trainer import _fake_eval
+
     seen = []
 
     def evaluate(params, reset_seeds, noise_seeds=None, **kw):
-        from tests.test_trainer import _fake_eval
-
         seen.append((np.asarray(reset_seeds).copy(), np.asarray(noise_seeds).copy()))
         return _fake_eval(lambda m: np.arange(m, dtype=float))(params, reset_seeds)
 
+    return seen, evaluate
+
+
+def test_the_trainer_gives_each_episode_its_own_reset_and_noise_seeds():
+    """Mirrored members share their perturbation (+eps, -eps), never their episode's start or noise."""
+    seen, evaluate = _seed_recorder()
     es = ES(np.zeros(3), seed=0, population=6)
     Trainer(es=es, evaluate=evaluate, pressure=RewardPressure(), generations=3, seed=0, stochastic=True,
             centre_action="sample").run()
@@ -68,14 +74,7 @@ def test_every_stream_is_numpys_seed_sequence_of_its_cell():
 def test_after_the_update_the_centre_keeps_its_own_seeds():
     """centre_eval=after_update (the authors' order) runs the centre alone after the step: its
     episode gets the centre's seeds, as it does beside the population, never member 0's."""
-    seen = []
-
-    def evaluate(params, reset_seeds, noise_seeds=None, **kw):
-        from tests.test_trainer import _fake_eval
-
-        seen.append((np.asarray(reset_seeds).copy(), np.asarray(noise_seeds).copy()))
-        return _fake_eval(lambda m: np.arange(m, dtype=float))(params, reset_seeds)
-
+    seen, evaluate = _seed_recorder()
     es = ES(np.zeros(3), seed=0, population=6)
     Trainer(es=es, evaluate=evaluate, pressure=RewardPressure(), generations=2, seed=0, stochastic=True,
             centre_action="sample", centre_eval="after_update").run()
