@@ -13,9 +13,12 @@ from scipy import stats
 BOOTSTRAP_SEED = 0        # fixed: figures regenerate identically
 CONFIDENCE = 0.95
 N_RESAMPLES = 2000
-# the percentile bootstrap's options, apart so that the marks cover them alone (a mark drops every mutant of its line)
-PERCENTILE_95 = {"method": "percentile",  # pragma: no mutate (scipy reads "PERCENTILE" alike)
-                 "confidence_level": CONFIDENCE}  # pragma: no mutate (scipy's default is 0.95 too)
+
+
+def float64(*arrays) -> tuple[np.ndarray, ...]:
+    """Each input as a float64 array: integer or float32 scores give the numbers their float64
+    values give (tests/analysis/test_stats.py checks every statistic that takes scores)."""
+    return tuple(np.asarray(x, dtype=np.float64) for x in arrays)
 
 
 def iqm(x) -> float:
@@ -33,19 +36,20 @@ def bootstrap_ci(x, statistic=np.mean) -> tuple[float, float]:
     if x.min() == x.max():  # one seed, or all equal: no spread to resample
         return float(x[0]), float(x[0])
     res = stats.bootstrap((x,), statistic, n_resamples=N_RESAMPLES, random_state=np.random.default_rng(BOOTSTRAP_SEED),
-                          **PERCENTILE_95)
+                          method="percentile", confidence_level=CONFIDENCE)
     return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
 def diff_ci(a, b) -> tuple[float, float, float]:
     """Difference of means mean(a) - mean(b) with a 95% bootstrap CI (independent samples)."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)  # pragma: no mutate (integers give the same means and resamples)
+    a, b = float64(a, b)
     d = float(a.mean() - b.mean())
     if a.size < 2 or b.size < 2:
         return d, math.nan, math.nan
     # (scipy calls a statistic without an axis argument one resample at a time: vectorized=False)
     res = stats.bootstrap((a, b), lambda x, y: np.mean(x) - np.mean(y), n_resamples=N_RESAMPLES,
-                          random_state=np.random.default_rng(BOOTSTRAP_SEED), **PERCENTILE_95)
+                          random_state=np.random.default_rng(BOOTSTRAP_SEED), method="percentile",
+                          confidence_level=CONFIDENCE)
     return d, float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
@@ -67,7 +71,7 @@ MIN_SEEDS = 5  # fewer runs per arm: no claim gets "holds" or "fails", whatever 
 
 def welch_diff_ci(a, b, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
     """mean(a) - mean(b) with the Welch t interval (unequal variances, Welch-Satterthwaite df)."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)  # pragma: no mutate (integers give the same means and resamples)
+    a, b = float64(a, b)
     d = float(a.mean() - b.mean())
     if a.size < 2 or b.size < 2:
         return d, math.nan, math.nan
@@ -95,7 +99,7 @@ PERMUTATION_SEED = 0
 
 def paired_t_ci(d, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
     """Mean of per-seed differences with its t interval (n - 1 degrees of freedom)."""
-    d = np.asarray(d, dtype=np.float64)  # pragma: no mutate (integers give the same mean and interval)
+    (d,) = float64(d)
     mean = float(d.mean()) if d.size else math.nan  # (an empty mean would warn)
     if d.size < 2:
         return mean, math.nan, math.nan
@@ -107,29 +111,34 @@ def _tail(perm: np.ndarray, observed: float, alternative: str, exact: bool) -> f
     if alternative not in ("greater", "less"):
         raise ValueError(f"alternative={alternative!r}: allowed are greater, less")
     # float sums of the same values in another order (tested: test_the_observed_flip_counts_however_its_sum_rounds)
-    tol = 1e-12 * max(1.0, abs(observed))  # pragma: no mutate (2.0 alike: a tolerance, not a threshold)
+    tol = 1e-12 * max(1.0, abs(observed))
     if alternative == "greater":
-        hits = np.count_nonzero(perm >= observed - tol)  # pragma: no mutate (> alike: a tie sits at the observed value, tol above the bound)
+        hits = np.count_nonzero(perm >= observed - tol)
     else:
-        hits = np.count_nonzero(perm <= observed + tol)  # pragma: no mutate (< alike, as above)
+        hits = np.count_nonzero(perm <= observed + tol)
     return hits / perm.size if exact else (hits + 1) / (perm.size + 1)
 
 
 def _signs(n: int) -> np.ndarray:
-    return 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1)  # pragma: no mutate (any 1 - c bit, c > 1: each flip falls on the observed sum's same side)
+    return 1 - 2 * ((np.arange(2**n)[:, None] >> np.arange(n)[None, :]) & 1)
 
 
 def sign_flip_p(d, alternative: str, n_resamples: int = N_PERMUTATIONS) -> float:
     """One-sided p of mean(d) > 0 ("greater") or < 0 ("less") by flipping the signs of the per-seed
     differences: exact over all 2^n flips up to EXACT_FLIPS seeds, sampled beyond. Valid for any
     distribution symmetric under H0 (the arms exchangeable within a seed)."""
-    d = np.asarray(d, dtype=np.float64)  # pragma: no mutate (integers give the same sums)
+    (d,) = float64(d)
     if d.size == 0:
         return math.nan
     exact = d.size <= EXACT_FLIPS
     signs = _signs(d.size) if exact else \
-        np.random.default_rng(PERMUTATION_SEED).choice([-1.0, 1.0], size=(n_resamples, d.size))  # pragma: no mutate (-c for -1, c > 1, alike: see _signs)
+        np.random.default_rng(PERMUTATION_SEED).choice([-1.0, 1.0], size=(n_resamples, d.size))
     return _tail(signs @ d, float(d.sum()), alternative, exact)
+
+
+def relabelling_is_exact(na: int, nb: int) -> bool:
+    """Whether permutation_p enumerates all C(na + nb, na) relabellings (or samples them)."""
+    return math.comb(na + nb, na) <= EXACT_RELABELLINGS
 
 
 def permutation_p(a, b, alternative: str, n_resamples: int = N_PERMUTATIONS) -> float:
@@ -138,11 +147,11 @@ def permutation_p(a, b, alternative: str, n_resamples: int = N_PERMUTATIONS) -> 
     under H0 (exchangeable arms) for any distribution: two-valued, heavy-tailed or tied."""
     import itertools
 
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)  # pragma: no mutate (integers give the same means)
+    a, b = float64(a, b)
     if a.size == 0 or b.size == 0:
         return math.nan
     pooled, na = np.r_[a, b], a.size
-    exact = math.comb(pooled.size, na) <= EXACT_RELABELLINGS  # pragma: no mutate (no C(n + m, n) is 20,000: < alike)
+    exact = relabelling_is_exact(na, b.size)
     if exact:
         idx = np.array(list(itertools.combinations(range(pooled.size), na)))
     else:
@@ -161,7 +170,7 @@ def permutation_floor(alpha: float, paired: bool) -> int:
     return n
 
 
-def t_power_n(effect: float, var: float, paired: bool, alpha: float, power: float = 0.8, most: int = 1000) -> int | None:  # pragma: no mutate (most=1001 alike: a search bound)
+def t_power_n(effect: float, var: float, paired: bool, alpha: float, power: float = 0.8, most: int = 1000) -> int | None:
     """Fewest seeds per arm for a one-sided t test at `alpha` to have `power` when the true
     effect and (per-seed difference, or per-arm) variance are these (noncentral t); None beyond `most`."""
     if var <= 0:
@@ -169,6 +178,6 @@ def t_power_n(effect: float, var: float, paired: bool, alpha: float, power: floa
     for n in range(2, most + 1):
         df = n - 1 if paired else 2 * n - 2
         ncp = abs(effect) / np.sqrt(var / n if paired else 2 * var / n)
-        if stats.nct.sf(stats.t.ppf(1 - alpha, df), df, ncp) >= power:  # pragma: no mutate (> alike: a power exactly 0.8 has measure zero)
+        if stats.nct.sf(stats.t.ppf(1 - alpha, df), df, ncp) >= power:
             return n
     return None

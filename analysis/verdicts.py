@@ -16,7 +16,6 @@ the verdict reads the adjusted p.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pandas as pd
@@ -97,8 +96,7 @@ def test(arms: Arms, expect: str, margin: float | None = None) -> dict:
         out["identical"] = False
         diff, lo, hi = stats.welch_diff_ci(a, b)
         greater, less = stats.permutation_p(a, b, "greater"), stats.permutation_p(a, b, "less")
-        exact = math.comb(a.size + b.size, a.size) <= stats.EXACT_RELABELLINGS  # pragma: no mutate (no C(n + m, n) is 20,000: < alike)
-        name = "permutation (exact)" if exact else "permutation (sampled)"
+        name = "permutation (exact)" if stats.relabelling_is_exact(a.size, b.size) else "permutation (sampled)"
         shift = lambda m: (stats.permutation_p(a + m, b, "greater"), stats.permutation_p(a - m, b, "less"))  # noqa: E731
     if np.isfinite(lo) and lo == hi:  # no spread: the interval says nothing, the permutation test decides
         lo, hi = np.nan, np.nan
@@ -124,11 +122,11 @@ def holm(p) -> np.ndarray:
     return out
 
 
-def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 0.8, most: int = 1000):  # pragma: no mutate (most=1001 alike: a search bound)
+def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 0.8, most: int = 1000):
     """(n, n_low, n_high): seeds per arm for `power` at one-sided `alpha` if the effect and spread
     are what was measured (noncentral t), at least the n at which the exact permutation test can
     reach alpha at all; the range from the spread's own 95% interval (chi-square)."""
-    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)  # pragma: no mutate (integers give the same variances)
+    a, b = stats.float64(a, b)
     if not np.isfinite(effect) or effect == 0 or min(a.size, b.size) < 2:
         return None, None, None
     if paired:
@@ -141,14 +139,14 @@ def power_seeds(a, b, paired: bool, effect: float, alpha: float, power: float = 
     lo_var = var * df / stats.stats.chi2.ppf(0.975, df)
     hi_var = var * df / stats.stats.chi2.ppf(0.025, df)
     def start(v):  # the t test's n, at least the exact test's floor; past `most` there is nothing to search
-        t_n = stats.t_power_n(effect, v, paired, alpha, power, most)  # pragma: no mutate (without most alike: a start past it is never searched)
-        return max(floor, t_n or most + 1)  # pragma: no mutate (most + 2 alike, as above)
+        t_n = stats.t_power_n(effect, v, paired, alpha, power, most)
+        return max(floor, t_n or most + 1)
 
     n = [exact_power_n(effect, v, paired, alpha, power, start(v), most) for v in (var, lo_var, hi_var)]
     return tuple(None if k is None or k > most else k for k in n)
 
 
-def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: float, start: int, most: int, sims: int = 300) -> int | None:  # pragma: no mutate (301 draws are as right as 300)
+def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: float, start: int, most: int, sims: int = 300) -> int | None:
     """From the t test's n up: the first n at which the exact test itself (its discreteness
     matters near its floor) has `power` on normal data of this effect and variance, by a seeded
     simulation. Beyond EXACT_FLIPS seeds the t test's n stands (the two agree there)."""
@@ -156,18 +154,18 @@ def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: 
         return None
     n = start
     while n <= min(most, stats.EXACT_FLIPS):
-        rng = np.random.default_rng(n)  # pragma: no mutate (any fixed seed; the report's regeneration pins it)
+        rng = np.random.default_rng(n)
         sd = np.sqrt(var)
         if paired:
             signs = stats._signs(n)
             d = rng.normal(abs(effect), sd, size=(sims, n))
             perm = d @ signs.T                                   # (sims, 2^n)
             bound = d.sum(axis=1, keepdims=True) - 1e-12              # the observed sum, less float reordering
-            hits = perm >= bound  # pragma: no mutate (> alike: a tie sits at the observed sum, 1e-12 above the bound)
+            hits = perm >= bound
             p = hits.mean(axis=1)
         else:
             p = np.array([stats.permutation_p(rng.normal(abs(effect), sd, n), rng.normal(0.0, sd, n), "greater",
-                                              n_resamples=500)  # pragma: no mutate (501 are as right as 500)
+                                              n_resamples=500)
                           for _ in range(sims)])
         if (p <= alpha).mean() >= power:
             return n

@@ -31,7 +31,7 @@ def save(path: Path, state: dict) -> None:
 
 def load(path: Path) -> dict:
     try:
-        return torch.load(Path(path), weights_only=True)  # pragma: no mutate (torch's default since 2.6; named for older ones)
+        return torch.load(Path(path), weights_only=True)
     except Exception as exc:  # truncated zip, bad pickle opcode, forbidden global
         raise ValueError(f"{path}: corrupted checkpoint ({type(exc).__name__}: {exc})") from exc
 

@@ -82,7 +82,7 @@ class ES:
 
     def tell(self, eps: np.ndarray, scores: np.ndarray) -> np.ndarray:
         """Step theta along the score-weighted perturbations; returns the gradient estimate."""
-        scores = np.asarray(scores, dtype=np.float64)  # pragma: no mutate (integer scores weigh alike)
+        scores = np.asarray(scores, dtype=np.float64)
         if scores.shape != (eps.shape[0],):
             raise ValueError(f"scores has shape {scores.shape}, expected ({eps.shape[0]},)")
         grad = eps.T @ scores / (eps.shape[0] * self.sigma)

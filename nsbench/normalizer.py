@@ -16,8 +16,8 @@ class ObsNormalizer:
 
     def update(self, rollouts) -> None:
         """Per-member sums (m, dim), added in member order (reproducible for any worker split)."""
-        self.sum += np.asarray(rollouts.obs_sum).reshape(-1, self.sum.size).sum(0)  # pragma: no mutate (-2 alike)
-        self.sumsq += np.asarray(rollouts.obs_sumsq).reshape(-1, self.sum.size).sum(0)  # pragma: no mutate (-2 alike)
+        self.sum += np.asarray(rollouts.obs_sum).reshape(-1, self.sum.size).sum(0)
+        self.sumsq += np.asarray(rollouts.obs_sumsq).reshape(-1, self.sum.size).sum(0)
         self.count += int(np.sum(rollouts.obs_count))
 
     def stats(self) -> tuple[np.ndarray, np.ndarray] | None:

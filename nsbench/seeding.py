@@ -27,11 +27,11 @@ def rng(seed: int, generation: int, member: int, stream: int) -> np.random.Gener
 def int_seed(seed: int, generation: int, member: int, stream: int) -> int:
     """A 32-bit integer seed for libraries that take an int (gymnasium resets, torch)."""
     ss = np.random.SeedSequence([seed, generation, member, stream])
-    return int(ss.generate_state(1, dtype=np.uint32)[0])  # pragma: no mutate (uint32 is the default; the first word is the same for any count)
+    return int(ss.generate_state(1)[0])  # uint32 words, numpy's default
 
 
 def member_seeds(seed: int, generation: int, members: int, stream: int) -> np.ndarray:
     """Seeds for `members` perturbed members and then the centre (last row)."""
     ids = list(range(members)) + [CENTRE]
     seeds = [int_seed(seed, generation, i, stream) for i in ids]
-    return np.array(seeds, dtype=np.int64)  # pragma: no mutate (numpy 2's default; explicit for numpy 1 on Windows, whose default int is 32-bit)
+    return np.array(seeds, dtype=np.int64)

@@ -33,7 +33,7 @@ def authors_centred_ranks(x: np.ndarray) -> np.ndarray:
     members come in, so their member order (+eps members first) need not be replayed."""
     x = np.asarray(x)
     ranks = np.empty(len(x), dtype=np.float32)
-    ranks[x.argsort(kind="stable")] = np.arange(len(x))  # pragma: no mutate ("STABLE" is the same sort)
+    ranks[x.argsort(kind="stable")] = np.arange(len(x))
     centred = ranks / np.float32(max(len(x) - 1, 1)) - np.float32(0.5)
     by_value = dict(zip(x.tolist(), centred))
     return np.array([by_value[v] for v in x.tolist()], dtype=np.float64)

@@ -27,6 +27,20 @@ def test_corrupted_checkpoint_is_detected_and_never_unpickled(tmp_path):
         checkpoint.load(p)  # weights_only=True refuses arbitrary objects; the message names why
 
 
+def test_a_checkpoint_is_never_unpickled_whatever_the_environment_asks(tmp_path, monkeypatch):
+    """TORCH_FORCE_NO_WEIGHTS_ONLY_LOAD turns torch.load's default to unpickling everything; an
+    explicit weights_only=True holds against it (and on torch < 2.6, whose default was False)."""
+    class Evil:
+        def __reduce__(self):
+            return (os.system, ("echo pwned",))
+
+    p = tmp_path / "checkpoint.pt"
+    torch.save({"evil": Evil()}, p)
+    monkeypatch.setenv("TORCH_FORCE_NO_WEIGHTS_ONLY_LOAD", "1")
+    with pytest.raises(ValueError, match=r"corrupted checkpoint \(UnpicklingError: "):
+        checkpoint.load(p)
+
+
 @pytest.mark.parametrize("writer", ["text", "checkpoint"])
 def test_a_full_disk_leaves_the_previous_file_intact(tmp_path, monkeypatch, writer):
     """ENOSPC in the middle of a write (as on a full disk): the old file survives, no temp file."""

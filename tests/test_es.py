@@ -168,3 +168,14 @@ def test_an_integer_or_float32_start_is_stepped_in_float64(start):
             e.tell(e.ask(g), np.array([0.3, -0.1, 0.7, 0.25]))
     assert es.theta.dtype == np.float64
     np.testing.assert_array_equal(es.theta, want.theta)
+
+
+def test_float32_perturbations_and_scores_are_weighed_in_float64():
+    """A caller's float32 eps and scores (a GPU evaluator's, say) give the step their float64
+    values give: the scores are taken as float64, so the product with eps is float64."""
+    rng = np.random.default_rng(3)
+    eps32, s32 = rng.normal(size=(4, 3)).astype(np.float32), rng.normal(size=4).astype(np.float32)
+    es, want = (ES(np.zeros(3), seed=1, sigma=0.2, population=4, optimizer=SGD(lr=0.5)) for _ in range(2))
+    grad = es.tell(eps32, s32)
+    np.testing.assert_array_equal(grad, want.tell(eps32.astype(np.float64), s32.astype(np.float64)))
+    assert grad.dtype == np.float64 and es.theta.dtype == np.float64

@@ -103,7 +103,7 @@ class PlanarWalker(Kernel):
 class HopperV5(PlanarWalker):
     def healthy(self, q, v, xp=np):
         z, angle = q[:, 1], q[:, 2]
-        state = xp.concatenate([q, v], axis=1)[:, 2:]  # pragma: no mutate (3: alike: qpos[2] is held to +-0.2 below)
+        state = xp.concatenate([q, v], axis=1)[:, 2:]
         return (xp.all((-100.0 < state) & (state < 100.0), axis=1) & (0.7 < z) & (z < xp.inf)
                 & (-0.2 < angle) & (angle < 0.2))
 
@@ -125,7 +125,7 @@ class PointMazeV0(Kernel):
         return xp.concatenate([q, v], axis=1)
 
     def outcome(self, q, v, ex, x_before, actions, dt, obs, xp=np):
-        return point_maze.outcome(q, xp)  # pragma: no mutate (xp is numpy here; tests/envs/test_mjx.py runs it with jax.numpy)
+        return point_maze.outcome(q, xp)
 
 
 KERNELS = {"InvertedPendulum-v5": InvertedPendulumV5, "InvertedDoublePendulum-v5": InvertedDoublePendulumV5,
@@ -156,10 +156,10 @@ class MuJoCoVecEnv:
         self.init_qpos = ref.init_qpos.copy()
         self.init_qvel = ref.init_qvel.copy()
         self.obs_dim = ref.observation_space.shape[0]
-        self.act_low = ref.action_space.low.astype(np.float64)  # pragma: no mutate (the bounds are whole numbers)
-        self.act_high = ref.action_space.high.astype(np.float64)  # pragma: no mutate (as above)
+        self.act_low = ref.action_space.low.astype(np.float64)
+        self.act_high = ref.action_space.high.astype(np.float64)
         self.kernel = KERNELS[task.gym_id](**task.kwargs)
-        self.members = 0  # pragma: no mutate (no batch yet: resize makes the first)
+        self.members = 0
         self.resize(members)
 
     def resize(self, members: int) -> None:
@@ -167,7 +167,7 @@ class MuJoCoVecEnv:
         if members == self.members:
             return
         self.batch = mujoco_batch.Batch(self.model, nsim=members,
-                                        nthread=1)  # pragma: no mutate (threads change the speed, not one digit)
+                                        nthread=1)
         self.members = members
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(f) for f in ("qpos", "qvel", "ctrl"))
         if self.kernel.extras:
@@ -183,14 +183,14 @@ class MuJoCoVecEnv:
     def reset(self, seeds) -> np.ndarray:
         """As MujocoEnv.reset(seed): mj_resetData, reset noise from gymnasium's seeded RNG, mj_forward."""
         n = len(seeds)
-        if n > self.members:  # pragma: no mutate (>= alike: resizing to the same size keeps the batch)
+        if n > self.members:
             self.resize(n)
         # None is every row, the batch's fast path; rows past n are not read until their own reset,
         # so None or every row's index, and any reset stage, give the same rows
-        ids = None if n == self.members else np.arange(n)  # pragma: no mutate (see above)
-        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)  # pragma: no mutate (see above)
+        ids = None if n == self.members else np.arange(n)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self._qpos[:n], self._qvel[:n] = self.reset_states(seeds)
-        self.batch.forward(ids)  # pragma: no mutate (see above)
+        self.batch.forward(ids)
         return self.kernel.observe(self._qpos[:n], self._qvel[:n], self._extras(slice(n)))
 
     def reset_states(self, seeds) -> tuple[np.ndarray, np.ndarray]:
@@ -203,11 +203,11 @@ class MuJoCoVecEnv:
         """One control step for members idx (sorted): ctrl in, frame_skip substeps in C, then
         observations, rewards and terminations for all of them at once."""
         # every row by None or by index: the same rows, the first without a copy (views while nobody has finished)
-        everyone = len(idx) == self.members  # pragma: no mutate (see above)
-        rows = slice(None) if everyone else idx  # pragma: no mutate (see above)
+        everyone = len(idx) == self.members
+        rows = slice(None) if everyone else idx
         x_before = self._qpos[rows, 0].copy()
         self._ctrl[rows] = actions
-        self.batch.step(None if everyone else idx, nstep=self.frame_skip)  # pragma: no mutate (see above)
+        self.batch.step(None if everyone else idx, nstep=self.frame_skip)
         q, v, ex = self._qpos[rows], self._qvel[rows], self._extras(rows)
         obs = self.kernel.observe(q, v, ex)
         reward, term = self.kernel.outcome(q, v, ex, x_before, actions, self.dt, obs)

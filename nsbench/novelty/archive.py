@@ -13,7 +13,7 @@ class FIFOArchive:
         if capacity < 1:
             raise ValueError(f"archive capacity={capacity}: must be >= 1")
         self.capacity, self.dim = int(capacity), int(dim)
-        self._buf = np.zeros((self.capacity, self.dim), dtype=np.float64)  # pragma: no mutate (numpy's default dtype alike)
+        self._buf = np.zeros((self.capacity, self.dim))  # float64: rows are converted as they are stored
         self._head = 0  # next slot to write
         self._count = 0
 
@@ -25,8 +25,8 @@ class FIFOArchive:
         return self._buf[: self._count]
 
     def add(self, rows: np.ndarray) -> None:
-        rows = np.asarray(rows, dtype=np.float64).reshape(-1, self.dim)  # pragma: no mutate (no dtype, -2 alike: the buffer is float64, numpy reads a negative size as unknown)
-        if len(rows) >= self.capacity:  # pragma: no mutate (> alike: capacity rows are all the newest)
+        rows = np.asarray(rows).reshape(-1, self.dim)
+        if len(rows) >= self.capacity:
             rows = rows[-self.capacity :]
         idx = (self._head + np.arange(len(rows))) % self.capacity
         self._buf[idx] = rows
@@ -53,6 +53,6 @@ class FirstArchive(FIFOArchive):
     AENovelty.py _add_behaviors), frozen once full. A defect, kept as an option."""
 
     def add(self, rows: np.ndarray) -> None:
-        rows = np.asarray(rows).reshape(-1, self.dim)[: self.capacity - self._count]  # pragma: no mutate (-2 alike)
+        rows = np.asarray(rows).reshape(-1, self.dim)[: self.capacity - self._count]
         self._buf[self._count : self._count + len(rows)] = rows
         self._count += len(rows)

@@ -66,7 +66,7 @@ def sparse_code(h: torch.Tensor, active: int, mask: str, batch_union: bool = Fal
         if batch_union:
             keep = keep.amax(dim=-2, keepdim=True).expand_as(h)
         return h * keep
-    if active < h.shape[-1]:  # pragma: no mutate (<= alike: keeping every unit multiplies by 1)
+    if active < h.shape[-1]:
         top = torch.topk(h, active).indices
         h = h * torch.zeros_like(h).scatter_(-1, top, 1.0)
     return h
@@ -153,10 +153,10 @@ class AENovelty(TrainedScorerState):
         self.reset_optimizer, self.reset_per_pass = reset_optimizer, reset_per_pass
         self.batch_order, self.loss, self.archive_order = batch_order, loss, archive_order
         self.generator = torch.Generator().manual_seed(int(seed))
-        with torch.random.fork_rng(devices=[]):  # pragma: no mutate (None forks every CUDA device too: the model is made on the CPU alike)
+        with torch.random.fork_rng(devices=[]):
             torch.manual_seed(int(seed))
             self.model = KSparseAutoencoder(self.dim, hidden, sparsity, mask).double()
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)  # pragma: no mutate (it only holds the Adam state: update_many steps at self.lr)
+        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
         self.archive = (FIFOArchive if archive_policy == "fifo" else FirstArchive)(archive_size, self.dim)
 
     def _error(self, x: torch.Tensor, params: list[torch.Tensor], batch_union: bool) -> torch.Tensor:
@@ -200,13 +200,13 @@ class AENovelty(TrainedScorerState):
         """Scorers with equal keys are scored together (score_many, given the behaviours) or
         trained together (update_many): one architecture and set of options, and for training
         archives of one length and optimisers at one step."""
-        model = ("ae", self.dim,  # pragma: no mutate (the tag only tells AEs from other scorers)
+        model = ("ae", self.dim,
                  tuple(p.shape for p in self.model.parameters()), self.model.active,
                  self.model.mask, self.loss)
         if behaviors is not None:
             return (*model, np.shape(behaviors))
         # (a reset optimiser holds the same steps in every run of a group: counting them changes nothing)
-        steps = () if self.reset_optimizer else tuple({float(v["step"]) for v in self.optimizer.state.values()})  # pragma: no mutate (a key: any spelling that groups the same scorers alike)
+        steps = () if self.reset_optimizer else tuple({float(v["step"]) for v in self.optimizer.state.values()})
         return (*model, self.batch_size, self.lr, self.steps_per_generation, self.epochs_per_generation,
                 self.batch_order, self.reset_optimizer, self.reset_per_pass, len(self.archive), steps)
 

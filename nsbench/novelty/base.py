@@ -39,7 +39,7 @@ class NoNovelty:
     def score(self, behaviors: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         return np.zeros(len(behaviors))
 
-    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:  # pragma: no mutate (nothing kept either way)
+    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:
         pass
 
     def update(self) -> None:

@@ -43,7 +43,7 @@ class KNNNovelty:
 
     def score(self, behaviors: np.ndarray, steps: np.ndarray | None = None) -> np.ndarray:
         q = np.asarray(behaviors, dtype=np.float64)
-        q = q.reshape(len(q), -1)  # pragma: no mutate (numpy reads any negative size as "the rest")
+        q = q.reshape(len(q), -1)
         if self.sequential:
             return self._score_sequentially(q)
         if self.zero_until_k and self.seen <= self.k:
@@ -64,11 +64,11 @@ class KNNNovelty:
         if len(data) == 0:
             return np.zeros(len(q))
         k = min(self.k, len(data))
-        q_sq = np.einsum("ij,ij->i", q, q)  # pragma: no mutate (einsum reads "IJ,IJ->I" alike)
+        q_sq = np.einsum("ij,ij->i", q, q)
         best = None  # the k smallest squared distances so far, per query
         for start in range(0, len(data), self.chunk_rows):
             chunk = data[start : start + self.chunk_rows]
-            c_sq = np.einsum("ij,ij->i", chunk, chunk)  # pragma: no mutate (as above)
+            c_sq = np.einsum("ij,ij->i", chunk, chunk)
             d2 = q_sq[:, None] + c_sq[None, :] - 2.0 * (q @ chunk.T)
             np.maximum(d2, 0.0, out=d2)  # rounding can leave a point's distance to itself below 0
             both = d2 if best is None else np.concatenate([best, d2], axis=1)
@@ -82,7 +82,7 @@ class KNNNovelty:
 
     def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:
         """The population's behaviours, then (centre=True) the centre's, the last row."""
-        rows = np.asarray(behaviors, dtype=np.float64).reshape(len(behaviors), -1)  # pragma: no mutate (the archive stores float64 rows)
+        rows = np.asarray(behaviors).reshape(len(behaviors), -1)  # the archive stores float64
         if self.sequential:  # in the order they were scored, then the centre
             # (for an even count of members the last row sorts last either way: mirrored_order(2k - 1) + [2k - 1]
             # is mirrored_order(2k))

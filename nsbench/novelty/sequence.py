@@ -68,7 +68,7 @@ class SeqAENovelty(TrainedScorerState):
         self.lengths, self.batch_size, self.lr = lengths, int(batch_size), float(lr)
         self.steps_per_generation = int(steps_per_generation)
         self.generator = torch.Generator().manual_seed(int(seed))
-        with torch.random.fork_rng(devices=[]):  # pragma: no mutate (None forks every CUDA device too: the model is made on the CPU alike)
+        with torch.random.fork_rng(devices=[]):
             torch.manual_seed(int(seed))
             self.model = SequenceAutoencoder(self.point_dim, int(hidden)).double()
         self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
@@ -95,8 +95,8 @@ class SeqAENovelty(TrainedScorerState):
         points = torch.as_tensor(self.real_points(len(x), steps))
         return self._error(x, points).numpy()
 
-    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:  # pragma: no mutate (centre unread: every row is archived, the centre's too)
-        rows = np.asarray(behaviors, dtype=np.float64).reshape(-1, self.dim)  # pragma: no mutate (-2 and no dtype alike: numpy reads a negative size as unknown, the buffer is float64)
+    def add(self, behaviors: np.ndarray, centre: bool = True, steps: np.ndarray | None = None) -> None:
+        rows = np.asarray(behaviors).reshape(-1, self.dim)  # the archive stores float64
         self.archive.add(np.column_stack([rows, self.real_points(len(rows), steps)]))
 
     def update(self) -> float | None:

@@ -95,6 +95,16 @@ def test_diff_ci_is_the_percentile_bootstrap_of_the_difference_of_means():
     assert d == 0.0 and np.isnan(lo) and np.isnan(hi)
 
 
+def test_both_bootstrap_intervals_are_at_the_module_s_confidence_level(monkeypatch):
+    """CONFIDENCE sets the level of every interval, not scipy's default (which is also 0.95)."""
+    rng = np.random.default_rng(10)
+    x, a, b = rng.normal(10.0, 3.0, 7), rng.normal(5.0, 2.0, 6), rng.normal(3.0, 1.0, 5)
+    monkeypatch.setattr(stats, "CONFIDENCE", 0.5)
+    assert stats.bootstrap_ci(x) == pytest.approx(_percentile_bootstrap([x], np.mean, level=50.0), abs=1e-12)
+    assert stats.diff_ci(a, b)[1:] == pytest.approx(
+        _percentile_bootstrap([a, b], lambda x, y: x.mean() - y.mean(), level=50.0), abs=1e-12)
+
+
 def test_band_is_the_seed_mean_with_a_bootstrap_over_seeds_per_column():
     v = np.random.default_rng(9).normal(0.0, 1.0, (5, 3))
     v[1, 2] = np.nan  # a seed missing a generation: left out of that column's mean
@@ -138,8 +148,13 @@ def test_welch_interval_against_scipy_and_its_edges():
     res = sp.ttest_ind(a, b, equal_var=False).confidence_interval(0.95)
     assert d == pytest.approx(a.mean() - b.mean()) and (lo, hi) == pytest.approx((res.low, res.high))
     assert stats.welch_diff_ci([2.0, 2.0], [1.0, 1.0]) == (1.0, 1.0, 1.0)  # no spread: a point
-    d, lo, hi = stats.welch_diff_ci([2.0], [1.0, 3.0])
-    assert d == 0.0 and np.isnan(lo) and np.isnan(hi)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # one seed in either arm: no interval, and no variance of one value computed
+        for one, two in (([2.0], [1.0, 3.0]), ([1.0, 3.0], [2.0])):
+            d, lo, hi = stats.welch_diff_ci(one, two)
+            assert d == 0.0 and np.isnan(lo) and np.isnan(hi)
 
 
 def test_loglog_slope_is_the_power_of_a_power_law():
@@ -226,11 +241,42 @@ def test_t_power_n_edges_no_spread_a_sure_effect_and_too_many_seeds():
     assert stats.t_power_n(0.3, 1.0, True, 0.05, most=n) == n and stats.t_power_n(0.3, 1.0, True, 0.05, most=n - 1) is None
 
 
+def test_the_t_search_stops_at_1000_seeds_as_the_report_says():
+    """The report's seeds_needed reads "->1000" past the search: an effect that needs 1,001 seeds
+    has no answer at the default bound, the exact test's search neither."""
+    from nsbench.analysis import verdicts
+
+    effect = 0.07865  # paired, unit variance: 1,001 seeds for 80% power at one-sided 5%
+    assert stats.t_power_n(effect, 1.0, True, 0.05, most=2000) == 1001
+    assert stats.t_power_n(effect, 1.0, True, 0.05) is None
+    z = np.array([-1.3, -0.4, 0.2, 0.6, 0.9])
+    d = (z - z.mean()) / z.std(ddof=1)  # per-seed differences of variance 1
+    assert verdicts.power_seeds(d, np.zeros(5), True, effect, 0.05)[0] is None
+    assert verdicts.power_seeds(d, np.zeros(5), True, effect, 0.05, most=2000)[0] == 1001  # a bound of the caller's
+
+
+def test_the_flip_tolerance_is_for_float_reordering_only():
+    """A flip whose sum is 1.5e-12 below the observed one (two seeds, 1 and 0.75e-12) is below it:
+    the 1e-12 tolerance (relative beyond 1) only absorbs the rounding of a reordered sum."""
+    d = np.array([1.0, 0.75e-12])
+    assert stats.sign_flip_p(d, "greater") == 1 / 4 and stats.sign_flip_p(-d, "less") == 1 / 4
+
+
 def test_permutation_p_of_an_empty_arm_is_nan_and_of_one_seed_is_exact():
     assert np.isnan(stats.permutation_p([], [1.0, 2.0], "greater"))
     assert np.isnan(stats.permutation_p([1.0, 2.0], [], "greater"))
     assert stats.permutation_p([3.0], [1.0, 2.0], "greater") == pytest.approx(1 / 3)  # 3 relabellings, the observed the largest
     assert stats.permutation_p([1.0, 2.0], [3.0], "less") == pytest.approx(1 / 3)
+
+
+def test_relabellings_are_enumerated_up_to_exactly_the_limit():
+    """C(na + nb, na) = EXACT_RELABELLINGS is still exact: one seed against 19,999 has 20,000
+    relabellings, and the observed, the 3rd largest of them, gives p = 3/20,000 exactly."""
+    assert stats.EXACT_RELABELLINGS == 20_000
+    assert stats.relabelling_is_exact(1, 19_999) and not stats.relabelling_is_exact(1, 20_000)
+    assert stats.relabelling_is_exact(8, 8) and not stats.relabelling_is_exact(9, 9)  # 12,870 and 48,620
+    b = np.arange(19_999, dtype=np.float64)
+    assert stats.permutation_p([19_996.5], b, "greater") == 3 / 20_000  # 19,998, 19,997 and itself
 
 
 def test_the_sampled_permutation_p_is_the_same_on_every_call():
@@ -248,3 +294,25 @@ def test_the_observed_flip_counts_however_its_sum_rounds():
     assert (stats._signs(9) @ d)[0] < d.sum()
     assert stats.sign_flip_p(d, "greater") == 1 / 2**9
     assert stats.sign_flip_p(-d, "less") == 1 / 2**9
+
+
+def test_float32_and_integer_scores_give_what_their_float64_values_give():
+    """Every statistic that takes scores works on their float64 values (stats.float64): float32
+    metrics or integer returns must not run the arithmetic in their own precision."""
+    from nsbench.analysis import verdicts
+
+    a32 = np.array([0.1, 0.7, 1.3, 2.9, 0.35], dtype=np.float32)
+    b32 = np.array([0.3, 0.2, 1.1, 2.2, 0.15], dtype=np.float32)
+    a64, b64 = a32.astype(np.float64), b32.astype(np.float64)
+    d32 = (a32 - b32).astype(np.float32)  # per-seed differences as a float32 column holds them
+    d64 = d32.astype(np.float64)
+    for f, args32, args64 in (
+            (stats.diff_ci, (a32, b32), (a64, b64)),
+            (stats.welch_diff_ci, (a32, b32), (a64, b64)),
+            (stats.paired_t_ci, (d32,), (d64,)),
+            (lambda d: stats.sign_flip_p(d, "greater"), (d32,), (d64,)),
+            (lambda a, b: stats.permutation_p(a, b, "greater"), (a32, b32), (a64, b64)),
+            (lambda a, b: verdicts.power_seeds(a, b, True, 0.2, 0.05), (a32, b32), (a64, b64))):
+        assert f(*args32) == f(*args64), f
+    assert stats.float64(np.array([1, 2]), [3])[0].dtype == np.float64
+    assert stats.diff_ci(np.array([1, 2, 3]), np.array([0, 1, 1])) == stats.diff_ci([1.0, 2.0, 3.0], [0.0, 1.0, 1.0])

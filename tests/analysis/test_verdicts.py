@@ -438,6 +438,8 @@ def test_the_exact_power_search_starts_where_told_and_stops_at_most():
     assert verdicts.exact_power_n(50.0, 1.0, True, 0.05, 0.8, start=5, most=5) == 5  # the floor, at once
     assert verdicts.exact_power_n(50.0, 1.0, True, 0.05, 0.8, start=4, most=10) == 5  # 4 seeds cannot reach 5%
     assert verdicts.exact_power_n(50.0, 1.0, False, 0.05, 0.8, start=2, most=10) == 3  # 1/C(6, 3) = 5%
+    # beyond C(16, 8) relabellings each simulated test samples them (500 per test): 9 seeds per arm
+    assert verdicts.exact_power_n(50.0, 1.0, False, 0.05, 0.8, start=9, most=9) == 9
 
 
 def test_holm_reads_a_missing_p_as_nan_and_caps_at_one():

@@ -123,3 +123,34 @@ def test_a_reset_of_more_members_than_the_batch_holds_grows_it():
     actions = np.random.default_rng(0).uniform(-1, 1, size=(5, 3))
     for a, b in zip(grown.step(np.arange(5), actions), made.step(np.arange(5), actions)):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_batch_steps_on_one_thread_and_passes_no_index_list_while_every_member_runs():
+    """Speed, not numbers (an index list of every row gives the same rows): a worker's batch is
+    single-threaded, the worker processes being the parallelism, and resets and steps of every row
+    pass None, the batch's path without an index list; a subset passes its own indices."""
+    import mujoco
+
+    env = MuJoCoVecEnv(spec("Hopper-v5"), 3)
+    assert env.batch.nthread == 1
+    calls, real = [], env.batch
+
+    class Spy:
+        def __getattr__(self, name):
+            attr = getattr(real, name)
+            if name not in ("reset", "forward", "step"):
+                return attr
+
+            def call(*args, **kwargs):
+                calls.append((name, [None if a is None else np.asarray(a).tolist() for a in args], kwargs))
+                return attr(*args, **kwargs)
+            return call
+
+    env.batch = Spy()
+    env.reset([1, 2, 3])
+    env.step(np.arange(3), np.zeros((3, 3)))
+    env.step(np.array([0, 2]), np.zeros((2, 3)))
+    env.reset([4, 5])
+    none, steps = {"stage": mujoco.mjtStage.mjSTAGE_NONE}, {"nstep": env.frame_skip}
+    assert calls == [("reset", [None], none), ("forward", [None], {}), ("step", [None], steps),
+                     ("step", [[0, 2]], steps), ("reset", [[0, 1]], none), ("forward", [[0, 1]], {})]

@@ -165,13 +165,18 @@ def test_sequential_archiving_puts_plus_eps_members_first_then_the_rest_in_two_d
 
 def test_many_queries_score_the_mean_of_exactly_their_k_nearest():
     """A thousand queries against a full archive, vectorised against one at a time: partition's
-    kth must be k - 1 (numpy's selection leaves the kth's neighbour beside it in most rows, not all)."""
+    kth must be k - 1. With k - 2, numpy's selection leaves the kth's neighbour beside it in most
+    rows or in all, by CPU (an AVX-512 one got all 1,000 right at k = 10); at k = 1 it would take
+    any element (kth -1 only moves the largest to the end), on every CPU."""
     rng = np.random.default_rng(1)
     archive, q = rng.normal(size=(1000, 73)), rng.normal(size=(1000, 73))
     knn = KNNNovelty(dim=73, k=10, archive_size=1000, metric="sqeuclidean")
     knn.add(archive)
     want = np.array([np.sort(((archive - row) ** 2).sum(axis=1))[:10].mean() for row in q])
     np.testing.assert_allclose(knn.score(q), want, rtol=1e-9)
+    nearest = KNNNovelty(dim=73, k=1, archive_size=1000, metric="sqeuclidean")
+    nearest.add(archive)
+    np.testing.assert_allclose(nearest.score(q), [((archive - row) ** 2).sum(axis=1).min() for row in q], rtol=1e-9)
 
 
 def test_an_unpaired_last_member_stays_in_the_plus_block_without_the_centre():
