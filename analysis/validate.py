@@ -2,7 +2,9 @@
 50-generation trailing mean of the centre's return (the score the authors logged) of nsbench's `variant=paper` runs, its `variant=authors` runs, and the authors'
 own logged runs of the matching configuration (analysis/reference/validation.csv.gz), each as
 the mean over runs with the min-max band, against the authors' iteration (the updates the logged
-centre has had: results.updates_done). The table gives them at the checkpoint iterations.
+centre has had: results.updates_done). The table gives them at the checkpoint iterations, with
+each source's runs, whether the mean lies in the logged runs' range, the ratio of means and a rank
+test against the logged runs.
 """
 
 from __future__ import annotations
@@ -82,14 +84,15 @@ def make(metrics, reference=None):
                 at = int(hit[0])
                 rows.append({"env": task, "method": method, "source": source, "iteration": c,
                              "n_runs": len(runs), "mean": runs[:, at].mean(),
-                             "min": runs[:, at].min(), "max": runs[:, at].max()})
+                             "min": runs[:, at].min(), "max": runs[:, at].max(),
+                             "runs": ";".join(f"{v:.1f}" for v in np.sort(runs[:, at]))})
         ax.set_title(f"{TASK_LABEL.get(task, task)}, {METHOD_LABEL.get(method, method)}")
         ax.set_xlabel("the authors' iteration: ES updates of the logged centre")
         ax.set_ylabel("return, 50-generation trailing mean")
         ax.legend(fontsize=7)
     fig.suptitle("Does nsbench reproduce the reference code? Mean over runs, band: min-max over runs", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.97))
-    return fig, inside_logs_range(pd.DataFrame(rows))
+    return fig, rank_test(inside_logs_range(pd.DataFrame(rows)))
 
 
 def inside_logs_range(table: pd.DataFrame) -> pd.DataFrame:
@@ -107,3 +110,27 @@ def inside_logs_range(table: pd.DataFrame) -> pd.DataFrame:
             lo, hi = logs.loc[key, "min"], logs.loc[key, "max"]
             flags.append("yes" if lo <= mean <= hi else "no")
     return table.assign(in_logs_range=flags)
+
+
+def rank_test(table: pd.DataFrame) -> pd.DataFrame:
+    """Each nsbench row with `ratio_to_logs` (its mean over the logged runs' mean) and `mw_p`, the
+    two-sided Mann-Whitney U test of its runs against the logged runs at the same task, method and
+    iteration (scipy's choice of exact or normal; uncorrected: one test per cell, read as a guide).
+    `runs` holds each source's values, sorted, so every number of the README's text can be checked."""
+    from scipy.stats import mannwhitneyu
+
+    if table.empty:
+        return table.assign(ratio_to_logs=pd.Series(dtype=float), mw_p=pd.Series(dtype=float))
+    values = {k: np.array([float(v) for v in r.split(";")]) for k, r in
+              zip(zip(table["env"], table["method"], table["iteration"], table["source"]), table["runs"])}
+    ratios, ps = [], []
+    for key in zip(table["env"], table["method"], table["iteration"], table["source"]):
+        logs = values.get((*key[:3], "logs"))
+        if key[3] == "logs" or logs is None:
+            ratios.append(np.nan)
+            ps.append(np.nan)
+            continue
+        ours = values[key]
+        ratios.append(ours.mean() / logs.mean())
+        ps.append(mannwhitneyu(ours, logs, alternative="two-sided").pvalue if len(ours) > 1 else np.nan)
+    return table.assign(ratio_to_logs=np.round(ratios, 3), mw_p=np.round(ps, 4))

@@ -96,6 +96,11 @@ def test_validation_figure_puts_both_variants_beside_the_authors_logs():
     # each nsbench row says whether its mean is inside the logged runs' range: 10.5 and 30.5 are not
     assert (at100.loc["paper", "in_logs_range"], at100.loc["authors", "in_logs_range"]) == ("no", "no")
     assert at100.loc["logs", "in_logs_range"] == ""
+    # the runs behind each row, and a rank test against the logged runs: 2 runs below all 3 of
+    # theirs is the most extreme of C(5, 2) = 10 orderings, two-sided p = 2/10
+    assert at100.loc["authors", "runs"] == "30.0;31.0" and at100.loc["logs", "runs"] == "50.0;51.0;52.0"
+    assert at100.loc["authors", "ratio_to_logs"] == pytest.approx(30.5 / 51.0, abs=1e-3)
+    assert at100.loc["authors", "mw_p"] == pytest.approx(0.2) and np.isnan(at100.loc["logs", "mw_p"])
     inside = validate.inside_logs_range(pd.DataFrame([
         {"env": "t", "method": "es", "iteration": 1, "source": s, "mean": m, "min": lo, "max": hi}
         for s, m, lo, hi in (("logs", 5.0, 4.0, 6.0), ("paper", 4.0, 0.0, 9.0), ("authors", 6.5, 6.0, 7.0))]))
