@@ -160,7 +160,8 @@ def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: 
             signs = stats._signs(n)
             d = rng.normal(abs(effect), sd, size=(sims, n))
             perm = d @ signs.T                                   # (sims, 2^n)
-            bound = d.sum(axis=1, keepdims=True) - 1e-12              # the observed sum, less float reordering
+            observed = d.sum(axis=1, keepdims=True)
+            bound = observed - 1e-12 * np.maximum(1.0, np.abs(observed))  # less float reordering, as stats._tail
             hits = perm >= bound
             p = hits.mean(axis=1)
         else:

@@ -228,7 +228,8 @@ def test_near_the_exact_tests_floor_the_recommended_seeds_still_have_80_percent_
         rng = np.random.default_rng(99)
         x = rng.normal(effect, sd, size=(sims, k))
         perm = x @ stats._signs(k).T
-        return ((perm >= x.sum(axis=1, keepdims=True) - 1e-12).mean(axis=1) <= alpha).mean()
+        obs = x.sum(axis=1, keepdims=True)
+        return ((perm >= obs - 1e-12 * np.maximum(1.0, np.abs(obs))).mean(axis=1) <= alpha).mean()
 
     assert power(n) >= 0.75 and power(n - 1) < 0.8
 
@@ -602,7 +603,7 @@ def test_exact_power_n_is_the_first_n_whose_seeded_sign_flip_tests_reach_the_pow
         for n in range(start, 17):
             d = np.random.default_rng(n).normal(effect, np.sqrt(var), size=(300, n))
             flips = np.array(list(itertools.product((1.0, -1.0), repeat=n)))
-            p = np.array([np.mean(flips @ row >= row.sum() - 1e-12) for row in d])
+            p = np.array([np.mean(flips @ row >= row.sum() - 1e-12 * max(1.0, abs(row.sum()))) for row in d])
             if np.mean(p <= 0.05) >= 0.8:
                 return n
         return 17
