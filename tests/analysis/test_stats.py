@@ -260,6 +260,11 @@ def test_the_flip_tolerance_is_for_float_reordering_only():
     the 1e-12 tolerance (relative beyond 1) only absorbs the rounding of a reordered sum."""
     d = np.array([1.0, 0.75e-12])
     assert stats.sign_flip_p(d, "greater") == 1 / 4 and stats.sign_flip_p(-d, "less") == 1 / 4
+    # a flip 0.8e-12 below is within it, exactly and sampled (a flipped sign of -2 would put it 1.2e-12 below)
+    assert stats.sign_flip_p([1.0, 0.4e-12], "greater") == 1 / 2
+    assert stats.sign_flip_p(np.r_[1.0, np.zeros(16), 0.4e-12], "greater") > 0.45
+    # a statistic exactly tol from the observed one counts (5e-13 and its flip are 1e-12 apart)
+    assert stats.sign_flip_p([5e-13], "greater") == 1.0 and stats.sign_flip_p([-5e-13], "less") == 1.0
 
 
 def test_permutation_p_of_an_empty_arm_is_nan_and_of_one_seed_is_exact():

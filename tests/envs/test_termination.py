@@ -198,3 +198,13 @@ def test_each_kernels_outcome_computes_with_the_array_module_it_is_given(gym_id)
         np.testing.assert_array_equal(a, b)
     assert spy.used >= {"Hopper-v5": {"sum", "square", "concatenate", "all"},  # its health rule reads xp too
                         "InvertedDoublePendulum-v5": {"where"}, "HalfCheetah-v5": {"sum", "square"}}[gym_id]
+
+
+def test_the_maze_kernel_hands_its_array_module_to_the_outcome():
+    """backend=mjx steps the maze with jax.numpy inside jit: the kernel must pass its xp on,
+    or the reward would be computed by numpy on traced arrays (here: un-jitted, a numpy result)."""
+    jax = pytest.importorskip("jax")
+    jnp = jax.numpy
+    q = jnp.array([[0.0, 0.0], [1.0, 1.0]])
+    reward, reached = KERNELS["NSBenchPointMaze-v0"]().outcome(q, q, None, None, None, 0.01, None, xp=jnp)
+    assert isinstance(reward, jax.Array) and isinstance(reached, jax.Array)

@@ -357,3 +357,10 @@ def test_an_unpaired_last_member_stays_in_the_plus_block(centre):
     nov = AENovelty(2, hidden=(2,), archive_size=20, archive_order="mirrored")
     nov.add(generation, centre=centre)
     assert nov.archive.ordered()[:, 0].tolist() == [0, 4, 8, 2, 6] + ([10] if centre else [])
+
+
+def test_a_checkpoint_records_the_configured_learning_rate():
+    """The AE's own optimiser only holds the Adam state (update_many steps a stacked one at lr),
+    but what a checkpoint saves of it says the lr the run was configured with."""
+    state = AENovelty(3, lr=0.05, seed=0).state_dict()
+    assert state["optimizer"]["param_groups"][0]["lr"] == 0.05
