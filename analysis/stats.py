@@ -107,11 +107,17 @@ def paired_t_ci(d, confidence: float = CONFIDENCE) -> tuple[float, float, float]
     return mean, float(mean - half), float(mean + half)
 
 
+def tolerance(observed):
+    """How far below (above) the observed statistic a relabelling's still ties with it: float sums
+    of the same values in another order differ by rounding (tested:
+    test_the_observed_flip_counts_however_its_sum_rounds). 1e-12, relative beyond 1."""
+    return 1e-12 * np.maximum(1.0, np.abs(observed))
+
+
 def _tail(perm: np.ndarray, observed: float, alternative: str, exact: bool) -> float:
     if alternative not in ("greater", "less"):
         raise ValueError(f"alternative={alternative!r}: allowed are greater, less")
-    # float sums of the same values in another order (tested: test_the_observed_flip_counts_however_its_sum_rounds)
-    tol = 1e-12 * max(1.0, abs(observed))
+    tol = tolerance(observed)
     if alternative == "greater":
         hits = np.count_nonzero(perm >= observed - tol)
     else:

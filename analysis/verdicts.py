@@ -161,8 +161,7 @@ def exact_power_n(effect: float, var: float, paired: bool, alpha: float, power: 
             d = rng.normal(abs(effect), sd, size=(sims, n))
             perm = d @ signs.T                                   # (sims, 2^n)
             observed = d.sum(axis=1, keepdims=True)
-            bound = observed - 1e-12 * np.maximum(1.0, np.abs(observed))  # less float reordering, as stats._tail
-            hits = perm >= bound
+            hits = perm >= observed - stats.tolerance(observed)  # the observed flip counts, as in stats._tail
             p = hits.mean(axis=1)
         else:
             p = np.array([stats.permutation_p(rng.normal(abs(effect), sd, n), rng.normal(0.0, sd, n), "greater",
