@@ -148,5 +148,12 @@ mutation: $(BIN)/.mutation-installed  ## mutation score of the core modules and 
 	$(BIN)/mutmut run --max-children $(MUTATION_JOBS) > $(RESULTS)/mutation.log 2>&1 || (tail -20 $(RESULTS)/mutation.log; exit 1)
 	$(PYTHON) -m tests.mutation.score
 
-bench-gpu: $(BIN)/.installed    ## backend=mjx at fleets of 1, 10, 100 runs and the paper-budget projection
-	$(PYTHON) -m nsbench.bench --parts mjx --out $(RESULTS)/bench $(ARGS)
+# bench-gpu: backend=mjx at the fleets the sweeps form (1, 20, 60 runs) and the paper-budget projection.
+# Offline on a GPU machine without a .venv: from the carried wheels/ (scripts/gpu_check.sh download)
+# into the machine's own Python (GPU_PYTHON) beside its JAX and torch; else in .venv as everything else.
+GPU_PYTHON ?= python3
+WHEELS ?= wheels
+bench-gpu:                       ## backend=mjx at fleets of 1, 20, 60 runs and the paper-budget projection
+	@if [ ! -x $(PYTHON) ] && [ -d $(WHEELS) ]; then \
+	  PYTHON=$(GPU_PYTHON) WHEELS=$(WHEELS) scripts/gpu_check.sh bench $(RESULTS)/bench $(ARGS); \
+	else $(MAKE) --no-print-directory $(BIN)/.installed && $(PYTHON) -m nsbench.bench --parts mjx --out $(RESULTS)/bench $(ARGS); fi

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -26,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from nsbench import build
-from nsbench.config import complete, upgrade, validate
+from nsbench.config import ConfigError, complete, upgrade, validate
 from nsbench.lock import RunLock, RunLocked
 from nsbench.novelty.together import step_together
 from nsbench.runner import RunSession, completed
@@ -69,17 +70,42 @@ def prepare(jobs: list[FleetJob]) -> list[FleetJob]:
     return jobs
 
 
-def run_fleet(jobs: list[FleetJob], on_done=None, timings: list | None = None) -> list[FleetJob]:
+def fleet_threads(jobs: list[FleetJob], threads: int | None = None) -> int:
+    """Torch threads for this process's stacked novelty step (scoring and AE training of every
+    run at once). None (the default): the CPUs this process may run on when every run's physics
+    is on the JAX device (backend=mjx: the host's cores are otherwise idle), else 1, because on
+    the CPU backends the evaluation workers hold the cores and one thread keeps every fleet run
+    equal to the same run alone, bit for bit. Evaluation workers stay at one thread either way."""
+    if threads is not None:
+        if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+            raise ConfigError(f"hydra.launcher.threads={threads!r}: allowed: a whole number >= 1, or null "
+                              "(the cores on backend=mjx, else 1)")
+        return threads
+    if jobs and all(job.cfg.get("backend") == "mjx" for job in jobs):
+        return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return 1
+
+
+def run_fleet(jobs: list[FleetJob], on_done=None, timings: list | None = None,
+              threads: int | None = None) -> list[FleetJob]:
     """Run every job (skip the complete ones, resume the checkpointed ones); on_done(job) as each
     one ends. A run that fails is marked failed in its folder and the others go on; a signal
     stops every run after the generation in progress, each with its checkpoint written.
     timings: gets (runs, seconds of the fleet generation, seconds of its evaluator call) per
-    fleet generation (the bench's share outside the physics)."""
+    fleet generation (the bench's share outside the physics). threads: fleet_threads."""
+    import torch
+
     groups: dict[str, list[FleetJob]] = {}
+    n = fleet_threads(jobs, threads)
     for job in prepare(jobs):
         groups.setdefault(evaluator_key(job.cfg), []).append(job)
-    for group in groups.values():
-        _run_group(group, on_done or (lambda job: None), timings)
+    before = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        for group in groups.values():
+            _run_group(group, on_done or (lambda job: None), timings)
+    finally:
+        torch.set_num_threads(before)
     return jobs
 
 

@@ -100,13 +100,63 @@ def test_a_bad_grid_point_stops_the_fleet_before_anything_runs(tmp_path):
     assert not (tmp_path / "good").exists()
 
 
+# A fleet against the same runs alone, by JAX backend. On JAX's CPU backend: bit for bit (measured).
+# On a GPU, XLA promises no equality across batch shapes (a fleet's batch of worlds is not a lone
+# run's), so float32 sums may round differently: returns within 1e-5 relative (float32's 1.2e-7
+# over episodes of up to 1000 rewards), every other column exact. A gap beyond that is a real
+# difference: a member's episode read from another run's row.
+FLEET_TOLERANCE = {"cpu": dict(check_exact=True), "gpu": dict(check_exact=False, rtol=1e-5, atol=0.0)}
+
+
+def fleet_tolerance(backend: str) -> dict:
+    return FLEET_TOLERANCE["cpu" if backend == "cpu" else "gpu"]
+
+
 def test_on_mjx_a_run_in_a_fleet_matches_the_same_run_alone_on_mjx(tmp_path):
     pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
+    import jax
+
     cfgs = [_config("env=inverted_pendulum", "backend=mjx", f"method={m}", f"seed={s}")
             for s, m in enumerate(["es", "nsr_knn"])]
     for i, cfg in enumerate(cfgs):
         runner.run(cfg, tmp_path / f"alone{i}")
     run_fleet([FleetJob(cfg, tmp_path / f"fleet{i}") for i, cfg in enumerate(cfgs)])
+    tolerance = fleet_tolerance(jax.default_backend())  # which of the two applies: JAX's backend here
     for i in range(len(cfgs)):
         a, b = _metrics(tmp_path / f"alone{i}"), _metrics(tmp_path / f"fleet{i}")
-        pd.testing.assert_frame_equal(b, a, check_exact=True)
+        pd.testing.assert_frame_equal(b, a, **tolerance)
+
+
+def test_the_tolerance_is_exact_on_the_cpu_and_relative_on_a_gpu():
+    assert fleet_tolerance("cpu") == {"check_exact": True}
+    for backend in ("gpu", "cuda", "rocm"):
+        assert fleet_tolerance(backend) == {"check_exact": False, "rtol": 1e-5, "atol": 0.0}
+
+
+def test_the_fleets_novelty_threads_one_on_the_cpu_backends_the_cores_on_mjx_or_as_set(monkeypatch):
+    from nsbench.config import ConfigError
+    from nsbench.fleet import fleet_threads
+
+    monkeypatch.setattr("os.sched_getaffinity", lambda pid: {0, 1, 2, 3, 4, 5}, raising=False)
+    cpu = [FleetJob(_config("env=inverted_pendulum"), None), FleetJob(_config("env=hopper"), None)]
+    mjx = [FleetJob(dict(_config("env=hopper"), backend="mjx"), None) for _ in range(2)]
+    assert fleet_threads(cpu) == 1
+    assert fleet_threads(mjx) == 6
+    assert fleet_threads(mjx[:1] + cpu[:1]) == 1  # a CPU physics run in the fleet: its workers hold the cores
+    assert fleet_threads(cpu, 3) == 3 and fleet_threads(mjx, 1) == 1
+    for bad in (0, -2, 2.5, "4", True):
+        with pytest.raises(ConfigError, match=rf"hydra.launcher.threads={bad!r}: allowed: a whole number >= 1"):
+            fleet_threads(cpu, bad)
+
+
+def test_the_fleet_steps_with_its_threads_and_gives_the_process_its_own_back(tmp_path, monkeypatch):
+    import torch
+
+    import nsbench.fleet as fleet
+
+    seen, before = [], torch.get_num_threads()
+    monkeypatch.setattr(fleet, "_run_group", lambda group, on_done, timings: seen.append(torch.get_num_threads()))
+    run_fleet([FleetJob(_config("env=inverted_pendulum"), tmp_path / "a")], threads=before + 1)
+    assert seen == [before + 1] and torch.get_num_threads() == before
+    run_fleet([FleetJob(_config("env=inverted_pendulum"), tmp_path / "b")])
+    assert seen[-1] == 1 and torch.get_num_threads() == before

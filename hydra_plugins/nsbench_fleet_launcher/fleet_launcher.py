@@ -12,7 +12,7 @@ import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Optional, Sequence
 
 from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
@@ -27,6 +27,9 @@ log = logging.getLogger("nsbench")
 @dataclass
 class FleetLauncherConf:
     _target_: str = "hydra_plugins.nsbench_fleet_launcher.fleet_launcher.FleetLauncher"
+    # torch threads of the stacked novelty step (nsbench.fleet.fleet_threads): null = the cores
+    # on backend=mjx, else 1; e.g. hydra.launcher.threads=16
+    threads: Optional[int] = None
 
 
 ConfigStore.instance().store(group="hydra/launcher", name="nsbench_fleet", node=FleetLauncherConf,
@@ -34,6 +37,9 @@ ConfigStore.instance().store(group="hydra/launcher", name="nsbench_fleet", node=
 
 
 class FleetLauncher(Launcher):
+    def __init__(self, threads: Optional[int] = None) -> None:
+        self.threads = threads
+
     def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig) -> None:
         self.config, self.hydra_context, self.task_function = config, hydra_context, task_function
 
@@ -91,7 +97,7 @@ class FleetLauncher(Launcher):
             self.hydra_context.callbacks.on_job_end(config=config, job_return=ret)
 
         try:
-            run_fleet(jobs, on_done=done)
+            run_fleet(jobs, on_done=done, threads=self.threads)
         except ConfigError as exc:
             print(f"nsbench: error: {exc}", file=sys.stderr)
             sys.exit(2)

@@ -126,29 +126,39 @@ def run_mjx(args) -> list[dict]:
 
     info = device_info()
     on_cpu = info["jax_backend"] == "cpu"
-    fleets = [int(k) for k in (args.fleets or ("1,2" if on_cpu else "1,10,100")).split(",")]
+    fleets = [int(k) for k in args.fleets.split(",")] if args.fleets else ([1, 2] if on_cpu else list(mjx.GPU_FLEETS))
     horizon = args.horizon or (100 if on_cpu else 1000)
     print(f"\n# backend=mjx on {info['device']} (JAX {info['jax']}, {info['jax_backend']}): n={mjx.POPULATION}, "
           f"{horizon}-step episodes, k runs = k x {mjx.POPULATION + 1} worlds, median of {args.repeats}"
           + ("; JAX on the CPU: sizes for a 2-core machine, nothing here measures a GPU" if on_cpu else ""))
     print(f"{'task':<14}{'runs':>6}{'worlds':>8}{'s/gen':>9}{'member steps/s':>16}{'compile':>9}{'peak dev MiB':>14}")
-    rows = []
+    rows, lines = [], Path(args.out) / "mjx.jsonl"  # each row the moment it is measured (a bench cut off keeps them)
+    lines.parent.mkdir(parents=True, exist_ok=True)
+    lines.write_text("")
+
+    def keep(row):
+        with open(lines, "a") as f:
+            f.write(json.dumps(row, default=str) + "\n")
+
     for name in args.tasks.split(","):
-        for r in mjx.bench_worlds(name, *TASKS[name], fleets, horizon, args.repeats):
+        for k in fleets:
+            r = mjx.bench_worlds(name, *TASKS[name], [k], horizon, args.repeats)[0]
             r.update(info)
+            keep(r)
             peak = "-" if r["peak_device_mib"] is None else f"{r['peak_device_mib']:.0f}"
             print(f"{name:<14}{r['runs']:>6}{r['worlds']:>8}{r['s_per_gen']:>8.2f}s{r['member_steps_per_s']:>16,.0f}"
                   f"{r['compile_s']:>8.0f}s{peak:>14}")
             rows.append(r)
-    share = mjx.fleet_share("hopper", fleets[-1], horizon, fixed_length=True)
+    share = mjx.fleet_share("hopper", fleets[-1], horizon, fixed_length=True)  # on a GPU: Fig 5's 60-run fleet
+    keep({"fleet_share": share})
     print(f"# a real fleet of {share['runs']} Hopper NSR-AE runs: {share['fleet_generation_s']:.2f}s per generation, "
           f"{100 * share['outside_physics_share']:.1f}% outside the physics (ES, novelty, AE, logging; target <= 20%)")
     proj = mjx.project(rows, share["outside_physics_share"])
     hours = {k: "n/a (needs --tasks with hopper and half_cheetah)" if v is None else f"{v:.1f} h"
              for k, v in proj.items()}
     print(f"# projected at the paper's budget on this device: make fig5 {hours['fig5_paper_h']}, Figs 1-2 "
-          f"{hours['figs1_2_paper_h']} (1000-step episodes throughout: an upper bound; the pendulums at "
-          "Hopper's cost)")
+          f"{hours['figs1_2_paper_h']} (1000-step episodes throughout: an upper bound; the pendulums and "
+          "Walker2d at Hopper's cost, for Walker2d an estimate)")
     summary = {"fleet_share": share, "projection_h": proj, **info}
     for r in rows + [summary]:
         print(json.dumps(r))
@@ -161,7 +171,8 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--tasks", default="half_cheetah,hopper")
     ap.add_argument("--parts", default=",".join(DEFAULT_PARTS), help=f"comma-separated subset of: {', '.join(PARTS)}")
-    ap.add_argument("--fleets", help="mjx: runs per fleet, e.g. 1,10,100 (default; 1,2 on JAX's CPU backend)")
+    ap.add_argument("--fleets", help="mjx: runs per fleet, e.g. 1,20,60 (default: one run and Fig 5's fleets; "
+                    "1,2 on JAX's CPU backend)")
     ap.add_argument("--horizon", type=int, help="mjx: episode steps (default 1000; 100 on JAX's CPU backend)")
     ap.add_argument("--novelty-sizes", default="1000,10000,100000,1000000")
     ap.add_argument("--novelty-fleet", type=int, default=100, help="runs in the fleet novelty part")

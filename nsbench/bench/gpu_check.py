@@ -2,6 +2,7 @@
 one (OUT/gpu_check.jsonl), so a step cut off by its time limit still leaves every earlier line:
 
   python -m nsbench.bench.gpu_check versions OUT   one world, one jitted MJX step: a mismatch fails here
+  python -m nsbench.bench.gpu_check imports OUT    every module the later steps import, nothing run
   python -m nsbench.bench.gpu_check worlds OUT     Hopper and HalfCheetah at fleet sizes, 1000-step episodes
   python -m nsbench.bench.gpu_check fleet OUT      a real launcher=fleet backend=mjx fleet (Fig 5's 60 Hopper runs)
 
@@ -10,6 +11,7 @@ GPU_CHECK_TINY=1 picks sizes a 2-core CPU runs in seconds (the rehearsal in the 
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import sys
@@ -20,6 +22,9 @@ TINY = os.environ.get("GPU_CHECK_TINY") == "1"
 WORLDS = (1,) if TINY else (1, 10, 100, 1020)       # 1020 worlds: a 20-run fleet (Fig 5's seq_length fleets)
 HORIZON = 20 if TINY else 1000
 FLEET_RUNS, FLEET_GENERATIONS = (2, 2) if TINY else (60, 3)
+# what steps b-d import (the parity tests, the bench, a fleet of backend=mjx runs)
+STEP_MODULES = ("pytest", "hypothesis", "tests.envs.test_mjx", "nsbench.bench.mjx", "nsbench.bench.__main__",
+                "nsbench.fleet", "nsbench.envs.eval_mjx")
 PACKAGES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "gymnasium", "hydra-core", "numpy", "torch")
 
 
@@ -60,6 +65,33 @@ def versions(out: Path) -> None:
         sys.exit(3)
 
 
+def imports(out: Path) -> None:
+    """Every module the later steps import, and a backend=mjx NSR-AE run's evaluator and trainer
+    built (which import the rest), before minutes go to compiling: a package that neither the
+    carried wheels nor the machine has fails here, in one line that names it."""
+    record = {"step": "imports", "modules": list(STEP_MODULES)}
+    try:
+        for name in STEP_MODULES:
+            importlib.import_module(name)
+        from nsbench import build
+        from nsbench.config import complete
+        from nsbench.config.store import compose_config
+
+        cfg = complete(compose_config(["env=hopper", "method=nsr_ae", "budget=paper", "backend=mjx", "rerun=off",
+                                       "quiet=true", "plot=false"]))
+        evaluator = build.make_evaluator(cfg)
+        build.make_trainer(cfg, evaluator)
+        evaluator.close()
+        record["ok"] = True
+    except ImportError as exc:
+        record.update(ok=False, missing=exc.name, error=f"{type(exc).__name__}: {exc}")
+    emit(out, record)
+    if not record["ok"]:
+        print(f"gpu_check: imports: {record['error']} (neither scripts/gpu_wheels.txt nor the machine has it)",
+              file=sys.stderr)
+        sys.exit(3)
+
+
 def worlds(out: Path) -> None:
     """Member control-steps per second of one generation's episodes, compile apart, per size."""
     from nsbench.bench import mjx
@@ -81,7 +113,7 @@ def fleet(out: Path) -> None:
     emit(out, {"step": "fleet", **share, "member_steps_per_s": steps / share["fleet_generation_s"]})
 
 
-STEPS = {"versions": versions, "worlds": worlds, "fleet": fleet}
+STEPS = {"versions": versions, "imports": imports, "worlds": worlds, "fleet": fleet}
 
 
 def main(argv=None) -> None:

@@ -18,9 +18,13 @@ from nsbench.bench.timing import tree_rss_mib
 POPULATION = 50
 # the paper-budget sweeps a fleet would run: (task, runs per fleet, fleets, generations)
 FIG5 = [("hopper", 20, 3, 3000), ("hopper", 60, 1, 3000)]  # seq_length: one fleet per L; archive_size: one
+# the methods sweep at budget=paper: the four tasks of the paper and budget.extra_envs (Walker2d)
 FIGS12 = [("inverted_pendulum", 25, 1, 1000), ("inverted_double_pendulum", 25, 1, 2000),
-          ("half_cheetah", 25, 1, 2000), ("hopper", 25, 1, 3000)]
-COSTLIEST = {"inverted_pendulum": "hopper", "inverted_double_pendulum": "hopper"}  # not measured: an upper bound
+          ("half_cheetah", 25, 1, 2000), ("hopper", 25, 1, 3000), ("walker2d", 25, 1, 2000)]
+# tasks the bench does not time, costed as Hopper: an upper bound for the pendulums (fewer bodies);
+# for Walker2d (one more leg than Hopper) an estimate, said so where it is printed
+COSTLIEST = {"inverted_pendulum": "hopper", "inverted_double_pendulum": "hopper", "walker2d": "hopper"}
+GPU_FLEETS = (1, 20, 60)  # runs per fleet: one run, and the fleets Fig 5's sweeps form (1,020 and 3,060 worlds)
 
 
 def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int, repeats: int,

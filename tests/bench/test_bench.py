@@ -78,7 +78,7 @@ def test_mjx_projection_adds_up_the_paper_sweeps_from_seconds_per_generation():
             for t in ("hopper", "half_cheetah") for k in (1, 10)]
     proj = mjx.project(rows, share=0.5)
     fig5 = (3 * 3000 * 20 * 51 + 3000 * 60 * 51) * per_world / 0.5 / 3600  # 60 runs: past the measured 10
-    figs12 = (1000 + 2000 + 2000 + 3000) * 25 * 51 * per_world / 0.5 / 3600
+    figs12 = (1000 + 2000 + 2000 + 3000 + 2000) * 25 * 51 * per_world / 0.5 / 3600  # Walker2d too
     assert proj["fig5_paper_h"] == pytest.approx(fig5)
     assert proj["figs1_2_paper_h"] == pytest.approx(figs12)
 

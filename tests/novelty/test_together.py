@@ -237,3 +237,32 @@ def test_each_rows_episode_length_reaches_a_scorer_that_reads_it():
     for a, b in zip(alone, together):
         np.testing.assert_array_equal(a.archive.data, b.archive.data)
     assert not np.array_equal(out[0][0], make()[0].score(pops[0]))  # without the lengths the scores differ
+
+
+# The fleet's process on backend=mjx steps its novelty with every core (nsbench.fleet.fleet_threads);
+# a lone run uses one thread. Torch may split a matmul's sums over threads, so several threads
+# against one: scores and losses within 1e-9 relative (float64 rounding, 1.1e-16, over sums of at
+# most a few thousand terms, with a wide margin), not bit for bit.
+THREADS_RTOL = 1e-9
+
+
+def test_stacked_with_several_threads_equals_alone_with_one_within_float64_rounding():
+    runs, before = 20, torch.get_num_threads()
+    alone = [AENovelty(100, seed=s, hidden=(100,), sparsity=0.25) for s in range(runs)]
+    together = [AENovelty(100, seed=s, hidden=(100,), sparsity=0.25) for s in range(runs)]
+    rng = np.random.default_rng(3)
+    try:
+        for _ in range(3):
+            behaviors = [rng.normal(size=(51, 100)) * (1 + 0.1 * i) for i in range(runs)]
+            torch.set_num_threads(4)
+            scores = score_together(together, [b[:50] for b in behaviors])
+            for t, b in zip(together, behaviors):
+                t.add(b)
+            losses = update_together(together)
+            torch.set_num_threads(1)
+            for a, b, s in zip(alone, behaviors, scores):
+                np.testing.assert_allclose(s, a.score(b[:50]), rtol=THREADS_RTOL, atol=0)
+                a.add(b)
+            np.testing.assert_allclose(losses, [a.update() for a in alone], rtol=THREADS_RTOL, atol=0)
+    finally:
+        torch.set_num_threads(before)
