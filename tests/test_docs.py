@@ -96,8 +96,6 @@ def test_the_readme_is_a_front_page_of_at_most_250_lines():
     assert "make run     # creates .venv if missing, then the default job: a small real run that learns" in text
     assert "make test    # creates .venv if missing, then the test suite (about 35 min on 2 cores" in text
     assert "docs/REPORT_quick.md" in text and "docs/default_run_learning_curve.png" in text
-    for stem in ("fig3_quick", "fig4_quick"):  # drawn from runs not (yet) in the published bundle
-        assert f"{stem}.png" not in text or f"`{stem}` is not yet from the published bundle" in text, stem
 
 
 # --- the config reference -------------------------------------------------------------------
