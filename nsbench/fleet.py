@@ -132,8 +132,10 @@ def _run_group(group: list[FleetJob], on_done, timings) -> None:
                 continue
             active.append(job)
         if active:
+            import torch
+
             log.info(f"fleet: {len(active)} runs of {active[0].cfg['env']['name']} stepped together "
-                     f"(backend={active[0].cfg['backend']})")
+                     f"(backend={active[0].cfg['backend']}, {torch.get_num_threads()} novelty threads)")
         _step_all(active, evaluator, on_done, timings)
     except BaseException as exc:
         for job in group:

@@ -72,9 +72,14 @@ class FleetLauncher(Launcher):
 
     def launch(self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int) -> Sequence[JobReturn]:
         from nsbench.config import ConfigError
-        from nsbench.fleet import run_fleet
+        from nsbench.fleet import fleet_threads, run_fleet
         from nsbench.stopping import Interrupted
 
+        try:  # before any grid point's folder is made
+            fleet_threads([], self.threads)
+        except ConfigError as exc:
+            print(f"nsbench: error: {exc}", file=sys.stderr)
+            sys.exit(2)
         setup_globals()
         configure_log(self.config.hydra.hydra_logging, self.config.hydra.verbose)
         Path(str(self.config.hydra.sweep.dir)).mkdir(parents=True, exist_ok=True)

@@ -90,3 +90,23 @@ def test_fleet_sweep_stopped_by_sigterm_checkpoints_every_run_and_resumes(tmp_pa
     again = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
     assert (again.stdout + again.stderr).count("resuming") == 2
     assert results.load(d)["status"].eq("complete").all()
+
+
+def test_a_bad_fleet_thread_count_is_one_line_and_makes_no_run_folder(tmp_path):
+    d = tmp_path / "sweep"
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "-m", "budget=smoke", "rerun=off", "quiet=true",
+                           "env=inverted_pendulum", "method=es", "launcher=fleet", "hydra.launcher.threads=0",
+                           f"hydra.sweep.dir={d}"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines()[-1] == ("nsbench: error: hydra.launcher.threads=0: allowed: a whole "
+                                                    "number >= 1, or null (the cores on backend=mjx, else 1)")
+    assert not [p for p in d.glob("*") if p.is_dir()]  # no grid point's folder
+
+
+def test_the_fleets_thread_count_reaches_the_fleet_through_hydra(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "-m", "budget=smoke", "rerun=off", "quiet=true",
+                           "env=inverted_pendulum", "method=es", "generations=2", "launcher=fleet",
+                           "hydra.launcher.threads=3", f"hydra.sweep.dir={tmp_path / 'sweep'}"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "stepped together (backend=auto, 3 novelty threads)" in proc.stdout + proc.stderr
