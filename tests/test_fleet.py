@@ -100,16 +100,29 @@ def test_a_bad_grid_point_stops_the_fleet_before_anything_runs(tmp_path):
     assert not (tmp_path / "good").exists()
 
 
-# A fleet against the same runs alone, by JAX backend. On JAX's CPU backend: bit for bit (measured).
-# On a GPU, XLA promises no equality across batch shapes (a fleet's batch of worlds is not a lone
-# run's), so float32 sums may round differently: returns within 1e-5 relative (float32's 1.2e-7
-# over episodes of up to 1000 rewards), every other column exact. A gap beyond that is a real
-# difference: a member's episode read from another run's row.
-FLEET_TOLERANCE = {"cpu": dict(check_exact=True), "gpu": dict(check_exact=False, rtol=1e-5, atol=0.0)}
+# A fleet against the same runs alone, by JAX backend. On JAX's CPU backend: bit for bit (measured;
+# the runs here have no AE, whose stacked step a backend=mjx fleet takes on every core: 1e-9 of
+# one thread, tests/novelty/test_together.py). On a GPU, XLA promises no equality across batch
+# shapes (a fleet's batch of worlds is not a lone run's), so float32 sums may round differently:
+# float columns within 1e-4 relative (derived, not measured: float32's 1.2e-7 per step, amplified
+# as in the parity tests, which allow up to 4e-4 on InvertedPendulum's observations), every other
+# column exact. A rank flip from such a difference changes the ES update and then the whole run:
+# on a GPU this test would then fail, and say that the tolerance cannot hold over many generations.
+FLEET_TOLERANCE = {"cpu": None, "gpu": dict(rtol=1e-4, atol=0.0)}
 
 
-def fleet_tolerance(backend: str) -> dict:
+def fleet_tolerance(backend: str):
+    """None: bit for bit; else the float columns' rtol and atol."""
     return FLEET_TOLERANCE["cpu" if backend == "cpu" else "gpu"]
+
+
+def assert_fleet_equals_alone(fleet: pd.DataFrame, alone: pd.DataFrame, tolerance) -> None:
+    if tolerance is None:
+        pd.testing.assert_frame_equal(fleet, alone, check_exact=True)
+        return
+    floats = [c for c in alone.columns if pd.api.types.is_float_dtype(alone[c])]
+    pd.testing.assert_frame_equal(fleet.drop(columns=floats), alone.drop(columns=floats), check_exact=True)
+    pd.testing.assert_frame_equal(fleet[floats], alone[floats], check_exact=False, **tolerance)
 
 
 def test_on_mjx_a_run_in_a_fleet_matches_the_same_run_alone_on_mjx(tmp_path):
@@ -124,13 +137,19 @@ def test_on_mjx_a_run_in_a_fleet_matches_the_same_run_alone_on_mjx(tmp_path):
     tolerance = fleet_tolerance(jax.default_backend())  # which of the two applies: JAX's backend here
     for i in range(len(cfgs)):
         a, b = _metrics(tmp_path / f"alone{i}"), _metrics(tmp_path / f"fleet{i}")
-        pd.testing.assert_frame_equal(b, a, **tolerance)
+        assert_fleet_equals_alone(b, a, tolerance)
 
 
-def test_the_tolerance_is_exact_on_the_cpu_and_relative_on_a_gpu():
-    assert fleet_tolerance("cpu") == {"check_exact": True}
-    for backend in ("gpu", "cuda", "rocm"):
-        assert fleet_tolerance(backend) == {"check_exact": False, "rtol": 1e-5, "atol": 0.0}
+def test_the_tolerance_is_exact_on_the_cpu_and_on_a_gpu_relative_for_floats_only():
+    assert fleet_tolerance("cpu") is None
+    assert all(fleet_tolerance(b) == {"rtol": 1e-4, "atol": 0.0} for b in ("gpu", "cuda", "rocm"))
+    alone = pd.DataFrame({"generation": [0, 1], "centre_return": [100.0, 200.0]})
+    assert_fleet_equals_alone(alone.assign(centre_return=[100.005, 200.0]), alone, fleet_tolerance("gpu"))
+    for off in (alone.assign(centre_return=[100.02, 200.0]), alone.assign(generation=[0, 2])):
+        with pytest.raises(AssertionError):  # a float beyond 1e-4, or any integer column off by one
+            assert_fleet_equals_alone(off, alone, fleet_tolerance("gpu"))
+    with pytest.raises(AssertionError):
+        assert_fleet_equals_alone(alone.assign(centre_return=[100.005, 200.0]), alone, fleet_tolerance("cpu"))
 
 
 def test_the_fleets_novelty_threads_one_on_the_cpu_backends_the_cores_on_mjx_or_as_set(monkeypatch):

@@ -159,7 +159,12 @@ def run_mjx(args) -> list[dict]:
     print(f"# projected at the paper's budget on this device: make fig5 {hours['fig5_paper_h']}, Figs 1-2 "
           f"{hours['figs1_2_paper_h']} (1000-step episodes throughout: an upper bound; the pendulums and "
           "Walker2d at Hopper's cost, for Walker2d an estimate)")
-    summary = {"fleet_share": share, "projection_h": proj, **info}
+    target = mjx.fig5_target()
+    measured = share["runs"] * (mjx.POPULATION + 1) * horizon / share["fleet_generation_s"]
+    print(f"# target: make fig5 BUDGET=paper in <= 2 h needs >= {target / 1e6:.2f}M member control-steps/s end to "
+          f"end; this device's {share['runs']}-run fleet: {measured / 1e6:.4f}M/s")
+    summary = {"fleet_share": share, "projection_h": proj, "fig5_target_steps_per_s": target,
+               "fleet_member_steps_per_s": measured, **info}
     for r in rows + [summary]:
         print(json.dumps(r))
     return rows + [summary]

@@ -19,7 +19,9 @@ import time
 from pathlib import Path
 
 TINY = os.environ.get("GPU_CHECK_TINY") == "1"
-WORLDS = (1,) if TINY else (1, 10, 100, 1020)       # 1020 worlds: a 20-run fleet (Fig 5's seq_length fleets)
+# 1020 worlds (a 20-run fleet: Fig 5's seq_length fleets) first, both tasks, then the smaller sizes:
+# every size compiles anew, so a step cut off by its limit keeps the rows that matter most
+WORLDS = (1,) if TINY else (1020, 1, 100, 10)
 HORIZON = 20 if TINY else 1000
 FLEET_RUNS, FLEET_GENERATIONS = (2, 2) if TINY else (60, 3)
 # what steps b-d import (the parity tests, the bench, a fleet of backend=mjx runs)
@@ -70,6 +72,7 @@ def imports(out: Path) -> None:
     built (which import the rest), before minutes go to compiling: a package that neither the
     carried wheels nor the machine has fails here, in one line that names it."""
     record = {"step": "imports", "modules": list(STEP_MODULES)}
+    os.environ["NSBENCH_REQUIRE_MJX"] = "1"  # the parity tests: a missing package is an ImportError, never a skip
     try:
         for name in STEP_MODULES:
             importlib.import_module(name)
@@ -85,10 +88,12 @@ def imports(out: Path) -> None:
         record["ok"] = True
     except ImportError as exc:
         record.update(ok=False, missing=exc.name, error=f"{type(exc).__name__}: {exc}")
+    except Exception as exc:  # noqa: BLE001 -- anything else that stops the build: named in one line
+        record.update(ok=False, missing=None, error=f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}")
     emit(out, record)
     if not record["ok"]:
-        print(f"gpu_check: imports: {record['error']} (neither scripts/gpu_wheels.txt nor the machine has it)",
-              file=sys.stderr)
+        why = " (neither scripts/gpu_wheels.txt nor the machine has it)" if record["missing"] else ""
+        print(f"gpu_check: imports: {record['error']}{why}", file=sys.stderr)
         sys.exit(3)
 
 
@@ -97,9 +102,9 @@ def worlds(out: Path) -> None:
     from nsbench.bench import mjx
     from nsbench.bench.__main__ import TASKS
 
-    for name in ("hopper", "half_cheetah"):
-        for w in WORLDS:
-            row = mjx.bench_worlds(name, *TASKS[name], [w], HORIZON, repeats=1 if TINY else 3, worlds=True)[0]
+    for w in WORLDS:
+        for name in ("hopper", "half_cheetah"):
+            row = mjx.bench_worlds(name, *TASKS[name], [w], HORIZON, repeats=1, worlds=True)[0]
             emit(out, {"step": "worlds", **row})
 
 
@@ -108,8 +113,18 @@ def fleet(out: Path) -> None:
     generation outside the physics."""
     from nsbench.bench import mjx
 
-    share = mjx.fleet_share("hopper", FLEET_RUNS, HORIZON, generations=FLEET_GENERATIONS, fixed_length=True)
     steps = FLEET_RUNS * (mjx.POPULATION + 1) * HORIZON
+
+    class EachGeneration(list):  # run_fleet appends (runs, generation s, evaluator s) as each one ends
+        def append(self, timing):
+            super().append(timing)
+            runs, seconds, evaluating = timing
+            emit(out, {"step": "fleet_generation", "generation": len(self), "runs": runs, "generation_s": seconds,
+                       "evaluator_s": evaluating, "outside_physics_share": (seconds - evaluating) / seconds,
+                       "member_steps_per_s": steps / seconds, "includes_compile": len(self) == 1})
+
+    share = mjx.fleet_share("hopper", FLEET_RUNS, HORIZON, generations=FLEET_GENERATIONS, fixed_length=True,
+                            timings=EachGeneration())
     emit(out, {"step": "fleet", **share, "member_steps_per_s": steps / share["fleet_generation_s"]})
 
 

@@ -62,16 +62,18 @@ def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int
     return rows
 
 
-def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4, fixed_length: bool = False) -> dict:
+def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4, fixed_length: bool = False,
+                timings: list | None = None) -> dict:
     """A real fleet: `runs` NSR-AE runs at the paper's settings on backend=mjx, `generations`
     generations; the median share of a fleet generation spent outside its evaluator call (ES,
     novelty, AE updates, metrics, checkpoints), the first generation (compilation) left out.
     fixed_length: Hopper without its termination, so every episode is `horizon` steps (what the
-    share is applied to: 1000-step physics, not Hopper's short early episodes)."""
+    share is applied to: 1000-step physics, not Hopper's short early episodes). timings: the list
+    that gets each generation's (runs, seconds, evaluator seconds) as it ends."""
     from nsbench.config.store import compose_config
     from nsbench.fleet import FleetJob, run_fleet
 
-    timings = []
+    timings = [] if timings is None else timings  # a list of one's own sees each generation as it ends
     with tempfile.TemporaryDirectory() as tmp:
         jobs = [FleetJob(compose_config([f"env={task_name}", "method=nsr_ae", "budget=paper", "backend=mjx",
                                          "rerun=off", "quiet=true", "plot=false", f"seed={s}",
@@ -85,6 +87,14 @@ def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4, f
     return {"task": task_name, "runs": runs, "horizon": horizon,
             "fleet_generation_s": statistics.median(t for _, t, _ in later),
             "outside_physics_share": statistics.median((t - e) / t for _, t, e in later)}
+
+
+def fig5_target(hours: float = 2.0) -> float:
+    """Member control-steps per second, end to end, that finish make fig5 BUDGET=paper in `hours`:
+    every run's 51 episodes of at most 1000 steps, each of its generations (1.836e10 steps: 2.55M/s
+    for 2 h)."""
+    steps = sum(runs * fleets * generations * (POPULATION + 1) * 1000 for _, runs, fleets, generations in FIG5)
+    return steps / (hours * 3600)
 
 
 def project(rows: list[dict], share: float) -> dict:

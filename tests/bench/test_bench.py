@@ -89,3 +89,11 @@ def test_mjx_projection_without_a_task_measured_is_none_not_a_guess():
     rows = [{"task": "half_cheetah", "worlds": 51, "horizon": 100, "s_per_gen": 1.0}]
     proj = mjx.project(rows, share=0.0)
     assert proj["fig5_paper_h"] is None and proj["figs1_2_paper_h"] is None  # Hopper was not measured
+
+
+def test_the_fig5_target_is_its_steps_over_two_hours():
+    """120 Hopper runs x 3000 generations x 51 episodes x 1000 steps = 1.836e10 in 7200 s."""
+    from nsbench.bench import mjx
+
+    assert mjx.fig5_target() == pytest.approx(1.836e10 / 7200) == pytest.approx(2.55e6)
+    assert mjx.fig5_target(hours=4) == pytest.approx(1.275e6)

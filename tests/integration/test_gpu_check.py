@@ -30,17 +30,25 @@ def _listed(name: str) -> list[str]:
     return [x.split("#")[0].split("==")[0].strip() for x in lines if x.split("#")[0].strip()]
 
 
+GPU_MACHINE = ROOT / "tests" / "integration" / "gpu_machine"  # its sitecustomize: only the listed packages import
+
+
+def _as_on_the_gpu_machine(allowed: list[str]) -> dict:
+    """The environment of a process that imports as on the GPU machine (gpu_machine/sitecustomize.py)."""
+    return {**os.environ, "PYTHONPATH": f"{GPU_MACHINE}:{ROOT}", "GPU_MACHINE_PACKAGES": ",".join(allowed)}
+
+
 def _imports_as_on_the_gpu_machine(tmp_path, allowed: list[str]):
     import sys
 
-    return subprocess.run([sys.executable, str(ROOT / "tests" / "integration" / "gpu_machine_imports.py"),
-                           ",".join(allowed), "imports", str(tmp_path)], cwd=ROOT, capture_output=True, text=True,
-                          env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=600)
+    return subprocess.run([sys.executable, "-m", "nsbench.bench.gpu_check", "imports", str(tmp_path)], cwd=ROOT,
+                          capture_output=True, text=True, env=_as_on_the_gpu_machine(allowed), timeout=600)
 
 
 def test_the_carried_wheels_and_the_image_hold_everything_the_gpu_steps_import(tmp_path):
     """The wheels are installed with --no-deps beside the image's packages: a package that neither
-    has would fail every step after the first on the GPU machine."""
+    has would fail every step after the first on the GPU machine (the rehearsal below runs every
+    step so, lazy imports included)."""
     pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
     proc = _imports_as_on_the_gpu_machine(tmp_path, _listed("gpu_wheels.txt") + _listed("gpu_image.txt"))
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
@@ -48,15 +56,20 @@ def test_the_carried_wheels_and_the_image_hold_everything_the_gpu_steps_import(t
     assert line["step"] == "imports" and line["ok"]
 
 
-def test_a_wheel_left_out_of_the_carried_set_stops_the_imports_step_in_one_line_naming_it(tmp_path):
+@pytest.mark.parametrize("left_out,missing", [("gymnasium", "gymnasium"), ("mujoco-mjx", "mujoco.mjx")])
+def test_a_wheel_left_out_of_the_carried_set_stops_the_imports_step_in_one_line_naming_it(tmp_path, left_out,
+                                                                                         missing):
+    """mujoco.mjx shares its top-level name with mujoco: judged by the distribution of its own files."""
     pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
-    wheels = [w for w in _listed("gpu_wheels.txt") if w != "gymnasium"]
+    wheels = [w for w in _listed("gpu_wheels.txt") if w != left_out]
     proc = _imports_as_on_the_gpu_machine(tmp_path, wheels + _listed("gpu_image.txt"))
     assert proc.returncode == 3
     line = json.loads((tmp_path / "gpu_check.jsonl").read_text())
-    assert line["ok"] is False and line["missing"] == "gymnasium"
-    assert proc.stderr.strip().splitlines()[-1].startswith("gpu_check: imports: ModuleNotFoundError: No module "
-                                                           "named 'gymnasium'")
+    assert line["ok"] is False and line["missing"] == missing
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith(f"gpu_check: imports: ModuleNotFoundError: No module named '{missing}' "
+                           f"(its distribution {left_out} is neither carried") and last.endswith(
+        "(neither scripts/gpu_wheels.txt nor the machine has it)"), last
 
 
 def test_the_carried_set_is_pinned_to_the_tested_versions_and_names_no_package_twice():
@@ -103,15 +116,33 @@ def test_a_tiny_rehearsal_writes_every_steps_json_line(tmp_path):
     import sys
 
     out = tmp_path / "out"
-    env = {**os.environ, "PYTHON": sys.executable, "GPU_CHECK_TINY": "1", "GPU_CHECK_PARITY": "NSBenchPointMaze",
-           "GPU_CHECK_LIMITS": "300 300 400 400", "LIMIT_IMPORTS": "300"}
+    limits = "precheck=120 versions=300 imports=300 parity=300 parity_read=60 worlds=400 fleet=400"
+    env = {**_as_on_the_gpu_machine(_listed("gpu_wheels.txt") + _listed("gpu_image.txt")), "PYTHON": sys.executable,
+           "GPU_CHECK_TINY": "1", "GPU_CHECK_PARITY": "NSBenchPointMaze", "GPU_CHECK_LIMITS": limits}
     proc = subprocess.run([*_network_less(), "bash", str(SCRIPT), str(out)], cwd=ROOT, capture_output=True,
                           text=True, env=env, timeout=1500)
     lines = [json.loads(x) for x in (out / "gpu_check.jsonl").read_text().splitlines()]
     steps = [x["step"] for x in lines]
     assert proc.returncode == 0, proc.stdout[-3000:]
-    assert steps == ["versions", "imports", "parity", "worlds", "worlds", "fleet"], steps
+    assert steps == ["versions", "imports", "parity", "worlds", "worlds", "fleet_generation", "fleet_generation",
+                     "fleet"], steps  # every step ran as on the GPU machine: only the listed packages importable
     assert lines[0]["ok"] and lines[1]["ok"] and lines[2]["ok"] and lines[2]["tests"] == 1 and lines[2]["skipped"] == 0
+    assert lines[2]["tolerances"] == "cpu"
     assert {x["task"] for x in lines[3:5]} == {"hopper", "half_cheetah"} and all(x["member_steps_per_s"] > 0 for x in lines[3:5])
-    assert lines[5]["runs"] == 2 and 0 <= lines[5]["outside_physics_share"] <= 1
+    assert [x["generation"] for x in lines[5:7]] == [1, 2] and lines[5]["includes_compile"]
+    assert lines[7]["runs"] == 2 and 0 <= lines[7]["outside_physics_share"] <= 1
     assert (out / "log.txt").exists() and (out / "nvidia-smi.txt").exists() and (out / "versions.txt").exists()
+
+
+def test_the_scripts_limits_add_up_to_under_six_minutes():
+    """Every command of the script runs under a limit of LIMITS, and GRACE seconds after its TERM it
+    is killed: the whole check cannot pass 6 minutes, compiles included."""
+    text = SCRIPT.read_text()
+    limits = dict(kv.split("=") for kv in text.split('\nLIMITS="')[1].split('"')[0].split())
+    grace = int(text.split("\nGRACE=")[1].split()[0])
+    uses = [line.split("limited ")[1].split()[0] for line in text.splitlines()
+            if "limited " in line and line.split("limited ")[1].split()[0].isidentifier()]
+    steps = [line.split()[1] for line in text.splitlines() if line.startswith("step ")]
+    assert sorted(uses + steps) == sorted(limits), (uses, steps)  # every limit used once, nothing unlimited
+    assert sum(int(v) for v in limits.values()) + grace * len(limits) <= 360
+    assert "timeout" not in text.replace("timeout -k", "").replace("# ", "")  # no timeout outside limited()
