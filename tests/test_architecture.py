@@ -73,3 +73,41 @@ def test_rooms_import_only_downward(module, path):
 @pytest.mark.parametrize("module,path", list(modules()), ids=lambda x: str(x).rsplit("/", 1)[-1])
 def test_no_module_over_300_lines(module, path):
     assert len(path.read_text().splitlines()) <= 300, module
+
+
+def top_level_imports(path: Path, module: str, known: set[str]):
+    """The nsbench modules a file imports when it is loaded (its body, not its functions);
+    `from x import y` counts as x.y where that is a module."""
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    for node in ast.parse(path.read_text()).body:
+        if isinstance(node, ast.Import):
+            yield from (a.name for a in node.names if a.name.split(".")[0] == "nsbench")
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
+            if base.split(".")[0] == "nsbench":
+                subs = [f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in known]
+                yield from subs or [base]
+
+
+def test_no_import_cycle_at_load_time():
+    """A cycle of top-level imports breaks on whichever module is imported first (envs/ once had
+    backends -> vec_mjx -> evaluator -> backends); imports inside functions are how to break one."""
+    found = dict(modules())
+    graph = {m: {n for n in top_level_imports(p, m, set(found)) if n in found and n != m} for m, p in found.items()}
+    state, cycles = {}, []
+
+    def visit(m, stack):
+        state[m] = "open"
+        for n in sorted(graph[m]):
+            if state.get(n) == "open":
+                cycles.append(stack[stack.index(n):] + [n])
+            elif n not in state:
+                visit(n, stack + [n])
+        state[m] = "done"
+
+    for m in sorted(graph):
+        if m not in state:
+            visit(m, [m])
+    assert not cycles, " | ".join(" -> ".join(c) for c in cycles)
