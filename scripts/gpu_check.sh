@@ -28,7 +28,7 @@ absolute() { case "$1" in /*) echo "$1" ;; *) echo "$CALLER/$1" ;; esac; }
 PYTHON=${PYTHON:-python3}
 WHEELS=$(absolute "${WHEELS:-wheels}")
 SITE=${SITE:-/tmp/site}
-LIMITS="precheck=15 nvidia_smi=10 install=30 pip_list=10 versions=25 imports=15 parity=65 parity_read=5 worlds=85 fleet=65"
+LIMITS="precheck=10 nvidia_smi=5 install=30 pip_list=5 versions=25 imports=30 parity=55 parity_read=5 worlds=70 fleet=90"
 GRACE=3
 for kv in $LIMITS ${GPU_CHECK_LIMITS:-}; do declare "LIMIT_${kv%%=*}=${kv#*=}"; done
 limited() { local name=$1; shift; local var="LIMIT_$name"; timeout -k "$GRACE" "${!var}" "$@"; }
@@ -59,7 +59,12 @@ USAGE="usage: scripts/gpu_check.sh OUT_DIR | scripts/gpu_check.sh bench OUT_DIR 
 OUT=$(absolute "$1"); shift
 [ $MODE = check ] && [ $# -gt 0 ] && { echo "gpu_check: unexpected arguments after OUT_DIR: $* ($USAGE)"; exit 2; }
 mkdir -p "$OUT"
-[ $MODE = check ] && exec > >(tee -a "$OUT/log.txt") 2>&1
+if [ $MODE = check ] && [ -e "$OUT/gpu_check.jsonl" ]; then  # a rerun must not mix its lines with an earlier run's
+  echo "gpu_check: $OUT already holds a check's results (gpu_check.jsonl): give another OUT_DIR"; exit 2
+fi
+[ $MODE = check ] && { exec > >(tee -a "$OUT/log.txt") 2>&1; TEE=$!; }
+# one compilation cache for every step's process: a program compiled once (or by an earlier check) is reused
+export JAX_COMPILATION_CACHE_DIR=${JAX_COMPILATION_CACHE_DIR:-/tmp/nsbench-jax-cache} JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS=1
 [ $MODE = check ] && { (limited nvidia_smi nvidia-smi || echo "no nvidia-smi") > "$OUT/nvidia-smi.txt" 2>&1; }
 
 if ! limited precheck $PYTHON -c "import mujoco, mujoco.mjx, gymnasium, hydra" 2>/dev/null; then
@@ -81,17 +86,19 @@ step() {  # name, command...: one step under its limit; a cut-off step says so i
   local name=$1; shift
   limited "$name" "$@"; local rc=$?
   if [ $rc -eq 124 ] || [ $rc -eq 137 ]; then
-    local var="LIMIT_$name"
-    echo "{\"step\": \"$name\", \"ok\": false, \"error\": \"cut off after ${!var}s\"}" >> "$OUT/gpu_check.jsonl"
-    echo "gpu_check: step $name cut off after ${!var}s"
+    local var="LIMIT_$name" how="cut off after ${!var}s"
+    [ $rc -eq 137 ] && how="killed (${!var}s and ${GRACE}s of grace passed, or out of memory)"
+    echo "{\"step\": \"$name\", \"ok\": false, \"error\": \"$how\"}" >> "$OUT/gpu_check.jsonl"
+    echo "gpu_check: step $name $how"
   elif [ $rc -ne 0 ] && [ $rc -ne 3 ]; then  # 3: the step has said why in one line itself
     echo "gpu_check: step $name failed (exit $rc)"
   fi
   [ $rc -eq 0 ] || status=1
   return $rc
 }
-step versions $PYTHON -m nsbench.bench.gpu_check versions "$OUT" || exit 3
-step imports $PYTHON -m nsbench.bench.gpu_check imports "$OUT" || exit 3
+# a version mismatch or a missing package (exit 3) stops the check; a step cut off does not
+step versions $PYTHON -m nsbench.bench.gpu_check versions "$OUT"; [ $? -eq 3 ] && exit 3
+step imports $PYTHON -m nsbench.bench.gpu_check imports "$OUT"; [ $? -eq 3 ] && exit 3
 PARITY=${GPU_CHECK_PARITY:-"hopper or half_cheetah or maze or Hopper or HalfCheetah or PointMaze"}
 # no plugin the machine happens to have: only what the tests need
 step parity env PYTEST_DISABLE_PLUGIN_AUTOLOAD=1 $PYTHON -m pytest -p no:cacheprovider -q -rs tests/envs/test_mjx.py \
@@ -118,4 +125,6 @@ PY
 step worlds $PYTHON -m nsbench.bench.gpu_check worlds "$OUT"
 step fleet $PYTHON -m nsbench.bench.gpu_check fleet "$OUT"
 echo "gpu_check: exit $status; every result is in $OUT/gpu_check.jsonl"
+exec >&- 2>&-  # let tee write the last lines to log.txt before the script returns
+wait "$TEE" 2>/dev/null
 exit $status

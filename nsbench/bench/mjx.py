@@ -6,6 +6,7 @@ paper-budget sweeps of Fig 5 and Figs 1-2. On JAX's CPU backend the same table a
 
 from __future__ import annotations
 
+import copy
 import statistics
 import tempfile
 import time
@@ -74,14 +75,12 @@ def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4, f
     from nsbench.fleet import FleetJob, run_fleet
 
     timings = [] if timings is None else timings  # a list of one's own sees each generation as it ends
-    with tempfile.TemporaryDirectory() as tmp:
-        jobs = [FleetJob(compose_config([f"env={task_name}", "method=nsr_ae", "budget=paper", "backend=mjx",
-                                         "rerun=off", "quiet=true", "plot=false", f"seed={s}",
-                                         f"generations={generations}", f"env.max_episode_steps={horizon}",
-                                         f"behavior.length={min(50, horizon)}",
-                                         *(["+env.kwargs.terminate_when_unhealthy=false"] if fixed_length else [])]),
-                             Path(tmp) / str(s))
-                for s in range(runs)]
+    base = compose_config([f"env={task_name}", "method=nsr_ae", "budget=paper", "backend=mjx", "rerun=off",
+                           "quiet=true", "plot=false", f"generations={generations}", f"env.max_episode_steps={horizon}",
+                           f"behavior.length={min(50, horizon)}",
+                           *(["+env.kwargs.terminate_when_unhealthy=false"] if fixed_length else [])])
+    with tempfile.TemporaryDirectory() as tmp:  # composed once: the runs differ in their seed alone
+        jobs = [FleetJob({**copy.deepcopy(base), "seed": s}, Path(tmp) / str(s)) for s in range(runs)]
         run_fleet(jobs, timings=timings)
     later = timings[1:] or timings
     return {"task": task_name, "runs": runs, "horizon": horizon,

@@ -146,3 +146,12 @@ def test_the_scripts_limits_add_up_to_under_six_minutes():
     assert sorted(uses + steps) == sorted(limits), (uses, steps)  # every limit used once, nothing unlimited
     assert sum(int(v) for v in limits.values()) + grace * len(limits) <= 360
     assert "timeout" not in text.replace("timeout -k", "").replace("# ", "")  # no timeout outside limited()
+
+
+def test_an_out_dir_that_holds_a_checks_results_is_refused_in_one_line(tmp_path):
+    (tmp_path / "gpu_check.jsonl").write_text('{"step": "versions", "ok": true}\n')
+    proc = subprocess.run(["bash", str(SCRIPT), str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stdout.strip().splitlines() == [
+        f"gpu_check: {tmp_path} already holds a check's results (gpu_check.jsonl): give another OUT_DIR"]
+    assert (tmp_path / "gpu_check.jsonl").read_text() == '{"step": "versions", "ok": true}\n'  # kept as it was

@@ -13,6 +13,34 @@ import sys
 _ALLOWED = os.environ.get("GPU_MACHINE_PACKAGES")
 
 
+def _owners(md) -> dict:
+    """{module file: the distributions whose RECORD lists it}, cached in the temp folder under the
+    installed distributions' names and versions (every process of a check starts with this)."""
+    import hashlib
+    import json
+    import tempfile
+
+    dists = list(md.distributions())
+    installed = sorted((str(getattr(d, "_path", d.metadata["Name"])), d.version) for d in dists)
+    key = hashlib.sha256(repr(installed).encode()).hexdigest()[:16]
+    cache = os.path.join(tempfile.gettempdir(), f"nsbench-gpu-machine-{key}.json")
+    try:
+        with open(cache) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        pass
+    owner = {}
+    for dist in dists:
+        for f in dist.files or ():
+            if f.suffix in (".py", ".so", ".pyd"):
+                owner.setdefault(os.path.realpath(dist.locate_file(f)), []).append(dist.metadata["Name"])
+    tmp = f"{cache}.{os.getpid()}"
+    with open(tmp, "w") as f:
+        json.dump(owner, f)
+    os.replace(tmp, cache)
+    return owner
+
+
 def _install(allowed_names: str) -> None:
     import importlib.abc
     import importlib.machinery
@@ -27,11 +55,7 @@ def _install(allowed_names: str) -> None:
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__)))))
     ours = tuple(os.path.join(root, d) + os.sep for d in ("nsbench", "tests", "hydra_plugins"))
     stdlib = tuple(os.path.realpath(sysconfig.get_paths()[k]) + os.sep for k in ("stdlib", "platstdlib"))
-    owner = {}
-    for dist in md.distributions():
-        for f in dist.files or ():
-            if f.suffix in (".py", ".so", ".pyd"):
-                owner[os.path.realpath(dist.locate_file(f))] = dist.metadata["Name"]
+    owner = _owners(md)
 
     class GPUMachine(importlib.abc.MetaPathFinder):
         busy = False
@@ -49,10 +73,10 @@ def _install(allowed_names: str) -> None:
             origin = os.path.realpath(spec.origin)
             if origin.startswith(ours) or (origin.startswith(stdlib) and "site-packages" not in origin):
                 return None
-            dist = owner.get(origin)
-            if dist is not None and norm(dist) in allowed:
+            dists = owner.get(origin, [])
+            if any(norm(d) in allowed for d in dists):  # a file two distributions list: either will do
                 return None
-            why = f"its distribution {dist} is neither carried nor on the GPU machine" if dist else \
+            why = f"its distribution {', '.join(dists)} is neither carried nor on the GPU machine" if dists else \
                 "no distribution records its file"
             raise ModuleNotFoundError(f"No module named {name!r} ({why})", name=name)
 
