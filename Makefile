@@ -107,14 +107,15 @@ report: $(call needs,sweep-methods sweep-sparsity sweep-seq_length sweep-archive
 	$(DRAW) report
 
 # --- published results: one Parquet bundle (README, "Published results") ---
-BUNDLE ?= docs/results/quick.parquet
+# one bundle per budget: docs/results/quick.parquet, docs/results/long.parquet
+BUNDLE ?= docs/results/$(BUDGET).parquet
 PACK_INCLUDE ?= sweeps/*/$(BUDGET)/*
 pack: $(BIN)/.installed         ## add every complete run of $(RESULTS)/sweeps/*/$(BUDGET) to $(BUNDLE)
 	$(PYTHON) -m nsbench.analysis pack $(RESULTS) -o $(BUNDLE) $(foreach p,$(PACK_INCLUDE),--include '$(p)')
 unpack: $(BIN)/.installed       ## the bundle's runs as run folders under $(RESULTS): sweeps then skip them
 	$(PYTHON) -m nsbench.analysis unpack $(BUNDLE) -o $(RESULTS)
 publish: $(BIN)/.installed      ## docs/'s figures and report regenerated from $(BUNDLE) (what CI checks)
-	$(PYTHON) -m nsbench.analysis publish --from $(BUNDLE) --docs docs
+	$(PYTHON) -m nsbench.analysis publish --from $(BUNDLE) --docs docs --budget $(BUDGET)
 figures: fig1 fig2 fig3 fig4 fig5 fig-aggregate report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
