@@ -27,6 +27,11 @@ def task_spec(cfg: dict) -> TaskSpec:
                     kwargs=dict(e.get("kwargs") or {}))
 
 
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity: a SLURM or taskset allocation)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
 def resolve_workers(cfg: dict) -> int:
     """`workers=auto`: the CPUs this process may run on (its affinity: a SLURM or taskset
     allocation, not the whole node), so a lone run uses every core it was given and no more;
@@ -36,7 +41,7 @@ def resolve_workers(cfg: dict) -> int:
         return 1
     if workers != "auto":
         return int(workers)
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    cpus = available_cpus()
     member_steps = (int(cfg["es"]["population"]) + 1) * int(cfg["env"]["max_episode_steps"])
     return cpus if member_steps >= AUTO_MIN_MEMBER_STEPS else 1
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import logging
-import os
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -82,7 +81,7 @@ def fleet_threads(jobs: list[FleetJob], threads: int | None = None) -> int:
                               "(the cores on backend=mjx, else 1)")
         return threads
     if jobs and all(job.cfg.get("backend") == "mjx" for job in jobs):
-        return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+        return build.available_cpus()
     return 1
 
 
