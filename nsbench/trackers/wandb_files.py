@@ -48,8 +48,16 @@ def records(path: Path):
 
 
 def run_files(folder: Path, run_id: str) -> list[Path]:
-    """The transaction logs of one run id under a wandb/ folder, oldest first (one per process)."""
-    return sorted(Path(folder).glob(f"*-{run_id}/run-{run_id}.wandb"))
+    """The transaction logs of one run id under a wandb/ folder, oldest first (one per process).
+
+    A folder is <mode>-<YYYYMMDD_HHMMSS>-<id>, and W&B adds -1, -2, ... when a process of the same
+    run starts within the same second (a resume right after an interrupt): those count too."""
+    order = {}
+    for path in Path(folder).glob(f"*-{run_id}*/run-{run_id}.wandb"):
+        stem, _, suffix = path.parent.name.rpartition(f"-{run_id}")
+        if suffix == "" or (suffix[:1] == "-" and suffix[1:].isdigit()):
+            order[path] = (stem.rpartition("-")[2], int(suffix[1:] or 0))  # start second, then -N
+    return sorted(order, key=order.get)
 
 
 def history(folder: Path, run_id: str) -> list[dict]:

@@ -116,7 +116,25 @@ class StopAfter:
             raise Interrupted(signal.SIGTERM, record.generation)
 
 
-def test_a_run_interrupted_and_resumed_has_one_value_per_step_in_each_sink(tmp_path):
+class SameSecond:
+    """The clock W&B names a process's folder by (to the second), stopped: a resume right after an
+    interrupt lands in the same second, and W&B names its folder <...>-<id>-1."""
+
+    def __getattr__(self, name):
+        import time
+
+        return getattr(time, name)
+
+    def time(self):
+        return 1_800_000_000.0
+
+
+@pytest.mark.parametrize("same_second", [False, True], ids=["later", "same-second"])
+def test_a_run_interrupted_and_resumed_has_one_value_per_step_in_each_sink(tmp_path, monkeypatch, same_second):
+    if same_second:
+        import wandb.sdk.wandb_init
+
+        monkeypatch.setattr(wandb.sdk.wandb_init, "time", SameSecond())
     cfg = smoke_config(**{"env": "inverted_pendulum", "generations": 7, "checkpoint_every": 2,
                           "tracker": "[tensorboard,mlflow,wandb]"})
     run_dir = tmp_path / "results" / "runs" / "resumed"
@@ -134,6 +152,8 @@ def test_a_run_interrupted_and_resumed_has_one_value_per_step_in_each_sink(tmp_p
     assert ml_run.info.status == "FINISHED"
     values, run_id = wandb_values(run_dir)
     assert_equal_to_csv(values, csv, "wandb", steady)
+    if same_second:  # the case this parametrization is for did happen
+        assert any(p.name.endswith(f"-{run_id}-1") for p in (run_dir / "wandb").iterdir())
     from nsbench.trackers import wandb_files
 
     assert wandb_files.exit_codes(run_dir / "wandb", run_id) == [1, 0]  # one W&B run, interrupted then complete
@@ -196,8 +216,13 @@ def test_a_tracker_added_at_resume_gets_the_generations_before_it(tmp_path):
 
 
 def test_another_config_in_the_same_folder_starts_new_tracker_runs_and_keeps_the_old(tmp_path):
+    """A run stopped before its first checkpoint keeps nothing to resume, so another config may
+    start in its folder (one that kept a checkpoint or a result is refused: tests/integration/
+    test_resume.py): the old tracker runs are set aside, not appended to."""
     run_dir = tmp_path / "results" / "runs" / "reused"
-    run(smoke_config(env="inverted_pendulum", tracker="[tensorboard,wandb]"), run_dir)
+    with pytest.raises(Interrupted):
+        run(smoke_config(env="inverted_pendulum", checkpoint_every=100, tracker="[tensorboard,wandb]"), run_dir,
+            extra_callbacks=[StopAfter(1)])
     first = wandb_values(run_dir)[1]
     run(smoke_config(env="inverted_pendulum", seed=3, tracker="[tensorboard,wandb]"), run_dir)
     assert wandb_values(run_dir)[1] != first
