@@ -64,3 +64,17 @@ class CheckpointWriter:
     def discard(self) -> None:
         """The results are whole; the checkpoint has served."""
         self.path.unlink(missing_ok=True)
+
+
+def kept_hash(run_dir: Path) -> str | None:
+    """The config hash of the run a folder keeps: a complete one, or one its checkpoint resumes
+    (interrupted, killed while running, failed after a checkpoint); else None."""
+    from nsbench.results import read_run_json
+
+    try:
+        info = read_run_json(run_dir)
+    except ValueError:
+        return None
+    if not info or not (info.get("status") == "complete" or (Path(run_dir) / CHECKPOINT_FILE).exists()):
+        return None
+    return info.get("config_hash")

@@ -19,7 +19,7 @@ from nsbench.config import ConfigError
 from nsbench.config.store import CONF_DIR
 from nsbench.envs.parallel import WorkerLost
 from nsbench.lock import RunLocked
-from nsbench.runner import run
+from nsbench.runner import OtherConfigRun, run
 from nsbench.stopping import Interrupted
 
 # launcher=fleet and hydra/sweeper=nsbench_optuna: registered here because Hydra's plugin scan does not see packages of an
@@ -63,6 +63,12 @@ def main(cfg: DictConfig):
             return None
         print(f"nsbench: error: {exc}", file=sys.stderr)
         sys.exit(EXIT_LOCKED)
+    except OtherConfigRun as exc:  # the folder's run is kept as it is: no error.txt beside it
+        if multirun:
+            log.error(f"{label}FAILED: {exc}")
+            return None
+        print(f"nsbench: error: {exc}", file=sys.stderr)
+        sys.exit(2)
     except Interrupted as exc:
         print(f"nsbench: interrupted: {exc} ({run_dir})", file=sys.stderr)
         sys.exit(128 + exc.signum)

@@ -29,7 +29,7 @@ from nsbench import build
 from nsbench.config import ConfigError, complete, upgrade, validate
 from nsbench.lock import RunLock, RunLocked
 from nsbench.novelty.together import step_together
-from nsbench.runner import RunSession, completed
+from nsbench.runner import OtherConfigRun, RunSession, completed
 from nsbench.stopping import Interrupted, StopOnSignal
 
 log = logging.getLogger("nsbench")
@@ -119,7 +119,13 @@ def _run_group(group: list[FleetJob], on_done, timings) -> None:
                 job.result = exc
                 on_done(job)
                 continue
-            job.result = completed(job.cfg, job.run_dir, job.label)
+            try:
+                job.result = completed(job.cfg, job.run_dir, job.label)
+            except OtherConfigRun as exc:  # another config's run: kept as it is, this point fails
+                log.error(f"{job.label}FAILED: {exc}")
+                job.result = exc
+                _release(job, on_done)
+                continue
             if job.result is not None:
                 _release(job, on_done)
                 continue

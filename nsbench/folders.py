@@ -1,5 +1,6 @@
 """Before Hydra makes a run's or a sweep's folder: one line, exit 2, if it cannot be made or
-written (a regular file in its path, no permission), instead of Hydra's pathlib traceback.
+written (a regular file in its path, no permission), instead of Hydra's pathlib traceback; then
+what a relaunch must not do (nsbench/relaunch.py).
 
 A Hydra callback (conf/config.yaml, hydra.callbacks); Hydra resolves `${now:...}` once, so the
 folder checked is the folder Hydra then uses.
@@ -13,6 +14,8 @@ from pathlib import Path
 
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
+
+from nsbench import relaunch
 
 
 def check_writable(key: str, folder: str) -> None:
@@ -30,7 +33,9 @@ def check_writable(key: str, folder: str) -> None:
 class FolderCheck(Callback):
     def on_run_start(self, config: DictConfig, **kwargs) -> None:
         check_writable("hydra.run.dir", str(config.hydra.run.dir))
+        relaunch.check_run(config)
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
+        relaunch.check_budget(config)
         check_writable("hydra.sweep.dir", str(config.hydra.sweep.dir))
-
+        relaunch.check_sweep(config)

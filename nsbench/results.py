@@ -206,6 +206,11 @@ def sweep_of(run_dir: Path) -> str | None:
         overrides = yaml.safe_load(p.read_text()) or []
     except (OSError, yaml.YAMLError):
         return None
+    return sweep_in(overrides)
+
+
+def sweep_in(overrides) -> str | None:
+    """The NAME of a `+sweep=NAME` among command-line overrides, or None."""
     for o in overrides:
         key, _, value = str(o).lstrip("+~").partition("=")
         if key == "sweep":

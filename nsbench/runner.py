@@ -11,7 +11,7 @@ from pathlib import Path
 
 from nsbench import build, results
 from nsbench.behavior_log import BehaviorLog
-from nsbench.checkpoint import CheckpointWriter
+from nsbench.checkpoint import CheckpointWriter, kept_hash
 from nsbench.config import config_hash, upgrade, validate
 from nsbench.lock import RunLock
 from nsbench.progress import ProgressLine
@@ -52,10 +52,20 @@ def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
     return session.complete()
 
 
+class OtherConfigRun(RuntimeError):
+    """The folder keeps a run of another config (complete, or resumable): it is kept, this one is not run."""
+
+
 def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
-    """run.json if the folder already holds this config's complete result (a relaunch trains nothing)."""
+    """run.json if the folder already holds this config's complete result (a relaunch trains nothing).
+    A folder that keeps another config's run (nsbench/relaunch.py stops a launch before this)
+    raises OtherConfigRun rather than begin it again."""
+    kept, digest = kept_hash(run_dir), config_hash(cfg)
+    if kept is not None and kept != digest:
+        raise OtherConfigRun(f"{run_dir} holds a run of another config (config_hash {kept}, this one {digest}): "
+                             "it is kept, nothing was run; relaunch with the config it ran, or into another folder")
     info = results.read_run_json(run_dir)
-    if info and info.get("status") == "complete" and info.get("config_hash") == config_hash(cfg):
+    if info and info.get("status") == "complete" and info.get("config_hash") == digest:
         log.info(f"{label}already complete: {run_dir}")
         return info
     return None

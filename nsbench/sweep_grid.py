@@ -13,6 +13,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 
 LAUNCHES_FILE = "launches.jsonl"  # one line per launch of a sweep folder: its grid and overrides
+PAPER_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")  # behind the paper's claims 1-5 (the report)
 
 
 def tasks(*lists: str) -> str:
@@ -30,11 +31,20 @@ def tasks(*lists: str) -> str:
 OmegaConf.register_new_resolver("nsbench_tasks", tasks, replace=True)
 
 
+def _parser() -> OverridesParser:
+    """Hydra's override parser, with the running app's config loader where there is one (a sweep
+    over `glob(...)` needs it to list the group's options)."""
+    from hydra.core.global_hydra import GlobalHydra
+
+    loader = GlobalHydra.instance().config_loader() if GlobalHydra.instance().is_initialized() else None
+    return OverridesParser.create(config_loader=loader)
+
+
 def grid_points(config: DictConfig) -> list[list[str]]:
     """Each grid point's overrides, `key=value` strings, in the sweeper's order."""
     params = [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
     choices = {}
-    for o in OverridesParser.create().parse_overrides(params + list(config.hydra.overrides.task)):
+    for o in _parser().parse_overrides(params + list(config.hydra.overrides.task)):
         key = o.get_key_element()
         values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
         choices[key] = [f"{key}={v}" for v in values]

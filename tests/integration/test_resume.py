@@ -50,8 +50,27 @@ def test_relaunching_a_complete_run_trains_nothing(tmp_path):
     out = run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={d}")
     assert "already complete" in out.stdout
     assert (d / "metrics.csv").read_bytes() == before
-    changed = run_cli("budget=smoke", "rerun=off", "seed=5", f"hydra.run.dir={d}")  # new config: runs again
-    assert "complete: final performance" in changed.stdout
+    config = (d / ".hydra" / "config.yaml").read_bytes()
+    changed = run_cli("budget=smoke", "rerun=off", "seed=5", f"hydra.run.dir={d}", check=False)
+    assert changed.returncode == 2 and "holds a run of another config" in changed.stderr
+    assert len(changed.stderr.strip().splitlines()) == 1 and "nothing was run" in changed.stderr
+    assert (d / "metrics.csv").read_bytes() == before  # the result is kept, and so is the config it ran
+    assert (d / ".hydra" / "config.yaml").read_bytes() == config
+
+
+def test_a_sweep_relaunched_with_another_config_under_its_runs_is_refused_before_any_job(tmp_path):
+    """A config changed under a sweep's complete runs without changing its folder names (a budget
+    key, a config file edited): the launch stops in one line naming a folder, before Hydra writes
+    any job's .hydra/config.yaml; every run and its config stay as they were."""
+    args = ["-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,ns_knn", f"hydra.sweep.dir={tmp_path}"]
+    run_cli(*args)
+    kept = {p: p.read_bytes() for p in sorted(tmp_path.glob("method=*/*")) + sorted(tmp_path.glob("method=*/.hydra/*"))
+            if p.is_file() and p.name != "main.log"}
+    out = run_cli(*args, "budget.sweep_envs=hopper", check=False)  # part of every run's identity
+    assert out.returncode == 2
+    assert "method=es holds a run of another config" in out.stderr and "(and 1 more folders)" in out.stderr
+    assert {p: p.read_bytes() for p in kept} == kept
+    assert "already complete" not in out.stdout + out.stderr
 
 
 def test_relaunched_sweep_reruns_only_the_deleted_point(tmp_path):
@@ -69,3 +88,128 @@ def test_relaunched_sweep_reruns_only_the_deleted_point(tmp_path):
     assert text.count("complete: final performance") == 1 and str(victim) in text
     assert "sweep: 4/4 grid points done" in text  # the progress line, here at the relaunch's end
     assert (victim / "run.json").exists()
+
+
+def test_a_killed_run_of_another_config_is_kept_for_its_own_resume(tmp_path):
+    """Killed while running (status running, a checkpoint): a relaunch with another config would
+    have started from nothing over it; it is refused and the same command as before resumes it."""
+    killed = tmp_path / "killed"
+    kill_after_checkpoint(ARGS, killed, rows=3, timeout=120)
+    kept = [killed / "metrics.csv", killed / "checkpoint.pt", killed / ".hydra" / "config.yaml"]
+    before = {p: p.read_bytes() for p in kept}
+    other = run_cli(*ARGS, "pressure.patience=3", f"hydra.run.dir={killed}", check=False)
+    assert other.returncode == 2 and "holds a run of another config" in other.stderr
+    assert {p: p.read_bytes() for p in kept} == before  # stopped before Hydra wrote the new config
+    assert "resuming" in run_cli(*ARGS, f"hydra.run.dir={killed}").stdout
+
+
+def test_the_runner_keeps_another_configs_run_when_a_job_meets_one(tmp_path):
+    """The runner's own guard, for a job the launch-time check could not see (a folder filled
+    after the launch began): another config's complete or resumable run is never begun again."""
+    import json
+
+    import pytest
+
+    from nsbench.runner import OtherConfigRun, completed
+    from tests.helpers import smoke_config
+
+    (tmp_path / "run.json").write_text(json.dumps({"status": "complete", "config_hash": "0" * 16}))
+    with pytest.raises(OtherConfigRun, match="holds a run of another config"):
+        completed(smoke_config(), tmp_path)
+    (tmp_path / "run.json").write_text(json.dumps({"status": "running", "config_hash": "0" * 16}))
+    assert completed(smoke_config(), tmp_path) is None  # nothing to resume: it may be run again
+    (tmp_path / "checkpoint.pt").write_bytes(b"")
+    with pytest.raises(OtherConfigRun):
+        completed(smoke_config(), tmp_path)
+
+
+def _sweep_with_a_kept_run(tmp_path, status="complete"):
+    import json
+
+    d = tmp_path / "method=es"
+    d.mkdir(parents=True)
+    (d / "run.json").write_text(json.dumps({"status": status, "config_hash": "0" * 16}))
+    return d
+
+
+def test_a_check_that_cannot_compare_refuses_rather_than_passes(tmp_path, monkeypatch):
+    """A composition that fails inside the check (Hydra turns a callback's exception into a
+    warning) must stop the launch, not let it overwrite what it could not compare."""
+    import json
+
+    import pytest
+    from hydra import compose, initialize_config_dir
+
+    from nsbench import plan, relaunch
+    from nsbench.config.store import CONF_DIR
+    from nsbench.sweep_grid import point_names
+
+    def broken(overrides):
+        raise RuntimeError("composition failed")
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        config = compose(config_name="config", overrides=["+sweep=methods", "budget=smoke",
+                                                          f"hydra.sweep.dir={tmp_path}"], return_hydra_config=True)
+        d = tmp_path / point_names(config)[0]
+        d.mkdir()
+        (d / "run.json").write_text(json.dumps({"status": "complete", "config_hash": "0" * 16}))
+        assert [f[:2] for f in relaunch.other_config_runs(config, plan.compose_in_app)] == [(str(d), "0" * 16)]
+        monkeypatch.setattr(plan, "compose_in_app", broken)
+        with pytest.raises(SystemExit) as stop:
+            relaunch.check_sweep(config)
+    assert stop.value.code == 2
+
+
+def test_the_check_resolves_the_launchers_keys_before_any_job(tmp_path):
+    """launcher=slurm's workers read ${hydra:launcher.cpus_per_task}, which Hydra sets only per
+    job: the check still compares, and refuses before anything is submitted."""
+    _sweep_with_a_kept_run(tmp_path)
+    out = run_cli("-m", "budget=smoke", "rerun=off", "quiet=true", "method=es", "launcher=slurm",
+                  f"hydra.sweep.dir={tmp_path}", check=False)
+    assert out.returncode == 2, out.stderr[-2000:]
+    assert "method=es holds a run of another config (config_hash 0000000000000000" in out.stderr
+
+
+def test_a_paper_sweep_the_budget_does_not_define_is_refused_and_the_way_to_add_it_works(tmp_path):
+    """budget=long defines the methods sweep only: +sweep=sparsity there is refused before its
+    folder is made, and the line's own way to add it passes the check."""
+    from hydra import compose, initialize_config_dir
+
+    from nsbench import relaunch
+    from nsbench.config.store import CONF_DIR
+
+    out = run_cli("+sweep=sparsity", "budget=long", f"hydra.sweep.dir={tmp_path}/s", check=False, timeout=120)
+    assert out.returncode == 2 and not (tmp_path / "s").exists()
+    line = out.stderr.strip()
+    assert line == ("nsbench: error: +sweep=sparsity: budget=long does not define it (budget.sweeps: methods); run it "
+                    "at a budget that does, or add it: 'budget.sweeps=\"methods,sparsity\"'")
+    suggested = line.rsplit(" ", 1)[1].strip("'")  # as a shell passes it on
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        config = compose(config_name="config", overrides=["+sweep=sparsity", "budget=long", suggested,
+                                                          f"hydra.sweep.dir={tmp_path}/s"], return_hydra_config=True)
+    relaunch.check_budget(config)  # no SystemExit
+
+
+def test_a_sweep_over_a_glob_is_relaunched_like_any_other(tmp_path):
+    """Hydra's glob(...) needs the app's config loader to list a group: the check parses the grid
+    with it, so such a sweep resumes instead of being refused as 'cannot compare'."""
+    args = ["-m", "budget=smoke", "rerun=off", "quiet=true", "generations=2", "method=glob(ns_knn)",
+            f"hydra.sweep.dir={tmp_path}"]
+    run_cli(*args)
+    again = run_cli(*args)
+    assert "already complete" in again.stdout + again.stderr
+
+
+def test_a_fleet_job_that_meets_another_configs_run_fails_and_leaves_it_as_it_was(tmp_path):
+    import json
+
+    from nsbench.fleet import FleetJob, run_fleet
+    from tests.helpers import smoke_config
+
+    kept = tmp_path / "kept"
+    kept.mkdir()
+    (kept / "run.json").write_text(json.dumps({"status": "complete", "config_hash": "0" * 16}))
+    jobs = [FleetJob(smoke_config(plot=False), kept), FleetJob(smoke_config(plot=False), tmp_path / "fresh")]
+    run_fleet(jobs)
+    assert sorted(p.name for p in kept.iterdir() if p.name != ".lock") == ["run.json"]  # no error.txt, no metrics
+    assert json.loads((tmp_path / "fresh" / "run.json").read_text())["status"] == "complete"
