@@ -103,7 +103,9 @@ fig-conjectures: $(call needs,sweep-conjectures)  ## the paper's two conjectures
 # claim 6 of the report: the bench's novelty timings (make bench writes them too)
 $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 	$(PYTHON) -m nsbench.bench --parts novelty --out $(RESULTS)/bench
-report: $(call needs,sweep-methods sweep-sparsity sweep-seq_length sweep-archive_size $(RESULTS)/bench/novelty.json)
+# the report's sweeps are the budget's (budget.sweeps; budget=long: methods only), run one after another
+report: $(call needs,$(BIN)/.installed $(RESULTS)/bench/novelty.json)
+	$(if $(FROM),,sweeps=$$($(PYTHON) -m nsbench.sweep_summary $(BUDGET)) && $(MAKE) --no-print-directory $$sweeps)
 	$(DRAW) report
 
 # --- published results: one Parquet bundle (README, "Published results") ---
@@ -116,7 +118,9 @@ unpack: $(BIN)/.installed       ## the bundle's runs as run folders under $(RESU
 	$(PYTHON) -m nsbench.analysis unpack $(BUNDLE) -o $(RESULTS)
 publish: $(BIN)/.installed      ## docs/'s figures and report regenerated from $(BUNDLE) (what CI checks)
 	$(PYTHON) -m nsbench.analysis publish --from $(BUNDLE) --docs docs --budget $(BUDGET)
-figures: fig1 fig2 fig3 fig4 fig5 fig-aggregate report
+# the figures of the budget's sweeps (budget=long: fig1, fig2, fig-aggregate), then its report
+figures: $(BIN)/.installed
+	figs=$$($(PYTHON) -m nsbench.sweep_summary $(BUDGET) --figures) && $(MAKE) --no-print-directory $$figs report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
 # (README). The smoke budget keeps its own 3 generations; VALIDATE_SEEDS=0 for a quick look.

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import pandas as pd
 from hydra.experimental.callback import Callback
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from nsbench import results
 from nsbench.lock import is_held
-from nsbench.sweep_grid import LAUNCHES_FILE, dirname, grid_points, is_tuning, point_names  # noqa: F401 (re-exported)
+from nsbench.sweep_grid import LAUNCHES_FILE, PAPER_SWEEPS, dirname, grid_points, is_tuning, point_names  # noqa: F401 (re-exported)
 
 log = logging.getLogger("nsbench")
 
@@ -39,6 +39,34 @@ def expected_points(sweep: str, budget: str, overrides=()) -> list[str]:
         config = compose(config_name="config", overrides=[f"+sweep={sweep}", f"budget={budget}", *overrides],
                          return_hydra_config=True)
     return point_names(config)
+
+
+def budget_sweeps(budget: str) -> list[str]:
+    """The paper's sweeps a budget defines (budget.sweeps: budget=long runs the methods sweep only),
+    so a report at that budget neither launches nor waits for the others."""
+    from hydra import compose, initialize_config_dir
+
+    from hydra.errors import MissingConfigException
+
+    from nsbench.config.checks import ConfigError
+    from nsbench.config.store import CONF_DIR
+
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        try:
+            config = compose(config_name="config", overrides=[f"budget={budget}"])
+        except MissingConfigException:
+            names = sorted(p.stem for p in (CONF_DIR / "budget").glob("*.yaml"))
+            raise ConfigError(f"budget={budget}: allowed are {', '.join(names)}") from None
+    return sweeps_in(config)
+
+
+def sweeps_in(config: DictConfig) -> list[str]:
+    """budget.sweeps of a composed config (schema.Budget's default where its budget has none)."""
+    from nsbench.config.checks import Subset
+
+    value = OmegaConf.select(config, "budget.sweeps", default=",".join(PAPER_SWEEPS))
+    Subset(PAPER_SWEEPS)("budget.sweeps", value)
+    return [s.strip() for s in value.split(",")]
 
 
 def summarize(config: DictConfig) -> pd.DataFrame:
@@ -97,6 +125,7 @@ class SweepProgress(Callback):
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
         from nsbench import plan
+        from nsbench.relaunch import hydra_config
         from nsbench.sweep_grid import is_tuning
 
         if is_tuning(config):  # no grid to count down: the sweeper logs its trials
@@ -106,7 +135,8 @@ class SweepProgress(Callback):
         sweep_dir.mkdir(parents=True, exist_ok=True)
         state = {"names": names, "started": time.time(), "done_at_start": count_with_status(sweep_dir, names)}
         try:  # the plan's one line, and what the ETA needs: each point's cost, the speeds known before
-            points = plan.point_costs(config, plan.compose_in_app)
+            with hydra_config(config):  # launcher=slurm's keys read Hydra's config, set only per job
+                points = plan.point_costs(config, plan.compose_in_app)
             before, parallel = plan.rates_before(sweep_dir), plan.parallel_jobs(config)
             log.info(plan.plan_table(sweep_dir, points, parallel, before)[1])
             state.update(points=[p.__dict__ for p in points], before=before, parallel=parallel)
@@ -135,3 +165,29 @@ class SweepProgress(Callback):
             if seconds is not None:
                 eta = f", ETA {plan.duration(seconds)} (the points left, weighed by their steps)"
         log.info(f"sweep: {done}/{total} grid points done{eta}")
+
+
+# the make targets of the paper's figures and the sweeps each draws (the Makefile's prerequisites)
+FIGURE_SWEEPS = {"fig1": ("methods",), "fig2": ("methods",), "fig-aggregate": ("methods",),
+                 "fig3": ("sparsity",), "fig4": ("sparsity",), "fig5": ("seq_length", "archive_size")}
+
+
+def budget_figures(budget: str) -> list[str]:
+    """The figure targets a budget can draw: those whose sweeps it defines all of (budget=long:
+    fig1, fig2 and fig-aggregate), so `make figures BUDGET=long` draws them and stops at none."""
+    sweeps = set(budget_sweeps(budget))
+    return [fig for fig, needs in FIGURE_SWEEPS.items() if sweeps.issuperset(needs)]
+
+
+if __name__ == "__main__":  # make report / figures: the budget's sweeps (or --figures: figures) as make targets
+    import sys
+
+    from nsbench.config.checks import ConfigError
+
+    try:
+        if sys.argv[2:] == ["--figures"]:
+            print(*budget_figures(sys.argv[1]))
+        else:
+            print(*(f"sweep-{s}" for s in budget_sweeps(sys.argv[1])))
+    except ConfigError as exc:
+        sys.exit(f"nsbench: error: {exc}")

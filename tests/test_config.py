@@ -134,7 +134,8 @@ EVERY_KEY = [
     ("rerun.archive_points", -1), ("rerun.web_port", 0), ("rerun.bind", 5), ("env.kwargs", "x"),
     ("env.paper_generations", 0), ("budget.name", 3), ("es.update", "layer"), ("es.ranks", "dense"),
     ("policy.centre_action", "best"), ("behavior.characteristic", "mine"), ("behavior.sampling", "all"),
-    ("env.early_stop_return", "x"), ("variant.name", "mine"),
+    ("env.early_stop_return", "x"), ("variant.name", "mine"), ("budget.sweeps", "methods,sparsiy"),
+    ("budget.sweeps", ""), ("budget.sweeps", ["methods"]),
 ]
 AE_KEYS = [("novelty.hidden", [0]), ("novelty.sparsity", 1.01), ("novelty.archive_size", 0),
            ("novelty.batch_size", 0), ("novelty.lr", 0.0), ("novelty.steps_per_generation", 0),

@@ -80,6 +80,17 @@ class Choice:
 
 
 @dataclass(frozen=True)
+class Subset:
+    """A comma-separated list (e.g. budget.sweeps: methods,sparsity), each item one of `choices`."""
+    choices: tuple
+
+    def __call__(self, key, v):
+        items = [t.strip() for t in str(v).split(",")] if isinstance(v, str) else None
+        if not items or not all(items) or any(t not in self.choices for t in items):
+            fail(key, v, f"must be a comma-separated list of {', '.join(self.choices)}")
+
+
+@dataclass(frozen=True)
 class Layers:
     def __call__(self, key, v):
         if isinstance(v, (str, bytes)) or not isinstance(v, Sequence) or len(v) == 0 or not all(

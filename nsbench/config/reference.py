@@ -49,6 +49,8 @@ def allowed(check) -> str:
         return _words(check.allowed)
     if isinstance(check, checks.Layers):
         return "a non-empty list of positive integers, e.g. `[100]` or `[100,50]`"
+    if isinstance(check, checks.Subset):
+        return "a comma-separated list of " + ", ".join(f"`{c}`" for c in check.choices)
     if isinstance(check, checks.Anything):
         return "anything (read by the sweeps)"
     if isinstance(check, checks.GymId):

@@ -28,6 +28,7 @@ from nsbench.config.checks import (
     Layers,
     Num,
     Optional,
+    Subset,
     Table,
     Text,
 )
@@ -37,6 +38,7 @@ from nsbench.envs.backends import BACKENDS
 from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS
 from nsbench.es import UPDATES
 from nsbench.optim import OPTIMIZERS
+from nsbench.sweep_grid import PAPER_SWEEPS
 from nsbench.viz import RERUN_MODES
 
 MISSING = "???"  # Hydra's marker: a group (budget, env) must set it
@@ -178,6 +180,9 @@ class Budget:  # options: conf/budget/*.yaml
     sweep_envs: str = key(MISSING, Anything(), "the tasks a sweep runs")
     extra_envs: str = key("", Anything(), "tasks the methods sweep adds to sweep_envs, ones the paper did not show "
                           "(quick, paper: walker2d; drawn and judged apart)", identity=False, added="0.5")
+    sweeps: str = key(",".join(PAPER_SWEEPS), Subset(PAPER_SWEEPS),
+                      "the paper's sweeps this budget defines (long: methods only): `make report` runs these, and the "
+                      "report judges the claims drawn from them", identity=False, added="0.6")
 
 
 @dataclass
