@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from nsbench.analysis import conjectures, data, equal_tuning, fig_aggregate, report, walker2d
+from nsbench.analysis import conjectures, data, equal_tuning, fig_aggregate, novelty_cost, pressure, report, walker2d
 
 from nsbench import bundle, packing, unpacking
 
@@ -30,7 +30,6 @@ FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", 
            "fig_tuning"]
 BUNDLE_COMMANDS = ("pack", "merge", "unpack", "publish")
 PUBLISHED_BUNDLE = "docs/results/quick.parquet"
-REPORT_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")
 
 
 def _error(message: str):
@@ -70,9 +69,14 @@ def draw(name: str, metrics, out: Path, variant: str = "paper", final: str = "pa
 
 
 def write_report(source: data.Results, budget: str, variant: str, final: str) -> str:
+    from nsbench.sweep_grid import PAPER_SWEEPS  # claims 1-5; a budget defines all or some (budget.sweeps)
+    from nsbench.sweep_summary import budget_sweeps
+
     every, by_variant = {}, {}
-    for sweep in REPORT_SWEEPS:
+    for sweep in PAPER_SWEEPS:
         every[sweep] = source.runs(sweep, budget)
+    defined = budget_sweeps(budget)  # a sweep the budget leaves out is read only where it has runs anyway
+    read = [s for s in PAPER_SWEEPS if s in defined or len(every[s])]
     for v in ("paper", "authors"):
         by_variant[v] = {k: (r[data.variant_of(r) == v] if len(r) else r) for k, r in every.items()}
     parts = by_variant[variant]
@@ -88,10 +92,11 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
     where = bundle.BENCH_FILES["novelty"]
     grid = report.grid_selection(parts["sparsity"], final) if len(parts["sparsity"]) else None
     aggregate = fig_aggregate.tables(parts["methods"], final) if len(parts["methods"]) else None
-    return report.render(budget, tables, agg, report.novelty_cost(source.bench("novelty"), where), where, final,
+    return report.render(budget, tables, agg, novelty_cost.read(source.bench("novelty"), where), where, final,
                          variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
-                         coverage=data.sweep_coverage(source, budget, REPORT_SWEEPS, variant), scale=scale,
+                         coverage=data.sweep_coverage(source, budget, read, variant), scale=scale,
+                         left_out=[s for s in PAPER_SWEEPS if s not in read], pressure=pressure.table(parts["methods"]),
                          walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)),
                          conjectures=_conjectures(source, budget, variant, final, scale),
                          tuning=_tuning(source, budget, variant, final, parts["methods"]))

@@ -29,6 +29,15 @@ def grid(n: int, width: float = 4.2, height: float = 3.4, columns: int = COLUMNS
     return fig, list(axes.flat[:n])
 
 
+def suptitle(fig: plt.Figure, text: str, fontsize: float = 9) -> None:
+    """The figure's title, each line wrapped to the figure's width (a one- or two-panel figure,
+    budget=long's two tasks say, would cut a line made for four panels)."""
+    import textwrap
+
+    chars = max(30, int(fig.get_figwidth() * 115 / fontsize))  # ~0.6 em per character, and a margin
+    fig.suptitle("\n".join(textwrap.fill(line, chars) for line in text.split("\n")), fontsize=fontsize)
+
+
 def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str], title: str,
                     reference: pd.DataFrame | None = None) -> tuple[plt.Figure, pd.DataFrame]:
     """One panel per task; per method the mean centre return over seeds with a 95% bootstrap
@@ -73,8 +82,8 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
         ax.set_xlabel("generation")
         ax.set_ylabel("centre-policy return")
         ax.legend(fontsize=7)
-    fig.suptitle(f"{title}\nmean over seeds, 95% bootstrap band; ours: {SMOOTH}-generation trailing mean; "
-                 "authors: 50-iteration trailing mean as logged", fontsize=9)
+    suptitle(fig, f"{title}\nmean over seeds, 95% bootstrap band; ours: {SMOOTH}-generation trailing mean; "
+             "authors: 50-iteration trailing mean as logged")
     fig.tight_layout()
     return fig, pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
 
@@ -88,7 +97,7 @@ def box_panels(panels: list[tuple[str, pd.DataFrame, str, str]], hue: str | None
     table = []
     for ax, (label, sub, x, xlabel, *own) in zip(axes, panels):
         table += box_panel(ax, label, sub, x, xlabel, own[0] if own else hue)
-    fig.suptitle(f"{title}\nfinal performance = {FINAL_DEFINITIONS[final]}; each point is one seed", fontsize=9)
+    suptitle(fig, f"{title}\nfinal performance = {FINAL_DEFINITIONS[final]}; each point is one seed")
     fig.tight_layout()
     return fig, pd.DataFrame(table)
 

@@ -15,7 +15,7 @@ from nsbench.analysis import data, equal_tuning
 # figure -> the file stem it has in docs/ ({stem}.png, {stem}.csv); {budget} is filled in
 FIGURES = {"fig1": "fig1_{budget}", "fig2": "fig2_{budget}", "fig3": "fig3_{budget}", "fig4": "fig4_{budget}",
            "fig5": "fig5_{budget}", "fig_aggregate": "fig_aggregate_{budget}", "fig_maze": "fig_maze_{budget}",
-           "fig_conjectures": "fig_conjectures_{budget}", "fig_tuning": "fig_tuning_{budget}", "validate": "validate"}
+           "fig_conjectures": "fig_conjectures_{budget}", "fig_tuning": "fig_tuning_{budget}", "validate": "validate_{budget}"}
 REPORT = "REPORT_{budget}.md"
 
 
@@ -41,12 +41,19 @@ def publish(bundle_path: Path, docs: Path, budget: str = "quick") -> dict:
     reason it was not}."""
     from nsbench.analysis.__main__ import draw, load_metrics, write_report
 
+    from nsbench.sweep_grid import PAPER_SWEEPS
+    from nsbench.sweep_summary import budget_sweeps
+
     source = data.Results(docs / "_unused_root", bundle_path)
     docs.mkdir(parents=True, exist_ok=True)
-    done = {}
+    done, defined = {}, budget_sweeps(budget)
     for figure, stem in FIGURES.items():
         stem = stem.format(budget=budget)
         short = incomplete(source, figure, budget)
+        undefined = [s for s in short if s in PAPER_SWEEPS and s not in defined and not source.has(s, budget)]
+        if undefined:
+            done[figure] = f"not published: budget {budget} does not define {', '.join(undefined)} (budget.sweeps)"
+            continue
         if short:
             done[figure] = f"not published: {', '.join(short)} not complete in {bundle_path}"
             continue

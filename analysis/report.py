@@ -6,13 +6,12 @@ wrote (results/bench/novelty.json). It never runs a benchmark itself.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pandas as pd
-from nsbench.analysis import stats, verdicts
+from nsbench.analysis import novelty_cost, stats, verdicts
 from nsbench.analysis.bias import grid_selection, selection_bias  # noqa: F401 (the report's tables)
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, paper_tasks_in, task_label, tasks_in
+from nsbench.analysis.pressure import section as pressure_section
 
 from nsbench.results import FINAL_DEFINITIONS
 
@@ -24,8 +23,10 @@ EQUIVALENCE_MARGIN = {"5. AE buffer size": 0.10}
 CLAIM_TEXT = {1: "1. Pure novelty with AE beats kNN on HalfCheetah, Hopper and InvertedPendulum.",
               "2a": "2a. NSR methods beat reward-only ES.", "2b": "2b. NSR-AE beats NSR-KNN on three of four tasks.",
               3: "3. Sparse encodings (0.25, 0.5) beat dense (1.0) in most settings."}
-FAMILIES = ("1 (3 tasks, NS-AE vs NS-KNN)", "2a (NSR-KNN and NSR-AE vs ES, 4 tasks)",
-            "2b (NSR-AE vs NSR-KNN, 4 tasks)", "3 (sparse vs dense, 2 methods x 4 tasks)",
+CLAIM_SWEEP = {"1": "methods", "2a": "methods", "2b": "methods", "3": "sparsity", "4": "seq_length", "5": "archive_size"}
+FAMILIES = ("1 (NS-AE vs NS-KNN, one row per task but InvertedDoublePendulum)",
+            "2a (NSR-KNN and NSR-AE vs ES, two rows per task)", "2b (NSR-AE vs NSR-KNN, one row per task)",
+            "3 (sparse vs dense, two rows per task)",
             "4 (longest vs shortest L, kNN and AE)", "5 (largest vs smallest archive, kNN and AE)")
 COLUMNS = ["comparison", "test", "seeds", "runs", "difference", "ci_low", "ci_high", "p", "p_holm",
            "p_other_way", "p_holm_other_way", "verdict", "seeds_needed"]
@@ -46,9 +47,12 @@ def _three_of_four(table: pd.DataFrame) -> pd.DataFrame:
     """Claim 2 as worded: NSR-AE beats NSR-KNN on three of four tasks."""
     v = table["verdict"]
     holds, possible = int((v == "holds").sum()), int(v.isin(["holds", "inconclusive"]).sum())
-    decided = v.isin(["holds", "fails", "inconclusive"]).sum() == len(table) == 4
-    word = ("holds" if holds >= 3 else "fails" if possible < 3 else "inconclusive") if decided \
-        else "not decided (a task lacks a verdict)"
+    if len(table) != 4:
+        word = f"not judged (the claim counts four tasks; these runs have {len(table)})"
+    elif v.isin(["holds", "fails", "inconclusive"]).sum() < 4:
+        word = "not decided (a task lacks a verdict)"
+    else:
+        word = "holds" if holds >= 3 else "fails" if possible < 3 else "inconclusive"
     summary = {"comparison": "NSR-AE > NSR-KNN on three of four tasks", "test": "count of the rows above",
                "verdict": f"{word} ({holds} of {len(table)} hold)"}
     return pd.concat([table, pd.DataFrame([summary])], ignore_index=True)
@@ -124,30 +128,6 @@ def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expec
     return _table(rows, expects)
 
 
-def novelty_cost(text: str | None, where: str = "bench/novelty.json") -> pd.DataFrame | None:
-    """Claim 6 from the bench's novelty timings (BC dim 100, 50 queries; the JSON text of
-    bench/novelty.json, from a results root or a bundle); None if not measured."""
-    if text is None:
-        return None
-    try:
-        rows = json.loads(text)["rows"]
-        cost = pd.DataFrame({"size": [r["archive_size"] for r in rows], "knn_ms": [r["knn_score_ms"] for r in rows],
-                             "ae_ms": [r["ae_score_ms"] for r in rows]})
-        if all("seq_ae_score_ms" in r for r in rows):  # timings from before novelty=seq_ae have none
-            cost["seq_ae_ms"] = [r["seq_ae_score_ms"] for r in rows]
-        return cost
-    except (ValueError, KeyError, TypeError) as exc:
-        raise ValueError(f"{where}: unreadable bench timings ({type(exc).__name__}: {exc})") from exc
-
-
-def _seq_cost(cost: pd.DataFrame) -> str:
-    """The sequence AE's slope beside the claim (not a claim of the paper: its conjecture's model)."""
-    if "seq_ae_ms" not in cost:
-        return ""
-    return (f" The sequence AE (novelty=seq_ae, not in the paper): slope {stats.loglog_slope(cost['size'], cost['seq_ae_ms']):.2f}, "
-            f"{cost['seq_ae_ms'].median() / cost['ae_ms'].median():.0f}x the AE's time per query batch.")
-
-
 def side_by_side(claims_by_variant: dict) -> pd.DataFrame:
     """Every comparison's verdict under each variant (where both were run)."""
     frames = []
@@ -182,7 +162,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
            bias: pd.DataFrame | None = None, grid: pd.DataFrame | None = None, aggregate=None,
            both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None,
            scale: pd.DataFrame | None = None, walker2d: tuple | None = None,
-           conjectures: tuple | None = None, tuning: tuple | None = None) -> str:
+           conjectures: tuple | None = None, tuning: tuple | None = None, left_out=(),
+           pressure: pd.DataFrame | None = None) -> str:
+    """left_out: claims' sweeps the budget does not define (budget.sweeps) and nobody ran at it."""
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}.", "",
              "How a verdict is reached (analysis/verdicts.py):", "",
@@ -230,24 +212,20 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                       f"{'is' if len(short) == 1 else 'are'} not complete, so the claims drawn from "
                       f"{'it' if len(short) == 1 else 'them'} are missing or rest on fewer runs than the sweep "
                       "defines. Re-running the same `make report` runs only what is missing.", ""]
+    if left_out:
+        lines += [f"Budget `{budget}` does not define the {', '.join(left_out)} sweeps (`budget.sweeps`, conf/budget/"
+                  f"{budget}.yaml), so this report judges the claims drawn from the sweeps above, and claim 6.", ""]
     for text, table in claim_tables:
+        sweep = CLAIM_SWEEP.get(text.split(".")[0])
         lines += [f"## {text}", "", _md(table) if table is not None else
+                  f"_Not part of budget `{budget}`: it does not define the {sweep} sweep._" if sweep in left_out else
                   "_Not run: none of its sweep's runs are in these results (the coverage table above)._", ""]
-    if cost is None:
-        lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
-                  f"_Not measured: no {cost_source}. `make bench` (or `make report`) writes it._", ""]
-    else:
-        knn, ae = stats.loglog_slope(cost["size"], cost["knn_ms"]), stats.loglog_slope(cost["size"], cost["ae_ms"])
-        v = "holds" if 0.8 <= knn <= 1.2 and abs(ae) < 0.1 else "fails"
-        lines += ["## 6. Novelty cost: O(archive size) per query for kNN, independent of buffer size for AE.", "",
-                  _md(cost), "",
-                  f"Slopes of log(time) on log(size) from {cost['size'].iloc[0]:,} to {cost['size'].iloc[-1]:,} "
-                  f"archived behaviours: kNN {knn:.2f} (linear: 0.8-1.2), AE {ae:.2f} (flat: |slope| < 0.1): "
-                  f"**{v}** (timings from {cost_source})." + _seq_cost(cost), ""]
+    lines += novelty_cost.section(cost, cost_source, _md)
     if agg is not None and len(agg):
         lines += ["## Final performance per task and method", "",
                   "Mean over seeds with its 95% t interval (the claims' intervals); IQM from 4 seeds on.", "",
                   _md(agg), ""]
+    lines += pressure_section(pressure, _md)
     if both is not None and len(both):
         lines += ["## The paper's text and the authors' code, side by side", "",
                   "Each comparison's verdict with `variant=paper` and with `variant=authors` (README, \"The paper's "

@@ -1,5 +1,6 @@
-"""The committed figures and report are what the committed results bundle gives: regenerated
-from docs/results/quick.parquet (no run, no sweep) and compared with docs/ byte for byte."""
+"""The committed figures and reports are what the committed results bundles give: each budget's
+regenerated from docs/results/<budget>.parquet (no run, no sweep) and compared with docs/ byte
+for byte."""
 
 
 import pytest
@@ -7,25 +8,28 @@ from nsbench.analysis import publish
 
 from tests.helpers import ROOT
 
-BUNDLE = ROOT / "docs" / "results" / "quick.parquet"
 DOCS = ROOT / "docs"
+BUDGETS = ["quick", "long"]  # one bundle each (make pack BUDGET=...)
 
 
-@pytest.fixture(scope="module")
-def regenerated(tmp_path_factory):
-    out = tmp_path_factory.mktemp("docs")
-    return out, publish.publish(BUNDLE, out, "quick")
+@pytest.fixture(scope="module", params=BUDGETS)
+def regenerated(request, tmp_path_factory):
+    budget = request.param
+    out = tmp_path_factory.mktemp(f"docs_{budget}")
+    return budget, out, publish.publish(DOCS / "results" / f"{budget}.parquet", out, budget)
 
 
 def test_the_report_is_what_the_bundle_gives(regenerated):
-    out, _ = regenerated
-    assert (out / "REPORT_quick.md").read_text() == (DOCS / "REPORT_quick.md").read_text()
+    budget, out, _ = regenerated
+    name = publish.REPORT.format(budget=budget)
+    assert (DOCS / name).exists(), f"docs/{name}: run make publish BUDGET={budget} and commit it"
+    assert (out / name).read_text() == (DOCS / name).read_text(), f"docs/{name} drifted: make publish BUDGET={budget}"
 
 
 @pytest.mark.parametrize("figure", list(publish.FIGURES))
 def test_each_committed_figure_table_is_what_the_bundle_gives(regenerated, figure):
-    out, done = regenerated
-    stem = publish.FIGURES[figure].format(budget="quick")
+    budget, out, done = regenerated
+    stem = publish.FIGURES[figure].format(budget=budget)
     committed = DOCS / f"{stem}.csv"
     if done[figure] == stem:
         assert committed.exists(), f"{figure} is publishable from the bundle: run make publish and commit {stem}.*"

@@ -7,16 +7,16 @@ import sys
 
 import pandas as pd
 import pytest
-from nsbench.analysis import report
+from nsbench.analysis import novelty_cost, report
 
 
 def test_claim_6_reads_the_bench_timings_and_says_when_there_are_none(tmp_path):
-    assert report.novelty_cost(None) is None
+    assert novelty_cost.read(None) is None
     assert "Not measured" in report.render("smoke", [], None, None)
     rows = [{"archive_size": n, "knn_score_ms": n / 1000, "ae_score_ms": 0.2, "ae_update_ms": 7.0}
             for n in (1000, 10000, 100000)]
     (tmp_path / "novelty.json").write_text(json.dumps({"part": "novelty", "rows": rows}))
-    cost = report.novelty_cost((tmp_path / "novelty.json").read_text())
+    cost = novelty_cost.read((tmp_path / "novelty.json").read_text())
     assert cost["knn_ms"].tolist() == [1.0, 10.0, 100.0]
     assert "**holds**" in report.render("smoke", [], None, cost)
 
@@ -101,3 +101,32 @@ def test_the_coverage_table_reports_a_launch_with_other_seeds_as_what_it_was(tmp
     cov = data.sweep_coverage(data.Results(tmp_path), "smoke", ["archive_size"]).iloc[0]
     assert (cov["grid_points"], cov["complete_runs"], cov["status"]) == (2, 2, "complete")
     assert "budget.sweep_seeds='0,1'" in cov["launched with"] and "method=ns_knn" in cov["launched with"]
+
+
+def test_a_budget_that_defines_only_the_methods_sweep_reports_only_its_claims(tmp_path):
+    """budget=long defines the methods sweep only (budget.sweeps): its report neither waits for
+    nor marks partial the sweeps it leaves out, says why claims 3-5 are absent, and still reads a
+    left-out sweep that was run at that budget anyway (nothing a user ran is dropped)."""
+    from nsbench.analysis import data
+    from nsbench.analysis.__main__ import write_report
+    from nsbench.sweep_summary import budget_sweeps
+    from tests.helpers import run_cli
+
+    assert budget_sweeps("long") == ["methods"]
+    assert budget_sweeps("quick") == ["methods", "sparsity", "seq_length", "archive_size"]
+    text = write_report(data.Results(tmp_path), "long", "paper", "paper")
+    coverage = text.split("## The results this report read")[1].split("## ")[0]
+    assert "| methods |" in coverage and "| sparsity |" not in coverage
+    assert "_Not part of budget `long`: it does not define the sparsity sweep._" in text
+    assert "_Not part of budget `long`: it does not define the archive_size sweep._" in text
+    assert "_Not part of budget `long`" not in text.split("## 3.")[0]  # claims 1-2 are the budget's own
+    (tmp_path / "sweeps" / "sparsity" / "long").mkdir(parents=True)  # a stray empty folder changes nothing
+    assert write_report(data.Results(tmp_path), "long", "paper", "paper") == text
+    run_cli("budget=smoke", "rerun=off", "quiet=true", "method=ns_ae", "generations=2",
+            f"hydra.run.dir={tmp_path}/sweeps/sparsity/long/one_run")  # one run there anyway
+    text = write_report(data.Results(tmp_path), "long", "paper", "paper")
+    assert "| sparsity |" in text and "does not define the sparsity sweep" not in text
+    assert "does not define the seq_length sweep" in text
+    quick = write_report(data.Results(tmp_path), "quick", "paper", "paper")
+    assert "_Not part of budget" not in quick and "does not define" not in quick
+
