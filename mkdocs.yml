@@ -29,7 +29,9 @@ nav:
       - Reliability: manual/reliability.md
       - Extending nsbench: manual/extending.md
       - Installing elsewhere: manual/installing.md
-  - Claims report: REPORT_quick.md
+  - Claims reports:
+      - quick budget: REPORT_quick.md
+      - long budget: REPORT_long.md
   - Architecture: ARCHITECTURE.md
 
 markdown_extensions:
