@@ -192,8 +192,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "noncentral t), if the effect and spread are what was measured here, and at least as many as the exact "
              "test needs to reach that alpha at all; in brackets, the range from the spread's own 95% interval. "
              "From fewer than 5 seeds it is rough.",
-             "- **What the tests and intervals promise.** The permutation p-values are exact under the null that "
-             "the two arms are exchangeable (the same distribution), whatever that distribution is "
+             "- **What the tests and intervals promise.** The permutation p-values are exact under their null, "
+             "whatever the distribution: paired rows, that each seed's difference is symmetric about 0 (as when "
+             "the two methods are exchangeable within a seed); unpaired rows, that the arms are exchangeable "
              "(tests/analysis/test_verdicts.py simulates normal, heavy-tailed and two-valued arms); for a "
              "difference of means between arms of different shapes they are approximate (an arm that solves a "
              "task in 20% of its seeds against one of the same mean that never does: rejected about 30% of the "
@@ -202,7 +203,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "only (a two-valued outcome) they cover far less than 95% at 3-5 seeds.", ""]
     if scale is not None and len(scale):
         lines += ["Normalised scores (aggregates, equivalence margins) put every task on one scale: "
-                  "(final - random) / (reference - random), with these anchors:", "",
+                  "(final - random) / (reference - random), with these anchors. \"random\" is the mean generation-0 "
+                  "centre of the runs this report reads, so normalised scores compare within one report, not across "
+                  "budgets:", "",
                   _md(scale.assign(task=scale["task"].map(task_label))), ""]
     if coverage is not None and len(coverage):
         lines += ["## The results this report read", "", _md(coverage), ""]

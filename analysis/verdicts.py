@@ -88,6 +88,7 @@ def test(arms: Arms, expect: str, margin: float | None = None) -> dict:
     if arms.paired:
         d = a - b
         out["identical"] = bool(np.all(d == 0))
+        out["tied"] = int(np.sum(d == 0))  # seeds on which the two methods have not diverged
         diff, lo, hi = stats.paired_t_ci(d)
         greater, less = stats.sign_flip_p(d, "greater"), stats.sign_flip_p(d, "less")
         name = "paired sign-flip (exact)" if d.size <= stats.EXACT_FLIPS else "paired sign-flip (sampled)"
@@ -208,8 +209,14 @@ def family(rows: list[dict], expects: list[str]) -> pd.DataFrame:
                 rough += " (to show the opposite of the claim)"
             r["seeds_needed"] = ("> 1000" if n is None else f"{n} [{lo}-{hi or '>1000'}]") + rough \
                 if np.isfinite(r["difference"]) and r["n"] >= 2 else "unknown"
+            tied = r.pop("tied", 0)
+            if tied and r["n"] - tied < 2:  # one diverged seed: no spread to estimate power from
+                r["seeds_needed"] = f"unknown ({tied} of {r['n']} seeds identical: not diverged)"
+            elif tied:  # zeros shrink the spread and the effect alike: the estimate assumes they go on
+                r["seeds_needed"] += f" ({tied} of {r['n']} seeds identical: not diverged)"
         else:
             r["seeds_needed"] = "-"
+        r.pop("tied", None)
         out.append(r)
     return pd.DataFrame(out)
 

@@ -278,10 +278,10 @@ def test_a_paired_row_holds_every_field_a_report_prints():
     row = verdicts.test(verdicts.arms(_finals(a, b), {"m": "a"}, {"m": "b"}), ">")
     d = a - b
     lo, hi = sp.t.interval(0.95, len(d) - 1, loc=d.mean(), scale=sp.sem(d))
-    assert set(row) == {"seeds", "runs", "n", "paired", "identical", "difference", "ci_low", "ci_high", "p",
-                        "p_other", "test"}
-    assert (row["seeds"], row["runs"], row["n"], row["paired"], row["identical"]) == ("5 paired", "5 vs 5", 5,
-                                                                                        True, False)
+    assert set(row) == {"seeds", "runs", "n", "paired", "identical", "tied", "difference", "ci_low", "ci_high",
+                        "p", "p_other", "test"}
+    assert (row["seeds"], row["runs"], row["n"], row["paired"], row["identical"], row["tied"]) == (
+        "5 paired", "5 vs 5", 5, True, False, 0)
     assert row["difference"] == pytest.approx(d.mean()) and (row["ci_low"], row["ci_high"]) == pytest.approx((lo, hi))
     assert row["p"] == pytest.approx(_all_sign_flips_p(d, "greater"))
     assert row["p_other"] == pytest.approx(_all_sign_flips_p(d, "less"))
@@ -453,6 +453,20 @@ def test_holm_reads_a_missing_p_as_nan_and_caps_at_one():
 def test_a_verdict_needs_p_strictly_below_alpha(expect, p, q, word):
     row = {"test": "x", "n": 5, "seeds": "5 paired", "identical": False}
     assert verdicts.verdict(row, p, q, expect) == word
+
+
+def test_seeds_needed_says_how_many_seeds_have_not_diverged():
+    """NSR is ES until w first leaves 1, so at a short budget most of its seeds equal ES's: those
+    zeros shrink the spread with the effect, and a power estimate from them says the seeds not."""
+    es = [10.0, 20.0, 30.0, 40.0, 50.0]
+    one = _one(_finals([10.0, 20.0, 30.0, 40.0, 45.0], es))  # one seed diverged: no spread to read
+    assert one["seeds_needed"] == "unknown (4 of 5 seeds identical: not diverged)"
+    assert one["verdict"] == "inconclusive"
+    two = _one(_finals([10.0, 20.0, 30.0, 41.0, 45.0], es))
+    assert two["seeds_needed"].endswith(" (3 of 5 seeds identical: not diverged)")
+    assert two["seeds_needed"][0].isdigit()
+    assert "not diverged" not in _one(_finals([11.0, 22.0, 33.0, 44.0, 55.0], es))["seeds_needed"]
+    assert "tied" not in one.index  # the report's columns are unchanged
 
 
 def test_what_a_comparison_row_names_and_the_seeds_needed_in_each_case():
