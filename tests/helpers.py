@@ -70,8 +70,14 @@ def kill_after_checkpoint(overrides, run_dir: Path, rows: int, timeout: float = 
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     metrics = Path(run_dir) / "metrics.csv"
     deadline = time.time() + timeout
+    def rows_written() -> int:  # the runner opens metrics.csv, then writes its header: a poll can land between
+        try:
+            return len(pd.read_csv(metrics))
+        except (FileNotFoundError, pd.errors.EmptyDataError):
+            return 0
+
     while time.time() < deadline:
-        done = len(pd.read_csv(metrics)) if metrics.exists() else 0
+        done = rows_written()
         if (Path(run_dir) / "checkpoint.pt").exists() and done >= rows:
             break
         time.sleep(0.02)
