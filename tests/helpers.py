@@ -58,6 +58,17 @@ def entity_columns(rrd: Path, entity: str) -> dict:
     return {k: np.asarray(v) for k, v in out.items()}
 
 
+def rows_written(metrics: Path) -> int:
+    """Rows a running run's metrics.csv holds; 0 before it has its header (the runner opens the file,
+    then writes the header: a poll can land between)."""
+    import pandas as pd
+
+    try:
+        return len(pd.read_csv(metrics))
+    except (FileNotFoundError, pd.errors.EmptyDataError):
+        return 0
+
+
 def kill_after_checkpoint(overrides, run_dir: Path, rows: int, timeout: float = 180.0) -> int:
     """Start `python -m nsbench OVERRIDES hydra.run.dir=RUN_DIR`, SIGKILL it once it has a checkpoint
     and at least `rows` metrics rows; returns the rows metrics.csv held when it died."""
@@ -70,14 +81,8 @@ def kill_after_checkpoint(overrides, run_dir: Path, rows: int, timeout: float = 
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     metrics = Path(run_dir) / "metrics.csv"
     deadline = time.time() + timeout
-    def rows_written() -> int:  # the runner opens metrics.csv, then writes its header: a poll can land between
-        try:
-            return len(pd.read_csv(metrics))
-        except (FileNotFoundError, pd.errors.EmptyDataError):
-            return 0
-
     while time.time() < deadline:
-        done = rows_written()
+        done = rows_written(metrics)
         if (Path(run_dir) / "checkpoint.pt").exists() and done >= rows:
             break
         time.sleep(0.02)

@@ -37,7 +37,7 @@ import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
 from nsbench.metrics import TIMING  # noqa: E402
-from tests.helpers import ROOT  # noqa: E402
+from tests.helpers import ROOT, rows_written  # noqa: E402
 
 LONG = ["env=half_cheetah", "method=nsr_knn", "budget=smoke", "rerun=off", "generations=30", "es.population=30",
         "workers=2", "checkpoint_every=100", "quiet=true"]
@@ -51,7 +51,7 @@ def _start(args, folder):
 def _wait_rows(folder, rows, proc, timeout=120):
     end = time.time() + timeout
     while time.time() < end and proc.poll() is None:
-        if (folder / "metrics.csv").exists() and len(pd.read_csv(folder / "metrics.csv")) >= rows:
+        if rows_written(folder / "metrics.csv") >= rows:
             return
         time.sleep(0.05)
     raise AssertionError("the run ended or stalled before it could be disturbed; make it longer")
