@@ -187,7 +187,9 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "family-wise: a wrong *holds* happens at most 5% of the time; where the true difference is 0, a verdict "
              "of either kind at most 10%. **Equivalence claims** (\"insensitive\") get two one-sided tests against "
              "a margin (TOST): *equivalent within +-m*, *different*, or *not shown equivalent*.",
-             "- **Families.** Holm-Bonferroni within each claim's table: " + "; ".join(FAMILIES) + ".",
+             "- **Families.** Holm-Bonferroni within each claim's table: " + "; ".join(FAMILIES) + ". A row "
+             "without data still counts in its family's size (as p = 1), so a partial report decides no row "
+             "the complete family could not.",
              "- **`seeds_needed`**: seeds per arm for 80% power at the family's Bonferroni alpha (one-sided, "
              "noncentral t), if the effect and spread are what was measured here, and at least as many as the exact "
              "test needs to reach that alpha at all; in brackets, the range from the spread's own 95% interval. "
@@ -199,7 +201,8 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "difference of means between arms of different shapes they are approximate (an arm that solves a "
              "task in 20% of its seeds against one of the same mean that never does: rejected about 30% of the "
              "time at 5 seeds). The intervals are unadjusted 95% t intervals of the effect's size, not the test: "
-             "a row can exclude 0 and still be *inconclusive* after Holm, and where a task is solved by a few seeds "
+             "a row can exclude 0 and still be *inconclusive* after Holm, or include 0 and still get a verdict "
+             "(the test is the sign-flip test, not the interval), and where a task is solved by a few seeds "
              "only (a two-valued outcome) they cover far less than 95% at 3-5 seeds.", ""]
     if scale is not None and len(scale):
         lines += ["Normalised scores (aggregates, equivalence margins) put every task on one scale: "

@@ -111,12 +111,14 @@ def test(arms: Arms, expect: str, margin: float | None = None) -> dict:
 
 
 def holm(p) -> np.ndarray:
-    """Holm-Bonferroni step-down adjusted p-values (NaN stays NaN, never above 1)."""
+    """Holm-Bonferroni step-down adjusted p-values, never above 1. A row without a p (no data yet)
+    stays NaN but still counts in the family's size, as a p of 1 would: the family is what was
+    declared, so a partial report cannot decide a row that the complete one would not."""
     p = np.asarray(p, dtype=np.float64)
     out = np.full(p.shape, np.nan)
     ok = np.flatnonzero(np.isfinite(p))
     order = ok[np.argsort(p[ok])]  # tied p-values come out with one adjusted value in either order
-    m, running = len(order), 0.0
+    m, running = len(p), 0.0
     for i, j in enumerate(order):
         running = max(running, min(1.0, (m - i) * p[j]))
         out[j] = running

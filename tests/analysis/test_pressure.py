@@ -23,6 +23,7 @@ def test_first_generation_below_one_lowest_w_and_w_at_the_end_per_task_and_metho
     assert (ae["runs"], ae["w left 1 in"], ae["first generation (median)"], ae["first generation (range)"]) == \
         (3, 2, 2.5, "2-3")
     assert (ae["lowest w"], ae["w at the end (median)"]) == (0.9, 1.0)  # ends 1.0, 0.95, 1
+    assert ae["generations with w < 1 (median, range)"] == "33% (0-67%)"  # 2, 4 and 0 of 6 generations
     knn = t.loc[("Hopper", "NSR-KNN")]
     assert (knn["w left 1 in"], knn["first generation (range)"]) == (0, "-") and pd.isna(knn["first generation (median)"])
     assert list(t.index) == [("HalfCheetah", "NSR-AE"), ("Hopper", "NSR-KNN"), ("Hopper", "NSR-AE")]

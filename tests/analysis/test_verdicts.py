@@ -67,7 +67,7 @@ def test_zero_spread_arms_are_decided_by_the_permutation_test_not_a_degenerate_i
 
 def test_holm_on_a_known_family():
     np.testing.assert_allclose(verdicts.holm([0.01, 0.04, 0.03, 0.2]), [0.04, 0.09, 0.09, 0.2])
-    np.testing.assert_allclose(verdicts.holm([0.5, np.nan, 0.001]), [0.5, np.nan, 0.002])
+    np.testing.assert_allclose(verdicts.holm([0.5, np.nan, 0.001]), [1.0, np.nan, 0.003])
     # the verdicts read the adjusted p: alone 0.031 holds, in a family of three it does not
     b = np.arange(5.0) * 100
     rows = [verdicts.compare(_finals(b + 1, b), {"m": "a"}, {"m": "b"}, ">", f"c{i}") for i in range(3)]
@@ -319,6 +319,18 @@ def test_an_arm_without_runs_is_no_data_in_every_field():
         assert out["verdict"] == "no data" and out["seeds_needed"] == "-"
 
 
+def test_a_row_without_data_still_counts_in_its_family():
+    """A partial report (one task not run yet) must not decide what the complete family could not:
+    5 seeds all one way give p = 1/32, which holds alone but not as one row of a family of two."""
+    ar = verdicts.arms(_finals(np.arange(5.0) + 1, np.arange(5.0)), {"m": "a"}, {"m": "b"})
+    seen = verdicts.test(ar, ">")
+    empty = verdicts.test(verdicts.arms(_finals([1.0, 2.0], []), {"m": "a"}, {"m": "b"}), ">")
+    alone = verdicts.family([seen], [">"]).iloc[0]
+    assert alone["p_holm"] == pytest.approx(1 / 32) and alone["verdict"] == "holds"
+    out = verdicts.family([seen, empty], [">", ">"])
+    assert out["p_holm"].iloc[0] == pytest.approx(2 / 32) and out["verdict"].tolist() == ["inconclusive", "no data"]
+
+
 def test_equivalence_reads_the_larger_of_the_two_shifted_p_values():
     a, b = np.array([10.0, 11.0, 9.0, 10.5, 9.5, 10.0]), np.array([10.2, 10.6, 9.4, 10.0, 9.9, 10.3])
     margin = 2.0
@@ -443,8 +455,9 @@ def test_the_exact_power_search_starts_where_told_and_stops_at_most():
     assert verdicts.exact_power_n(50.0, 1.0, False, 0.05, 0.8, start=9, most=9) == 9
 
 
-def test_holm_reads_a_missing_p_as_nan_and_caps_at_one():
-    np.testing.assert_allclose(verdicts.holm([0.01, None, 0.02]), [0.02, np.nan, 0.02])
+def test_holm_counts_a_missing_p_in_the_family_and_caps_at_one():
+    # a row without data (a partial report) still counts: the family of 3 is what was declared
+    np.testing.assert_allclose(verdicts.holm([0.01, None, 0.02]), [0.03, np.nan, 0.04])
     np.testing.assert_allclose(verdicts.holm([0.6, 0.7]), [1.0, 1.0])
     np.testing.assert_allclose(verdicts.holm([0.3, 0.3, 0.01]), [0.6, 0.6, 0.03])  # ties: one value
 
