@@ -190,6 +190,10 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "- **Families.** Holm-Bonferroni within each claim's table: " + "; ".join(FAMILIES) + ". A row "
              "without data still counts in its family's size (as p = 1), so a partial report decides no row "
              "the complete family could not.",
+             "- **What claim 2's rows test.** The paper says NSR \"perform[s] better than ES and speed[s] up learning "
+             "in almost [all] tasks\" and NSR-AE \"performed equally well in the other tasks\". Each row tests one "
+             "task's final performance; the speed of learning is read from Fig 2's curves only, and \"equally well\" "
+             "is not tested (an equivalence test needs a margin, which the paper does not give).",
              "- **`seeds_needed`**: seeds per arm for 80% power at the family's Bonferroni alpha (one-sided, "
              "noncentral t), if the effect and spread are what was measured here, and at least as many as the exact "
              "test needs to reach that alpha at all; in brackets, the range from the spread's own 95% interval. "
