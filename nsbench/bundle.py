@@ -93,7 +93,10 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
         meta = {"run_dir": run_dir, "status": info.get("status"), "sweep": g["sweep"].iloc[0],
                 "config_hash": info.get("config_hash"), **results.flatten(cfg)}
         if per == "run":
-            frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in results.RUN_SUMMARY}}]))
+            summary = {k: info.get(k) for k in results.RUN_SUMMARY}
+            if "wall_time" in g and g["wall_time"].isna().any():
+                summary["wall_seconds"] = float("nan")  # resumed before wall_time was checkpointed: the last piece's only
+            frames.append(pd.DataFrame([{**meta, **summary}]))
             continue
         rows = pd.DataFrame({c: g[c].to_numpy() for c in COLUMNS if c in g}).reset_index(drop=True)
         rows = pd.read_csv(_csv_roundtrip(rows))  # the dtypes a metrics.csv gives

@@ -19,7 +19,7 @@ class Metric:
 METRICS = (
     Metric("generation", "generation index, from 0"),
     Metric("env_steps", "control steps taken so far, every member and the centre"),
-    Metric("wall_time", "seconds since this process started the run (added by the run writer)"),
+    Metric("wall_time", "seconds the run has computed, over all its pieces if resumed (added by the run writer)"),
     Metric("centre_return", "return of the centre policy theta this generation", "returns", "centre policy"),
     Metric("centre_steps", "control steps of the centre's episode"),
     Metric("pop_return_mean", "mean return of the perturbed members (finite ones)", "returns", "population mean"),

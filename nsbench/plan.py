@@ -84,6 +84,7 @@ def _published_runs(bundle_path: Path = PUBLISHED) -> pd.DataFrame:
     from nsbench import bundle
 
     runs = bundle.tidy(bundle_path, per="run")
+    runs = runs[runs["wall_seconds"].notna()]  # unknown for runs resumed before wall_time was checkpointed
     cap = runs["generations"] * (runs["es.population"] + 1) * runs["env.max_episode_steps"]
     return pd.DataFrame({"task": runs["env.name"], "env_steps": runs["env_steps"], "wall_seconds": runs["wall_seconds"],
                          "fill": runs["env_steps"] / cap})

@@ -128,14 +128,21 @@ class RunWriter:
         atomic_write_text(self.dir / RUN_FILE, json.dumps(self.info, indent=2, allow_nan=True))
 
     def rewrite(self, history: list[dict]) -> None:
-        """Put back the rows of a resumed run (metrics.csv then matches the checkpoint)."""
+        """Put back the rows of a resumed run (metrics.csv then matches the checkpoint). The wall
+        clock goes on from the checkpoint's last wall_time, so wall_time and wall_seconds count the
+        seconds the run computed over all its pieces, not since this resume."""
         for row in history:
             self._csv.writerow(row)
         self._file.flush()
+        elapsed = history[-1].get("wall_time") if history else None
+        if elapsed is not None:
+            self.started = time.time() - float(elapsed)
+            self.record(started=self.started)
 
     def on_generation(self, record) -> None:
+        # Into the trainer's history too: the checkpoint then keeps it for a resume (rewrite above).
+        record.metrics["wall_time"] = time.time() - self.started
         row = dict(record.metrics)
-        row["wall_time"] = time.time() - self.started
         self._csv.writerow(row)
         self.last_row = row  # what the trackers log (nsbench/trackers)
         self._file.flush()

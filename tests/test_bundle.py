@@ -122,6 +122,22 @@ def test_an_identical_rerun_is_kept_once(roots, tmp_path):
     assert len(rows) == 3 * 3 and rows.groupby("run_dir")["generation"].apply(list).map(lambda g: g == [0, 1, 2]).all()
 
 
+def test_a_run_resumed_before_wall_time_was_checkpointed_has_unknown_wall_seconds(roots, tmp_path):
+    """Such a run's metrics.csv lost the wall_time of the rows before its resume, and its run.json
+    counted only the last piece's seconds: per run, the bundle says unknown rather than too few."""
+    a, _ = roots
+
+    def lose_first_rows(df):
+        df.loc[:1, "wall_time"] = np.nan
+        return df
+
+    old = _copy_with_metrics(a, tmp_path / "old", lose_first_rows)
+    runs = results.load(packing.pack([old], tmp_path / "old.parquet"), per="run").set_index("run_dir")
+    resumed = "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0"
+    assert np.isnan(runs.loc[resumed, "wall_seconds"])
+    assert runs.drop(index=resumed)["wall_seconds"].gt(0).all()
+
+
 def test_two_different_results_for_one_run_are_an_error_naming_both(roots, tmp_path):
     a, _ = roots
 

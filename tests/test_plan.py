@@ -71,3 +71,17 @@ def test_every_sweep_prints_its_plan_line_as_it_starts(tmp_path):
     state = json.loads((tmp_path / ".progress.json").read_text())
     assert [p["steps_cap"] for p in state["points"]] == [4200, 4200]
     assert "sweep: 2/2 grid points done" in text
+
+
+def test_a_published_run_of_unknown_wall_seconds_does_not_inflate_a_tasks_speed(tmp_path, monkeypatch):
+    """Runs resumed before wall_time was checkpointed have wall_seconds null in run.json: their
+    steps without their seconds would make the task look faster than it ran."""
+    from nsbench import bundle
+
+    runs = pd.DataFrame({"env.name": ["hopper", "hopper"], "env_steps": [1000, 10_000],
+                         "wall_seconds": [1.0, float("nan")], "generations": [1, 1], "es.population": [9, 9],
+                         "env.max_episode_steps": [1000, 1000]})
+    monkeypatch.setattr(bundle, "tidy", lambda path, per: runs)
+    (tmp_path / "b.parquet").write_bytes(b"")
+    published = plan._published_runs(tmp_path / "b.parquet")
+    assert published["env_steps"].sum() / published["wall_seconds"].sum() == pytest.approx(1000.0)

@@ -23,6 +23,14 @@ def test_sigkill_then_rerun_resumes_and_matches_uninterrupted(tmp_path):
     b = pd.read_csv(killed / "metrics.csv").drop(columns=list(TIMING))
     pd.testing.assert_frame_equal(a, b)
     assert not (killed / "checkpoint.pt").exists()  # a complete run keeps results, not the checkpoint
+    # The clock goes on from the checkpoint: every row keeps its wall_time, which never goes back,
+    # and run.json's wall_seconds counts the seconds of both pieces (the planner's speeds read it).
+    wall = pd.read_csv(killed / "metrics.csv")["wall_time"]
+    assert wall.notna().all() and wall.is_monotonic_increasing, wall.tolist()
+    import json
+
+    info = json.loads((killed / "run.json").read_text())
+    assert info["wall_seconds"] >= wall.iloc[-1] > 0
 
 
 def test_a_resume_under_other_kernels_says_so_and_keeps_the_earlier_ones(tmp_path):
