@@ -8,7 +8,8 @@ import numpy as np
 import pandas as pd
 
 from nsbench.analysis import aggregates, plots
-from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, final_per_run, paper_tasks_in, reference_configurations
+from nsbench.analysis.data import (METHOD_COLOR, METHOD_LABEL, final_per_run, paper_tasks_in, reference_configurations,
+                                   task_label)
 
 SWEEPS = ["methods"]
 PAIRS = [("ns_ae", "ns_knn"), ("nsr_ae", "nsr_knn"), ("nsr_ae", "es"), ("nsr_knn", "es")]
@@ -55,7 +56,7 @@ def make(metrics, reference=None, final="paper"):
                       fmt="o", color="k", capsize=3)
     left.set_yticks(range(len(iq)))
     left.set_yticklabels(iq["method"])
-    left.set_xlabel("IQM of normalised final performance (random = 0, authors' ES at the runs' cap = 1)")
+    left.set_xlabel("IQM of normalised final performance\n(random = 0; 1 = the authors' ES at the end of their runs)")
     left.set_title("IQM, stratified-bootstrap 95% interval")
     taus = np.linspace(-0.5, 2.0, 101)
     for m, s in mats.items():
@@ -67,6 +68,7 @@ def make(metrics, reference=None, final="paper"):
     right.set_ylabel("fraction of runs with score > tau")
     right.set_title("performance profiles")
     right.legend(fontsize=7)
-    fig.suptitle(f"Aggregates over {len(tasks)} tasks ({', '.join(tasks)}); rliable's estimators", fontsize=9)
+    fig.suptitle(f"Aggregates over {len(tasks)} tasks ({', '.join(map(task_label, tasks))}); rliable's estimators",
+                 fontsize=9)
     fig.tight_layout()
     return fig, agg
