@@ -2,13 +2,16 @@
 
 import os as _os
 
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+from nsbench import kernels as _kernels
+
+THREAD_VARIABLES = _kernels.THREAD_VARIABLES
 
 
 def limit_math_threads(force: bool = False) -> None:
     """One BLAS/OpenMP thread per process: parallelism comes from evaluation workers and launcher
     jobs, never from math libraries oversubscribing the cores. At package import (before numpy
-    or torch load) a user's own setting is kept; evaluation workers force one thread."""
+    or torch load) a user's own setting is kept under kernels=native (pinned kernels set one
+    thread); evaluation workers force one thread."""
     for var in THREAD_VARIABLES:
         if force:
             _os.environ[var] = "1"
@@ -16,6 +19,8 @@ def limit_math_threads(force: bool = False) -> None:
             _os.environ.setdefault(var, "1")
 
 
+# Before anything imports numpy or torch: their kernels are chosen when they load (nsbench/kernels.py).
+_kernels.apply_from_environment()
 limit_math_threads()
 
 __version__ = "0.1.0"

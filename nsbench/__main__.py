@@ -22,7 +22,20 @@ def _missing_launcher(argv) -> str | None:
     return None
 
 
+def _kernels_from_command_line(argv) -> None:
+    """kernels=pinned|native takes effect only before numpy and torch load (nsbench/kernels.py),
+    so it is read from the command line before Hydra composes the config (which checks it)."""
+    from nsbench import kernels
+
+    for arg in argv:
+        key, sep, value = arg.lstrip("+~").partition("=")
+        value = value.strip("'\"")
+        if sep and key == "kernels" and value in kernels.POLICIES:
+            kernels.apply(value)
+
+
 def _entry() -> None:
+    _kernels_from_command_line(sys.argv[1:])
     if "--plan" in sys.argv[1:]:  # what a launch would cost, before it runs (nsbench/plan.py)
         from nsbench import plan
 

@@ -29,7 +29,7 @@ from nsbench import build
 from nsbench.config import ConfigError, complete, upgrade, validate
 from nsbench.lock import RunLock, RunLocked
 from nsbench.novelty.together import step_together
-from nsbench.runner import OtherConfigRun, RunSession, completed
+from nsbench.runner import OtherConfigRun, RunSession, check_kernels, completed
 from nsbench.stopping import Interrupted, StopOnSignal
 
 log = logging.getLogger("nsbench")
@@ -61,6 +61,7 @@ def prepare(jobs: list[FleetJob]) -> list[FleetJob]:
         for notice in notices:
             log.warning(f"{job.label}{notice}")
         validate(cfg)
+        check_kernels(cfg.get("kernels", "pinned"))  # the policy this process was started with
         if cfg.get("tracker"):  # a missing tracker library or unreachable store: one line, before training
             from nsbench import trackers
 

@@ -109,15 +109,16 @@ def _cell(v):
     return v if v is None or isinstance(v, (bool, int, float, str)) else str(v)
 
 
-KERNEL_KEYS = ("machine", "blas", "numpy_simd", "torch_cpu")  # what decides the arithmetic (nsbench/kernels.py)
+# what decides the arithmetic (nsbench/kernels.py); policy and mkl_cbwr recorded since kernels=pinned
+KERNEL_KEYS = ("machine", "blas", "numpy_simd", "torch_cpu", "policy", "mkl_cbwr")
 
 
 def _kernels(rows: pd.DataFrame) -> str:
-    """The run's CPU kernels as one text; "unknown" for runs made before run.json recorded them."""
+    """The run's CPU kernels as one text ("unknown" for runs made before run.json recorded them);
+    keys a run did not record yet are left out, so older runs keep the identity they were packed with."""
     values = [rows[f"run.kernels.{k}"].iloc[0] if f"run.kernels.{k}" in rows else None for k in KERNEL_KEYS]
-    if all(v is None or (isinstance(v, float) and np.isnan(v)) for v in values):
-        return "unknown"
-    return " | ".join(str(v) for v in values)
+    known = [str(v) for v in values if not (v is None or (isinstance(v, float) and np.isnan(v)))]
+    return " | ".join(known) if known else "unknown"
 
 
 def _identity(rows: pd.DataFrame) -> tuple:

@@ -9,10 +9,10 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from nsbench import build, results
+from nsbench import build, kernels, results
 from nsbench.behavior_log import BehaviorLog
 from nsbench.checkpoint import CheckpointWriter, kept_hash
-from nsbench.config import config_hash, upgrade, validate
+from nsbench.config import ConfigError, config_hash, upgrade, validate
 from nsbench.lock import RunLock
 from nsbench.progress import ProgressLine
 from nsbench.stopping import Interrupted, StopOnSignal
@@ -27,6 +27,7 @@ def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
     for notice in notices:
         log.warning(f"{label}{notice}")
     validate(cfg)
+    check_kernels(cfg.get("kernels", "pinned"))
     if cfg.get("tracker"):
         from nsbench import trackers
 
@@ -52,8 +53,30 @@ def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
     return session.complete()
 
 
+def check_kernels(asked: str) -> None:
+    """A run's kernels=... against this process's, chosen at start-up before numpy loaded
+    (nsbench/kernels.py): a process pinned by choice runs no kernels=native config, nor the other way."""
+    now = kernels.policy()
+    if asked == now or (asked == "pinned" and kernels.unpinned()):
+        return  # the same, or pinned asked for where it cannot be had (warned, recorded as native)
+    raise ConfigError(f"kernels={asked}: this process computes with kernels={now}, chosen when nsbench was "
+                      f"imported; pass kernels={asked} on the command line (one policy per launch) or set "
+                      f"{kernels.POLICY_VARIABLE}={asked} before Python starts")
+
+
 class OtherConfigRun(RuntimeError):
     """The folder keeps a run of another config (complete, or resumable): it is kept, this one is not run."""
+
+
+class OtherKernelsRun(OtherConfigRun):
+    """The folder keeps a resumable run begun under another kernel policy: resumed here it would go
+    on with other numbers than the unbroken run's, so it is kept and not resumed."""
+
+
+def kept_policy(info: dict) -> str:
+    """The kernel policy a run folder's run was begun under (runs made before nsbench recorded one
+    computed with the machine's own kernels: native)."""
+    return (info.get("kernels") or {}).get("policy") or "native"
 
 
 def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
@@ -68,6 +91,12 @@ def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
     if info and info.get("status") == "complete" and info.get("config_hash") == digest:
         log.info(f"{label}already complete: {run_dir}")
         return info
+    if kept == digest and kept_policy(info) != kernels.policy():
+        before, now = kept_policy(info), kernels.policy()
+        raise OtherKernelsRun(f"{run_dir} holds a run begun under kernels={before}, and this process computes with "
+                              f"kernels={now}: resumed, it would not give the unbroken run's numbers; it is kept, "
+                              f"nothing was run; resume it with kernels={before}, or delete the folder to run it "
+                              f"again under kernels={now}")
     return None
 
 

@@ -33,11 +33,12 @@ def test_presentation_keys_are_left_out_of_identity_and_folder_names():
     cfg = smoke_config()
     changed = {**cfg, "quiet": not cfg["quiet"], "workers": 7, "progress_every": 3, "checkpoint_every": 0,
                "plot": False, "rerun": {**cfg["rerun"], "mode": "save", "bodies": 0}, "save_behaviors": True,
+               "kernels": "native",
                "tracker": smoke_config(tracker="[tensorboard,mlflow]")["tracker"]}
     assert config_hash(changed) == config_hash(cfg)
     assert config_hash({**cfg, "seed": 1}) != config_hash(cfg)
     assert set(schema.PRESENTATION_KEYS) == {"quiet", "plot", "progress_every", "workers", "checkpoint_every", "rerun",
-                                             "save_behaviors", "tracker"}
+                                             "save_behaviors", "tracker", "kernels"}
     assert set(schema.PRESENTATION_KEYS) <= set(OVERRIDE_DIRNAME_EXCLUDES)
 
 

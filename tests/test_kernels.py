@@ -1,9 +1,11 @@
-"""nsbench.kernels names the kernels a run's numbers depend on, as the libraries chose them."""
+"""nsbench.kernels: pinned kernels give the same numbers whatever kernels the environment forces;
+native ones are the libraries' own choice, named as they chose them."""
 
 import json
 import os
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
@@ -11,26 +13,132 @@ from nsbench import kernels
 
 PROBE = "import json; from nsbench.kernels import kernels; print(json.dumps(kernels()))"
 
+# Three tiny HalfCheetah runs in one process: the policy forward and ES step (OpenBLAS, numpy's
+# loops), the AE (torch, MKL) and kNN (OpenBLAS, numpy's partition); every metric but the timings.
+RUNS = """
+import json, sys, tempfile
+import nsbench
+import pandas as pd
+from nsbench.config.store import compose_config
+from nsbench.kernels import kernels
+from nsbench.metrics import TIMING
+from nsbench.runner import run
 
-def _kernels_under(**env) -> dict:
-    out = subprocess.run([sys.executable, "-c", PROBE], env={**os.environ, **env},
-                         capture_output=True, text=True, check=True)
-    return json.loads(out.stdout)
+out = {"kernels": kernels()}
+for method in ("nsr_ae", "ns_ae", "ns_knn"):
+    cfg = compose_config(["env=half_cheetah", f"method={method}", "budget=smoke", "rerun=off", "quiet=true",
+                          "plot=false", "workers=1", "checkpoint_every=0", "generations=3", *sys.argv[1:]])
+    with tempfile.TemporaryDirectory() as d:
+        run(cfg, d)
+        out[method] = pd.read_csv(f"{d}/metrics.csv").drop(columns=list(TIMING)).to_dict("list")
+print(json.dumps(out))
+"""
+
+# What a user's environment, or another CPU, could make the libraries choose (issue 48's table)
+FORCED = {"OpenBLAS Sandybridge": {"OPENBLAS_CORETYPE": "Sandybridge"},
+          "OpenBLAS Nehalem": {"OPENBLAS_CORETYPE": "Nehalem"},
+          "OpenBLAS Prescott": {"OPENBLAS_CORETYPE": "Prescott"},
+          "numpy's baseline loops": {"NPY_DISABLE_CPU_FEATURES": "X86_V3"},
+          "torch's default capability": {"ATEN_CPU_CAPABILITY": "default"},
+          "MKL's automatic branch": {"MKL_CBWR": "AUTO"},
+          "two math threads": {"OMP_NUM_THREADS": "2", "OPENBLAS_NUM_THREADS": "2", "MKL_NUM_THREADS": "2"}}
+PINNABLE = pytest.mark.skipif(kernels.family() is None, reason="nsbench has no pinned kernel set for this CPU")
 
 
-def test_blas_names_the_kernel_family_openblas_runs():
+def _under(code: str, *args, **env) -> dict:
+    out = subprocess.run([sys.executable, "-c", code, *args], env={**os.environ, **env},
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _runs_under(settings: dict, policy: str) -> dict:
+    """{setting name: the probe's output}, two processes at a time (the machine's two cores)."""
+    with ThreadPoolExecutor(2) as pool:
+        done = {name: pool.submit(_under, RUNS, f"kernels={policy}", NSBENCH_KERNELS=policy, **env)
+                for name, env in settings.items()}
+        return {name: f.result() for name, f in done.items()}
+
+
+def _differing(a: dict, b: dict) -> list[str]:
+    return [f"{m}.{col}" for m in ("nsr_ae", "ns_ae", "ns_knn") for col in a[m] if a[m][col] != b[m][col]]
+
+
+@PINNABLE
+def test_pinned_kernels_give_the_same_numbers_whatever_the_environment_forces():
+    """The user's (or the CPU's) kernel choice is overridden: every metric of the default method,
+    NS-AE and NS-kNN is bit for bit the plain run's under each forced setting."""
+    found = _runs_under({"plain": {}, **FORCED}, "pinned")
+    plain = found.pop("plain")
+    assert plain["kernels"]["policy"] == "pinned" and plain["kernels"]["mkl_cbwr"] == "COMPATIBLE"
+    for name, other in found.items():
+        assert other["kernels"] == plain["kernels"], name
+        assert _differing(plain, other) == [], f"{name}: these metrics changed under pinned kernels"
+
+
+@PINNABLE
+def test_the_forced_settings_do_change_native_numbers():
+    """The check above is not empty: left to the environment (kernels=native), OpenBLAS's
+    Sandybridge kernels and numpy's baseline loops change every method's numbers."""
+    found = _runs_under({"plain": {}, "sandy": FORCED["OpenBLAS Sandybridge"],
+                         "baseline": FORCED["numpy's baseline loops"]}, "native")
+    plain = found["plain"]
+    assert plain["kernels"]["policy"] == "native"
+    for name in ("sandy", "baseline"):
+        changed = _differing(plain, found[name])
+        assert {c.split(".")[0] for c in changed} == {"nsr_ae", "ns_ae", "ns_knn"}, (name, changed)
+
+
+def test_native_names_the_kernel_family_openblas_runs():
     # OPENBLAS_CORETYPE forces a family; Sandybridge (AVX) runs on every CPU these tests meet
     assert kernels.blas().startswith("openblas ")
-    assert _kernels_under(OPENBLAS_CORETYPE="Sandybridge")["blas"] == "openblas Sandybridge"
+    found = _under(PROBE, NSBENCH_KERNELS="native", OPENBLAS_CORETYPE="Sandybridge")
+    assert found["blas"] == "openblas Sandybridge" and found["policy"] == "native"
 
 
-def test_numpy_simd_names_the_dispatch_targets_left_to_numpy():
-    here = kernels.numpy_simd()
+def test_native_numpy_simd_names_the_dispatch_targets_left_to_numpy():
+    here = _under(PROBE, NSBENCH_KERNELS="native")["numpy_simd"]
     if here == "baseline":
         pytest.skip("this CPU offers numpy none of its dispatch targets")
-    assert _kernels_under(NPY_DISABLE_CPU_FEATURES=here)["numpy_simd"] == "baseline"
+    assert _under(PROBE, NSBENCH_KERNELS="native", NPY_DISABLE_CPU_FEATURES=here)["numpy_simd"] == "baseline"
 
 
-def test_torch_cpu_names_the_capability_torch_dispatches_to():
-    assert _kernels_under(ATEN_CPU_CAPABILITY="default")["torch_cpu"] == "DEFAULT"
+def test_native_torch_cpu_names_the_capability_torch_dispatches_to():
+    assert _under(PROBE, NSBENCH_KERNELS="native", ATEN_CPU_CAPABILITY="default")["torch_cpu"] == "DEFAULT"
     assert kernels.torch_cpu() != "" and kernels.kernels()["machine"]
+
+
+@PINNABLE
+def test_pinned_overrides_what_the_user_forced():
+    found = _under(PROBE, OPENBLAS_CORETYPE="Sandybridge", ATEN_CPU_CAPABILITY="default", MKL_CBWR="AUTO",
+                   NPY_DISABLE_CPU_FEATURES="X86_V3")
+    assert found == {**found, "policy": "pinned", "family": "x86_64-v3", "blas": "openblas Haswell",
+                     "numpy_simd": "X86_V3", "torch_cpu": "AVX2", "mkl_cbwr": "COMPATIBLE"}
+
+
+@PINNABLE
+def test_numpy_imported_before_nsbench_is_named_and_the_run_recorded_native():
+    code = "import numpy; " + PROBE
+    out = subprocess.run([sys.executable, "-c", code], env={**os.environ, "OPENBLAS_CORETYPE": "Sandybridge"},
+                         capture_output=True, text=True, check=True)
+    found = json.loads(out.stdout)
+    assert found["policy"] == "native" and "numpy's BLAS (openblas Sandybridge)" in found["unpinned"]
+    assert "imported before nsbench, so not pinned: numpy's BLAS (openblas Sandybridge)" in out.stderr
+
+
+def test_kernels_on_the_command_line_choose_the_policy_and_one_launch_has_one(tmp_path):
+    """kernels=native from the command line is applied before numpy loads and recorded; a sweep
+    over kernels= in one process is refused at its second policy (one line, exit 2), its first kept."""
+    from tests.helpers import run_cli
+
+    smoke = ("budget=smoke", "env=inverted_pendulum", "method=es", "rerun=off", "quiet=true", "plot=false",
+             "generations=1")
+    run_cli(*smoke, "kernels=native", f"hydra.run.dir={tmp_path / 'native'}")
+    assert json.loads((tmp_path / "native" / "run.json").read_text())["kernels"]["policy"] == "native"
+    out = run_cli("-m", *smoke, "kernels=pinned,native", f"hydra.sweep.dir={tmp_path / 'both'}",
+                  "hydra.sweep.subdir=${kernels}", check=False)
+    assert out.returncode == 2, out.stderr
+    line = out.stderr.strip().splitlines()[-1]
+    assert line.startswith("nsbench: error: kernels=native: this process computes with kernels=pinned"), line
+    assert json.loads((tmp_path / "both" / "pinned" / "run.json").read_text())["kernels"]["policy"] == "pinned"
+    assert not (tmp_path / "both" / "native" / "run.json").exists()

@@ -19,8 +19,8 @@ from nsbench.bench.novelty import bench_novelty, bench_novelty_fleet, bench_seq_
 from nsbench.bench.peers import evotorch, stop_ray
 
 TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
-PARTS = ("generation", "evaluation", "novelty", "fleet", "trackers", "mjx")
-DEFAULT_PARTS = ("generation", "evaluation", "novelty", "fleet", "trackers")  # mjx: make bench-gpu (the gpu extra)
+PARTS = ("generation", "kernels", "evaluation", "novelty", "fleet", "trackers", "mjx")
+DEFAULT_PARTS = ("generation", "kernels", "evaluation", "novelty", "fleet", "trackers")  # mjx: make bench-gpu (the gpu extra)
 
 
 def write_json(out: Path, part: str, rows, args) -> Path:
@@ -40,6 +40,27 @@ def print_generation(g):
     print("# resident memory of the run (process + workers) after generation "
           + ", ".join(f"{k.removeprefix('rss_mib_gen')}: {v:.0f} MiB" for k, v in g.items() if k.startswith("rss_")))
     print(json.dumps(g))
+
+
+def run_kernels(args) -> list[dict]:
+    from nsbench.bench.kernels import bench_kernels
+
+    rows = bench_kernels(workers=args.workers)
+    r0 = rows[0]
+    print(f"\n# kernels=pinned vs kernels=native: whole HalfCheetah generations at the paper's settings, "
+          f"{r0['rounds']} runs of {r0['generations']} generations per policy, alternated, medians (target: pinned "
+          "at most 5% slower)")
+    for r in rows:
+        print(f"{r['method']:<8} pinned {r['pinned_s']:.3f}s, native {r['native_s']:.3f}s: "
+              f"pinned/native {r['pinned_over_native']:.3f}")
+    native, pinned = r0["native_kernels"], r0["pinned_kernels"]
+    given_up = [f"{k} {native[k]} -> {pinned[k]}" for k in ("blas", "numpy_simd", "torch_cpu", "mkl_cbwr")
+                if native.get(k) != pinned.get(k)]
+    print(f"# what pinning changes on this CPU ({native.get('cpu')}): {'; '.join(given_up) or 'nothing'}"
+          + ("" if "AVX512" in str(native) else " (no AVX-512 here: what it would give up is not measured)"))
+    for r in rows:
+        print(json.dumps(r))
+    return rows
 
 
 def run_evaluation(args) -> list[dict]:
@@ -193,6 +214,8 @@ def main(argv=None):
         g = bench_generation(workers=args.workers, profile=args.profile)
         print_generation(g)
         write_json(out, "generation", [g], args)
+    if "kernels" in parts:
+        write_json(out, "kernels", run_kernels(args), args)
     if "evaluation" in parts:
         write_json(out, "evaluation", run_evaluation(args), args)
     if "novelty" in parts:

@@ -74,6 +74,9 @@ class KNNNovelty:
             both = d2 if best is None else np.concatenate([best, d2], axis=1)
             kk = min(k, both.shape[1])
             best = np.partition(both, kk - 1)[:, :kk]  # each row's kk smallest (partition works on the last axis)
+        # partition leaves the k nearest in an order that depends on numpy's SIMD loops (AVX2 and
+        # AVX-512 sort differently): sorted, their mean sums in one order on every CPU
+        best = np.sort(best, axis=1)
         dist = best if self.metric == "sqeuclidean" else np.sqrt(best)
         return dist.mean(axis=1)
 

@@ -97,3 +97,14 @@ def test_the_fig5_target_is_its_steps_over_two_hours():
 
     assert mjx.fig5_target() == pytest.approx(1.836e10 / 7200) == pytest.approx(2.55e6)
     assert mjx.fig5_target(hours=4) == pytest.approx(1.275e6)
+
+
+def test_kernels_part_times_each_policy_in_processes_of_its_own():
+    """pinned and native are chosen when numpy loads, so each is timed in its own processes, and
+    each row says which kernels its two sides ran."""
+    from nsbench.bench.kernels import bench_kernels
+
+    (row,) = bench_kernels(methods=("es",), workers=1, generations=3, rounds=1,
+                           overrides=("es.population=6", "env.max_episode_steps=50"))
+    assert row["pinned_kernels"]["policy"] == "pinned" and row["native_kernels"]["policy"] == "native"
+    assert row["pinned_over_native"] == row["pinned_s"] / row["native_s"] and row["native_s"] > 0

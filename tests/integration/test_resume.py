@@ -51,6 +51,26 @@ def test_a_resume_under_other_kernels_says_so_and_keeps_the_earlier_ones(tmp_pat
     assert after["status"] == "complete" and after["kernels"]["blas"] != "openblas SkylakeX"
 
 
+def test_a_run_begun_under_other_kernels_is_not_resumed_under_these(tmp_path):
+    """A run begun with kernels=native is not resumed by a pinned process (it would go on with
+    other numbers than the unbroken run's): one line naming both policies, exit 2, the folder as it
+    was; resumed with kernels=native it completes."""
+    import json
+
+    killed = tmp_path / "killed"
+    kill_after_checkpoint([*ARGS, "kernels=native"], killed, rows=3, timeout=120)
+    before = {name: (killed / name).read_bytes() for name in ("run.json", "metrics.csv", "checkpoint.pt")}
+    refused = run_cli(*ARGS, f"hydra.run.dir={killed}", check=False)
+    assert refused.returncode == 2, refused.stderr
+    line = refused.stderr.strip().splitlines()[-1]
+    assert line.startswith(f"nsbench: error: {killed} holds a run begun under kernels=native, and this process "
+                           "computes with kernels=pinned"), line
+    assert {name: (killed / name).read_bytes() for name in before} == before
+    run_cli(*ARGS, "kernels=native", f"hydra.run.dir={killed}")
+    info = json.loads((killed / "run.json").read_text())
+    assert info["status"] == "complete" and info["kernels"]["policy"] == "native"
+
+
 def test_relaunching_a_complete_run_trains_nothing(tmp_path):
     d = tmp_path / "r"
     run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={d}")
