@@ -96,6 +96,7 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
                          variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
                          coverage=data.sweep_coverage(source, budget, read, variant), scale=scale,
+                         kernels=data.kernel_coverage({s: every[s] for s in read}),
                          left_out=[s for s in PAPER_SWEEPS if s not in read], pressure=pressure.table(parts["methods"]),
                          walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)),
                          conjectures=_conjectures(source, budget, variant, final, scale),

@@ -186,3 +186,17 @@ def sweep_coverage(source: Results, budget: str, sweeps, variant: str = "paper")
         rows.append({"sweep": sweep, "folder": Results.folder(sweep, budget), "grid_points": len(names),
                      "complete_runs": complete, "status": status, "launched with": launched})
     return pd.DataFrame(rows)
+
+
+def kernel_coverage(runs_by_sweep: dict) -> pd.DataFrame:
+    """Per sweep, how many of the runs a report read were computed under each kernel policy and
+    kernel set (nsbench/kernels.py): pinned runs reproduce on every x86-64 machine with AVX2 and
+    FMA, native ones only where the kernels match."""
+    rows = []
+    for sweep, runs in runs_by_sweep.items():
+        if not len(runs) or "run_kernels" not in runs:
+            continue
+        per_run = runs.groupby("run_dir")["run_kernels"].first()
+        for kernels, n in per_run.value_counts().sort_index().items():
+            rows.append({"sweep": sweep, "kernels": kernels, "runs": int(n)})
+    return pd.DataFrame(rows)

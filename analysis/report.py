@@ -163,7 +163,7 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
            both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None,
            scale: pd.DataFrame | None = None, walker2d: tuple | None = None,
            conjectures: tuple | None = None, tuning: tuple | None = None, left_out=(),
-           pressure: pd.DataFrame | None = None) -> str:
+           pressure: pd.DataFrame | None = None, kernels: pd.DataFrame | None = None) -> str:
     """left_out: claims' sweeps the budget does not define (budget.sweeps) and nobody ran at it."""
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}.", "",
@@ -216,6 +216,11 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
                   _md(scale.assign(task=scale["task"].map(task_label))), ""]
     if coverage is not None and len(coverage):
         lines += ["## The results this report read", "", _md(coverage), ""]
+        if kernels is not None and len(kernels):
+            lines += ["The floating-point kernels they were computed with (`run.json`'s `kernels`; "
+                      "docs/manual/reliability.md, \"What is promised across machines\"): *pinned* runs give the same "
+                      "numbers on every x86-64 machine with AVX2 and FMA; *native* ones only where the kernels "
+                      "match, and `python -m nsbench.replay` says which agree on yours.", "", _md(kernels), ""]
         short = coverage[coverage["status"] != "complete"]
         if len(short):
             lines += [f"**Partial report**: {', '.join(short['sweep'])} "

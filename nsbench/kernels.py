@@ -216,6 +216,16 @@ def torch_cpu() -> str:
     return torch.backends.cpu.get_cpu_capability()
 
 
+def label(recorded: dict | None) -> str:
+    """A run's recorded kernels in a few words, as the reports count them (pure: reads no library)."""
+    if not recorded:
+        return "not recorded (before 2026-12-18)"
+    if recorded.get("policy") == "pinned":
+        return f"pinned ({recorded.get('family')})"
+    return (f"native ({recorded.get('blas')}, numpy {recorded.get('numpy_simd')}, torch {recorded.get('torch_cpu')}"
+            + (f", MKL {recorded['mkl_cbwr']})" if recorded.get("mkl_cbwr") else ")"))
+
+
 def apply_from_environment() -> None:
     """At nsbench's import: the policy NSBENCH_KERNELS names (a parent process's, or the user's),
     else pinned; an unknown name is warned about and pinned."""

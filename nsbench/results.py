@@ -24,6 +24,7 @@ import yaml
 
 from nsbench.atomic import atomic_write_text
 from nsbench.kernels import kernels
+from nsbench.kernels import label as kernel_label
 from nsbench.metrics import COLUMNS
 
 RUN_FILE = "run.json"
@@ -284,7 +285,7 @@ def load(*paths, include_incomplete: bool = False, per: str = "generation", beha
             continue
         cfg = flatten(read_config(d))
         meta = {"run_dir": str(d), "status": status, "sweep": sweep_of(d), "config_hash": info.get("config_hash"),
-                **cfg}
+                "run_kernels": kernel_label(info.get("kernels")), **cfg}
         if per == "run":
             frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in RUN_SUMMARY}}]))
         else:

@@ -293,3 +293,24 @@ def test_a_bench_result_packed_onto_a_bundle_replaces_its_own_but_two_bundles_st
     third = packing.pack([root], tmp_path / "third.parquet", onto=False)
     with pytest.raises(bundle.BundleError, match="two different bench results 'novelty'"):
         packing.merge([other, third], tmp_path / "merged.parquet")
+
+
+def test_replay_agrees_with_runs_made_here_and_names_where_one_differs(roots, tmp_path):
+    """python -m nsbench.replay reruns a bundle's first generations under this process's kernels:
+    the runs made here agree; a run whose rows differ (as another CPU's would) is named, with the
+    generation and the column where it first differs."""
+    from nsbench import replay
+
+    a, _ = roots
+    copy = tmp_path / "copy"
+    shutil.copytree(a / "sweeps/methods", copy / "sweeps/methods")
+    changed = copy / "sweeps/methods/smoke/env=inverted_pendulum,method=ns_ae,seed=0/metrics.csv"
+    metrics = pd.read_csv(changed)
+    metrics.loc[1, "novelty_mean"] = np.nextafter(metrics.loc[1, "novelty_mean"], np.inf)  # one last bit
+    metrics.to_csv(changed, index=False)
+    table = replay.replay(packing.pack([copy], tmp_path / "b.parquet"), generations=2, log=lambda line: None)
+    by_run = table.set_index("run_dir")
+    assert by_run["agrees"].to_dict() == {"sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0": True,
+                                          "sweeps/methods/smoke/env=inverted_pendulum,method=ns_ae,seed=0": False}
+    row = by_run.loc["sweeps/methods/smoke/env=inverted_pendulum,method=ns_ae,seed=0"]
+    assert (row["first_difference"], row["columns"]) == (1, "novelty_mean")
