@@ -44,7 +44,11 @@ CLEARED = ("NPY_DISABLE_CPU_FEATURES", "MKL_ENABLE_INSTRUCTIONS", "MKL_DEBUG_CPU
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 KERNEL_VARIABLES = (*PINNED["x86_64-v3"], *CLEARED, *THREAD_VARIABLES)  # what apply() may change
 MARK_VARIABLE = "NSBENCH_KERNELS_SET"  # {variable: [its value before nsbench, the value nsbench set]}
-PINNED_NUMPY = (2, 4)  # the first numpy whose dispatch targets are named X86_V3, X86_V4, ...
+WARNED_VARIABLE = "NSBENCH_KERNELS_WARNED"  # why pinned could not be had, once said in this launch
+PINNED_NUMPY = (2, 4)
+# the recorded keys that decide the arithmetic (the CPU's name does not): a run's identity in a
+# bundle, and what a resume compares (policy and mkl_cbwr recorded since kernels=pinned)
+ARITHMETIC = ("machine", "blas", "numpy_simd", "torch_cpu", "policy", "mkl_cbwr")  # the first numpy whose dispatch targets are named X86_V3, X86_V4, ...
 
 
 class KernelWarning(UserWarning):
@@ -84,9 +88,13 @@ def _unpinnable(fam: str | None) -> str | None:
     return None
 
 
-def _loaded_otherwise(fam: str) -> list[str]:
-    """The kernels that libraries imported before nsbench chose otherwise than the pinned set."""
+def _loaded_otherwise(fam: str, everything: bool = False) -> list[str]:
+    """The kernels that libraries already imported (everything=True: numpy and torch, importing
+    them) chose otherwise than the pinned set."""
     want, found = EXPECTED[fam], []
+    if everything:
+        import numpy  # noqa: F401
+        import torch  # noqa: F401
     if "numpy" in sys.modules:
         if blas() != want["blas"]:
             found.append(f"numpy's BLAS ({blas()})")
@@ -111,9 +119,47 @@ def _environment_before() -> dict:
     before = {}
     for var in KERNEL_VARIABLES:
         now = os.environ.get(var)
-        was, pinned = mark.get(var, (now, now))
+        entry = mark.get(var) if isinstance(mark, dict) else None
+        was, pinned = entry if isinstance(entry, list) and len(entry) == 2 else (now, now)  # a damaged mark: as set
         before[var] = was if now == pinned else now
     return before
+
+
+def user_environment() -> dict:
+    """os.environ as the user had it before nsbench pinned anything (no marks, no pins): what a
+    process started from a fresh shell would see."""
+    policy()
+    env = {k: v for k, v in os.environ.items() if not k.startswith(POLICY_VARIABLE)}
+    for var, value in _state["saved"].items():
+        if value is None:
+            env.pop(var, None)
+        else:
+            env[var] = value
+    return env
+
+
+def _restore(saved: dict) -> None:
+    """The kernel variables back as the user had them (the machine's own kernels)."""
+    for var, value in saved.items():
+        if value is None:
+            os.environ.pop(var, None)
+        else:
+            os.environ[var] = value
+    for var in THREAD_VARIABLES:  # one math thread per process either way (nsbench.limit_math_threads)
+        os.environ.setdefault(var, "1")
+    os.environ.pop(MARK_VARIABLE, None)
+    if "torch" not in sys.modules:
+        _state["mkl_cbwr"] = os.environ.get("MKL_CBWR") or "AUTO"
+
+
+def _fall_back(why: str) -> None:
+    """kernels=pinned cannot be had: record native, with why, and say so once per launch (worker
+    processes inherit the note and stay quiet)."""
+    _state.update(policy="native", why=why)
+    if os.environ.get(WARNED_VARIABLE) != why:
+        os.environ[WARNED_VARIABLE] = why
+        warnings.warn(f"nsbench: kernels=pinned: {why}; this process's runs are recorded as kernels=native",
+                      KernelWarning, stacklevel=3)
 
 
 def apply(policy: str) -> None:
@@ -132,35 +178,37 @@ def apply(policy: str) -> None:
     _state.update(asked=policy, policy=policy, family=fam, why=None)
     os.environ[POLICY_VARIABLE] = policy
     if policy == "native":
-        for var, value in saved.items():
-            if value is None:
-                os.environ.pop(var, None)
-            else:
-                os.environ[var] = value
-        for var in THREAD_VARIABLES:  # one math thread per process either way (nsbench.limit_math_threads)
-            os.environ.setdefault(var, "1")
-        os.environ.pop(MARK_VARIABLE, None)
-        if "torch" not in sys.modules:
-            _state["mkl_cbwr"] = os.environ.get("MKL_CBWR") or "AUTO"
+        _restore(saved)
         return
     why = _unpinnable(fam)
-    if why is None:
-        for var in CLEARED:
-            os.environ.pop(var, None)
-        os.environ.update(PINNED[fam])
-        for var in THREAD_VARIABLES:
-            os.environ[var] = "1"
-        os.environ[MARK_VARIABLE] = json.dumps({var: [before, os.environ.get(var)] for var, before in saved.items()})
-        if "torch" not in sys.modules:
-            _state["mkl_cbwr"] = PINNED[fam]["MKL_CBWR"]
-        otherwise = _loaded_otherwise(fam)
+    if why is not None:  # not even a parent's pins stay: on this CPU or numpy they may not load at all
+        _restore(saved)
+        _fall_back(why)
+        return
+    for var in CLEARED:
+        os.environ.pop(var, None)
+    os.environ.update(PINNED[fam])
+    for var in THREAD_VARIABLES:
+        os.environ[var] = "1"
+    os.environ[MARK_VARIABLE] = json.dumps({var: [before, os.environ.get(var)] for var, before in saved.items()})
+    if "torch" not in sys.modules:
+        _state["mkl_cbwr"] = PINNED[fam]["MKL_CBWR"]
+    otherwise = _loaded_otherwise(fam)
+    if otherwise:
+        _fall_back(f"imported before nsbench, so not pinned: {'; '.join(otherwise)} (import nsbench before numpy "
+                   "and torch)")
+
+
+def verify() -> str:
+    """The policy in effect, checked against what the libraries report now that they are loaded:
+    a numpy on another BLAS (conda's MKL, a distribution's OpenBLAS without run-time dispatch) or
+    a library that ignored its variable computes with other kernels, so the run is recorded as
+    native, with what differed. Imports numpy and torch (a run loads both anyway)."""
+    if policy() == "pinned":
+        otherwise = _loaded_otherwise(_state["family"], everything=True)
         if otherwise:
-            why = (f"imported before nsbench, so not pinned: {'; '.join(otherwise)} (import nsbench before "
-                   "numpy and torch)")
-    if why is not None:
-        _state.update(policy="native", why=why)
-        warnings.warn(f"nsbench: kernels=pinned: {why}; this process's runs are recorded as kernels=native",
-                      KernelWarning, stacklevel=2)
+            _fall_back(f"the libraries did not take the pinned kernels: {'; '.join(otherwise)}")
+    return _state["policy"]
 
 
 def policy() -> str:
@@ -240,8 +288,9 @@ def apply_from_environment() -> None:
 def kernels() -> dict:
     """This process's kernel policy and choices, as `run.json` records them ("unpinned": why a
     pinned policy could not be had, where it could not)."""
-    found = {"policy": policy(), "family": _state["family"], "machine": platform.machine(), "cpu": cpu_model(),
-             "blas": blas(), "numpy_simd": numpy_simd(), "torch_cpu": torch_cpu(), "mkl_cbwr": _state["mkl_cbwr"]}
+    found = {"policy": verify(), "family": _state["family"], "machine": platform.machine(), "cpu": cpu_model(),
+             "blas": blas(), "numpy_simd": numpy_simd(), "torch_cpu": torch_cpu(), "mkl_cbwr": _state["mkl_cbwr"],
+             "onednn_isa": os.environ.get("ONEDNN_MAX_CPU_ISA") or "ALL"}
     if _state["why"]:
         found["unpinned"] = _state["why"]
     return found

@@ -17,6 +17,7 @@ import pandas as pd
 from nsbench import results
 from nsbench.behavior_log import BEHAVIORS_FILE
 from nsbench.bundle import BENCH_FILES, FORMAT, META_KEY, BundleError, is_bundle, read_table
+from nsbench.kernels import ARITHMETIC
 from nsbench.metrics import COLUMNS, TIMING
 
 MULTIRUN_FILE = "multirun.yaml"
@@ -109,8 +110,7 @@ def _cell(v):
     return v if v is None or isinstance(v, (bool, int, float, str)) else str(v)
 
 
-# what decides the arithmetic (nsbench/kernels.py); policy and mkl_cbwr recorded since kernels=pinned
-KERNEL_KEYS = ("machine", "blas", "numpy_simd", "torch_cpu", "policy", "mkl_cbwr")
+KERNEL_KEYS = ARITHMETIC  # what decides the arithmetic (nsbench/kernels.py)
 
 
 def _kernels(rows: pd.DataFrame) -> str:

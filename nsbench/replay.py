@@ -3,9 +3,10 @@ under this process's kernels (nsbench/kernels.py), and compare them row by row w
 
 Which published numbers can a reader reproduce on this machine, and which were computed on other
 kernels (an AVX-512 CPU, or before run.json recorded them)? A run whose first generations differ
-here computed its numbers with other kernels; one whose first generations agree computed them
-with these (every metric, bit for bit; the later ones follow from the same arithmetic). The table
-goes to stdout and, with --out, to a CSV.
+here was computed with other kernels, and its later numbers will not be reproduced either. One
+whose first generations agree is evidence, not proof: kernels that differ only in a rarely used
+path (MKL's branch moves the AE's novelty from generation 7 of the default run) agree for a while;
+`--generations 0` replays each run whole. The table goes to stdout and, with --out, to a CSV.
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ def replay(bundle, generations: int = 3, include=(), limit: int | None = None, l
         if limit is not None and len(rows) >= limit:
             break
         g = g.sort_values("generation")
-        n = min(generations, len(g))
+        n = len(g) if generations == 0 else min(generations, len(g))
         with tempfile.TemporaryDirectory() as tmp:
             run(_replay_config(json.loads(g["config_json"].iloc[0]), n), Path(tmp))
             new = pd.read_csv(Path(tmp) / METRICS_FILE)
@@ -74,7 +75,7 @@ def replay(bundle, generations: int = 3, include=(), limit: int | None = None, l
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m nsbench.replay", description=__doc__.split("\n\n")[0])
     ap.add_argument("bundle", help="a results bundle, e.g. docs/results/quick.parquet")
-    ap.add_argument("--generations", type=int, default=3, help="generations replayed per run (default 3)")
+    ap.add_argument("--generations", type=int, default=3, help="generations replayed per run (default 3; 0: the whole run)")
     ap.add_argument("--include", action="append", default=[], metavar="GLOB",
                     help="only run folders matching GLOB (repeatable), e.g. 'sweeps/methods/*'")
     ap.add_argument("--recorded", metavar="TEXT", help="only runs whose recorded kernels contain TEXT, e.g. "
@@ -82,8 +83,8 @@ def main(argv=None) -> int:
     ap.add_argument("--limit", type=int, help="at most this many runs")
     ap.add_argument("--out", help="write the table to this CSV")
     args = ap.parse_args(argv)
-    if args.generations < 1:
-        ap.error(f"--generations={args.generations}: must be >= 1")
+    if args.generations < 0:
+        ap.error(f"--generations={args.generations}: must be >= 0 (0: the whole run)")
     if not Path(args.bundle).is_file():
         ap.error(f"{args.bundle}: no such bundle")
     print(f"# replaying under kernels={kernels.policy()} ({kernels.kernels()['cpu']}), {args.generations} "

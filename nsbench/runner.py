@@ -56,7 +56,7 @@ def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
 def check_kernels(asked: str) -> None:
     """A run's kernels=... against this process's, chosen at start-up before numpy loaded
     (nsbench/kernels.py): a process pinned by choice runs no kernels=native config, nor the other way."""
-    now = kernels.policy()
+    now = kernels.verify()
     if asked == now or (asked == "pinned" and kernels.unpinned()):
         return  # the same, or pinned asked for where it cannot be had (warned, recorded as native)
     raise ConfigError(f"kernels={asked}: this process computes with kernels={now}, chosen when nsbench was "
@@ -91,12 +91,13 @@ def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
     if info and info.get("status") == "complete" and info.get("config_hash") == digest:
         log.info(f"{label}already complete: {run_dir}")
         return info
-    if kept == digest and kept_policy(info) != kernels.policy():
+    if kept == digest and kept_policy(info) != kernels.verify():
         before, now = kept_policy(info), kernels.policy()
+        where = (f"resume it on an x86-64 machine with AVX2 and FMA (here: {kernels.unpinned()})"
+                 if before == "pinned" and kernels.unpinned() else f"resume it with kernels={before}")
         raise OtherKernelsRun(f"{run_dir} holds a run begun under kernels={before}, and this process computes with "
                               f"kernels={now}: resumed, it would not give the unbroken run's numbers; it is kept, "
-                              f"nothing was run; resume it with kernels={before}, or delete the folder to run it "
-                              f"again under kernels={now}")
+                              f"nothing was run; {where}, or delete the folder to run it again under kernels={now}")
     return None
 
 
@@ -142,10 +143,13 @@ class RunSession:
         with numbers no unbroken run on either machine gives: say so, and keep the earlier kernels
         in run.json ("kernels_before", with the generation each stretch ended at)."""
         earlier = list(before.get("kernels_before", []))
-        if before.get("kernels") and before["kernels"] != self.writer.info["kernels"]:
-            earlier.append({"until_generation": generation, **before["kernels"]})
-            changed = ", ".join(f"{k} {before['kernels'].get(k)!r} -> {v!r}"
-                                for k, v in self.writer.info["kernels"].items() if before["kernels"].get(k) != v)
+        was, now = before.get("kernels") or {}, self.writer.info["kernels"]
+        # the keys that decide the arithmetic and that the earlier piece recorded (older runs lack some;
+        # another CPU's name under the same pinned kernels changes nothing)
+        changed = [k for k in kernels.ARITHMETIC if k in was and was[k] != now.get(k)]
+        if changed:
+            earlier.append({"until_generation": generation, **was})
+            changed = ", ".join(f"{k} {was[k]!r} -> {now.get(k)!r}" for k in changed)
             log.warning(f"{self.label}resuming under other floating-point kernels ({changed}): from generation "
                         f"{generation} on, this run's numbers are not those of an unbroken run on either machine")
         if earlier:

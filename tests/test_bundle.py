@@ -68,6 +68,7 @@ def test_the_bundle_keeps_what_the_issue_lists(roots, tmp_path):
     assert len(run) == 3 and run["sweep"].eq("methods").all() and run["budget"].eq("smoke").all()
     info = json.loads((a / "sweeps/methods/smoke" / run["grid_point"].iloc[0] / "run.json").read_text())
     assert run["config_hash"].iloc[0] == info["config_hash"] and run["run.git_commit"].iloc[0] == info["git_commit"]
+    assert run["run.kernels.policy"].iloc[0] == info["kernels"]["policy"] == "pinned"  # which runs replay where
     assert run["run.versions.torch"].iloc[0] == info["versions"]["torch"]
     assert run["run.kernels.blas"].iloc[0] == info["kernels"]["blas"] and info["kernels"]["blas"]
     assert run["run.wall_seconds"].iloc[0] == info["wall_seconds"] and run["run.status"].iloc[0] == "complete"

@@ -13,8 +13,9 @@ from nsbench import kernels
 
 PROBE = "import json; from nsbench.kernels import kernels; print(json.dumps(kernels()))"
 
-# Three tiny HalfCheetah runs in one process: the policy forward and ES step (OpenBLAS, numpy's
-# loops), the AE (torch, MKL) and kNN (OpenBLAS, numpy's partition); every metric but the timings.
+# Three tiny HalfCheetah runs in one process, each with two evaluation workers: the policy forward
+# and ES step (OpenBLAS, numpy's loops), the AE (torch, MKL) and kNN (OpenBLAS, numpy's partition);
+# every metric but the timings. (At full size, under every setting: test_kernels_slow.py.)
 RUNS = """
 import json, sys, tempfile
 import nsbench
@@ -27,7 +28,7 @@ from nsbench.runner import run
 out = {"kernels": kernels()}
 for method in ("nsr_ae", "ns_ae", "ns_knn"):
     cfg = compose_config(["env=half_cheetah", f"method={method}", "budget=smoke", "rerun=off", "quiet=true",
-                          "plot=false", "workers=1", "checkpoint_every=0", "generations=3", *sys.argv[1:]])
+                          "plot=false", "workers=2", "checkpoint_every=0", "generations=3", *sys.argv[1:]])
     with tempfile.TemporaryDirectory() as d:
         run(cfg, d)
         out[method] = pd.read_csv(f"{d}/metrics.csv").drop(columns=list(TIMING)).to_dict("list")
@@ -46,7 +47,8 @@ PINNABLE = pytest.mark.skipif(kernels.family() is None, reason="nsbench has no p
 
 
 def _under(code: str, *args, **env) -> dict:
-    out = subprocess.run([sys.executable, "-c", code, *args], env={**os.environ, **env},
+    """The code's last line of JSON, run as from a fresh shell (no nsbench parent's marks) with env."""
+    out = subprocess.run([sys.executable, "-c", code, *args], env={**kernels.user_environment(), **env},
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-3000:]
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -78,15 +80,67 @@ def test_pinned_kernels_give_the_same_numbers_whatever_the_environment_forces():
 
 @PINNABLE
 def test_the_forced_settings_do_change_native_numbers():
-    """The check above is not empty: left to the environment (kernels=native), OpenBLAS's
-    Sandybridge kernels and numpy's baseline loops change every method's numbers."""
-    found = _runs_under({"plain": {}, "sandy": FORCED["OpenBLAS Sandybridge"],
-                         "baseline": FORCED["numpy's baseline loops"]}, "native")
-    plain = found["plain"]
+    """The check above is not empty: left to the environment (kernels=native), each of OpenBLAS's
+    other kernels and numpy's baseline loops changes every method's numbers, and torch's default
+    capability the AE's. (MKL's branch and the thread count: the two tests below.)"""
+    moving = {k: v for k, v in FORCED.items() if k.startswith(("OpenBLAS", "numpy", "torch"))}
+    found = _runs_under({"plain": {}, **moving}, "native")
+    plain = found.pop("plain")
     assert plain["kernels"]["policy"] == "native"
-    for name in ("sandy", "baseline"):
-        changed = _differing(plain, found[name])
-        assert {c.split(".")[0] for c in changed} == {"nsr_ae", "ns_ae", "ns_knn"}, (name, changed)
+    for name, other in found.items():
+        changed = {c.split(".")[0] for c in _differing(plain, other)}
+        want = {"nsr_ae", "ns_ae"} if name.startswith("torch") else {"nsr_ae", "ns_ae", "ns_knn"}
+        assert want <= changed, (name, changed)
+
+
+# torch's MKL on a float64 product and its thread count, as a run's process would see them
+MKL = """
+import hashlib, json, nsbench, torch
+torch.manual_seed(0)
+x, w = torch.randn(50, 300, dtype=torch.float64), torch.randn(300, 64, dtype=torch.float64)
+print(json.dumps({"product": hashlib.sha256((x @ w).numpy().tobytes()).hexdigest(), "threads": torch.get_num_threads()}))
+"""
+
+
+@PINNABLE
+def test_pinned_mkl_takes_its_compatible_branch_whatever_the_environment_says():
+    """MKL's automatic branch and its COMPATIBLE one sum a float64 product differently on this
+    CPU (native shows it); pinned computes COMPATIBLE's bits with MKL_CBWR=AUTO forced."""
+    auto = _under(MKL, NSBENCH_KERNELS="native", MKL_CBWR="AUTO")["product"]
+    compatible = _under(MKL, NSBENCH_KERNELS="native", MKL_CBWR="COMPATIBLE")["product"]
+    if auto == compatible:
+        pytest.skip("MKL's automatic branch is its COMPATIBLE one on this CPU")
+    assert _under(MKL, NSBENCH_KERNELS="pinned", MKL_CBWR="AUTO")["product"] == compatible
+
+
+@PINNABLE
+def test_pinned_runs_one_math_thread_whatever_the_environment_says():
+    forced = FORCED["two math threads"]
+    assert _under(MKL, NSBENCH_KERNELS="native", **forced)["threads"] == 2
+    assert _under(MKL, NSBENCH_KERNELS="pinned", **forced)["threads"] == 1
+
+
+def test_a_process_that_cannot_pin_puts_back_the_users_environment():
+    """On a CPU without a pinned set (ARM, no AVX2) a worker must not keep its parent's pins (numpy
+    refuses X86_V3 where the CPU lacks it): the user's variables come back, the run is native, and
+    the launch is warned once."""
+    code = ("import json, os, warnings; import nsbench.kernels as k; k.family = lambda: None; "
+            "warnings.simplefilter('always'); k.apply('pinned'); "
+            "print(json.dumps({'env': os.environ.get('NPY_ENABLE_CPU_FEATURES'), 'coretype': os.environ.get("
+            "'OPENBLAS_CORETYPE'), 'policy': k.policy(), 'why': k.unpinned()}))")
+    found = _under(code, NSBENCH_KERNELS="pinned", OPENBLAS_CORETYPE="Sandybridge")
+    assert found["env"] is None and found["coretype"] == "Sandybridge" and found["policy"] == "native"
+    assert found["why"].startswith("no pinned kernel set for this CPU")
+
+
+@PINNABLE
+def test_a_library_that_ignored_its_pin_is_found_and_recorded_native():
+    """The pin is checked against what the libraries report once loaded (a numpy on another BLAS
+    would ignore OPENBLAS_CORETYPE): here torch's capability changed behind nsbench's back."""
+    code = "import os; import nsbench; os.environ['ATEN_CPU_CAPABILITY'] = 'default'; " + PROBE.replace("import json; ", "import json; import nsbench; ")
+    found = _under(code)
+    assert found["policy"] == "native" and found["torch_cpu"] == "DEFAULT"
+    assert found["unpinned"] == "the libraries did not take the pinned kernels: torch's CPU kernels (DEFAULT)"
 
 
 def test_native_names_the_kernel_family_openblas_runs():

@@ -130,3 +130,21 @@ def test_a_budget_that_defines_only_the_methods_sweep_reports_only_its_claims(tm
     quick = write_report(data.Results(tmp_path), "quick", "paper", "paper")
     assert "_Not part of budget" not in quick and "does not define" not in quick
 
+
+
+def test_the_report_counts_its_runs_by_the_kernels_they_were_computed_with():
+    from nsbench.analysis import data
+    from nsbench.kernels import label
+
+    pinned = {"policy": "pinned", "family": "x86_64-v3"}
+    wide = {"policy": "native", "blas": "openblas Haswell", "numpy_simd": "X86_V3 X86_V4", "torch_cpu": "AVX512"}
+    runs = pd.DataFrame({"run_dir": ["a", "a", "b", "c", "d"],
+                         "run_kernels": [label(pinned), label(pinned), label(pinned), label(wide), label(None)]})
+    table = data.kernel_coverage({"methods": runs, "sparsity": pd.DataFrame()})
+    assert table.to_dict("records") == [
+        {"sweep": "methods", "kernels": "native (openblas Haswell, numpy X86_V3 X86_V4, torch AVX512)", "runs": 1},
+        {"sweep": "methods", "kernels": "not recorded (before 2026-12-18)", "runs": 1},
+        {"sweep": "methods", "kernels": "pinned (x86_64-v3)", "runs": 2}]
+    text = report.render("quick", [], None, None, coverage=pd.DataFrame([{"sweep": "methods", "status": "complete"}]),
+                         kernels=table)
+    assert "| methods | pinned (x86_64-v3) | 2 |" in text

@@ -65,7 +65,7 @@ def test_novelty_part_writes_the_json_the_report_reads(tmp_path):
 
 def test_a_bad_part_is_one_line_naming_it():
     proc = subprocess.run([sys.executable, "-m", "nsbench.bench", "--parts", "speed"], capture_output=True, text=True)
-    assert proc.returncode == 2 and "'speed'" in proc.stderr and "generation, evaluation, novelty" in proc.stderr
+    assert proc.returncode == 2 and "'speed'" in proc.stderr and "generation, kernels, evaluation, novelty" in proc.stderr
 
 
 def test_mjx_projection_adds_up_the_paper_sweeps_from_seconds_per_generation():

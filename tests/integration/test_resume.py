@@ -41,10 +41,12 @@ def test_a_resume_under_other_kernels_says_so_and_keeps_the_earlier_ones(tmp_pat
     killed = tmp_path / "killed"
     kill_after_checkpoint(ARGS, killed, rows=3, timeout=120)
     info = json.loads((killed / "run.json").read_text())
-    info["kernels"] = {**info["kernels"], "blas": "openblas SkylakeX"}
+    info["kernels"] = {**info["kernels"], "blas": "openblas SkylakeX", "cpu": "Another CPU"}
     (killed / "run.json").write_text(json.dumps(info))
     again = run_cli(*ARGS, f"hydra.run.dir={killed}")
-    assert "other floating-point kernels (blas 'openblas SkylakeX' -> " in again.stdout + again.stderr
+    said = again.stdout + again.stderr
+    assert "other floating-point kernels (blas 'openblas SkylakeX' -> " in said
+    assert "Another CPU" not in said  # the CPU's name decides no arithmetic: only the kernels are named
     after = json.loads((killed / "run.json").read_text())
     (before,) = after["kernels_before"]
     assert before["blas"] == "openblas SkylakeX" and before["until_generation"] >= 2
