@@ -22,7 +22,8 @@ import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
-from nsbench.analysis import conjectures, data, equal_tuning, fig_aggregate, novelty_cost, pressure, report, walker2d
+from nsbench.analysis import (conjectures, data, equal_tuning, fig_aggregate, novelty_cost, pressure, protocol, report,
+                              walker2d)
 
 from nsbench import bundle, packing, unpacking
 
@@ -81,8 +82,9 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
         by_variant[v] = {k: (r[data.variant_of(r) == v] if len(r) else r) for k, r in every.items()}
     parts = by_variant[variant]
     scale = _scale(parts)
+    declared = protocol.for_budget(budget) if variant == "paper" else None  # the study's (conf/protocol)
     tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], final,
-                           scale)
+                           scale, declared)
     other = "authors" if variant == "paper" else "paper"
     o = by_variant[other]
     both = (report.side_by_side({variant: tables, other: report.claims(o["methods"], o["sparsity"], o["seq_length"],
@@ -96,7 +98,7 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
                          variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
                          coverage=data.sweep_coverage(source, budget, read, variant), scale=scale,
-                         kernels=data.kernel_coverage({s: every[s] for s in read}),
+                         kernels=data.kernel_coverage({s: every[s] for s in read}), protocol=declared,
                          left_out=[s for s in PAPER_SWEEPS if s not in read], pressure=pressure.table(parts["methods"]),
                          walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)),
                          conjectures=_conjectures(source, budget, variant, final, scale),

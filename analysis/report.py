@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from nsbench.analysis import novelty_cost, stats, verdicts
+from nsbench.analysis import judged, novelty_cost, stats, verdicts
 from nsbench.analysis.bias import grid_selection, selection_bias  # noqa: F401 (the report's tables)
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, paper_tasks_in, task_label, tasks_in
 from nsbench.analysis.pressure import section as pressure_section
@@ -59,12 +59,21 @@ def _three_of_four(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arch: pd.DataFrame,
-           final: str = "paper", scale: pd.DataFrame | None = None) -> list:
+           final: str = "paper", scale: pd.DataFrame | None = None, protocol=None) -> list:
     """[(claim text, DataFrame of comparisons)] from the four sweeps' per-generation metrics; each
-    table is one Holm family. `scale`: aggregates.anchors (the equivalence margins' unit)."""
+    table is one Holm family. `scale`: aggregates.anchors (the equivalence margins' unit).
+    protocol: the study's (analysis/protocol.py): claims 1-2 are judged by it, against delta."""
     out = []
     fm = _finals(methods, ["env.name", "method.name", "seed"], final)
-    if len(fm):
+    if protocol is not None and len(methods):
+        declared = methods[methods["seed"].isin(protocol.seeds) & methods["env.name"].isin(protocol.tasks)]
+        runs = judged.per_run(declared, protocol.final)
+        for claim in ("1", "2a", "2b"):
+            if claim in protocol.claims:
+                table = judged.family(runs, protocol, claim)
+                out.append((CLAIM_TEXT[claim if claim != "1" else 1], judged.three_of_four(table) if claim == "2b"
+                            else table))
+    elif len(fm):
         tasks = [t for t in paper_tasks_in(methods) if t != "inverted_double_pendulum"]
         rows = [verdicts.compare(fm, {"method.name": "ns_ae"}, {"method.name": "ns_knn"}, ">",
                                  f"{TASK_LABEL.get(t, t)}: NS-AE - NS-KNN", {"env.name": t}, family_size=len(tasks))
@@ -104,13 +113,23 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
 
 
 def margin_of(task: str, key: str, scale: pd.DataFrame | None) -> float:
-    """The equivalence margin of a claim on a task, in its return units."""
+    """The equivalence margin of a claim on a task, in its return units (NaN, with why, where none:
+    the row then says it is not judged and why; the report goes on)."""
     if scale is None or task not in set(scale["task"]):
-        raise ValueError(f"no normalisation anchors for {task}: the equivalence margin of claim {key!r} needs them")
+        return _no_margin(f"no normalisation anchors for {task}")
     row = scale.set_index("task").loc[task]
     if not np.isfinite(row["reference"]):
-        raise ValueError(f"{task}: {row['reference from']}, so claim {key!r} has no equivalence margin on these runs")
+        return _no_margin(f"{task}: {row['reference from']}")
     return EQUIVALENCE_MARGIN[key] * abs(row["reference"] - row["random"])
+
+
+class _no_margin(float):
+    """NaN that says why there is no margin (a row's verdict reads it)."""
+
+    def __new__(cls, why: str):
+        value = super().__new__(cls, float("nan"))
+        value.why = why
+        return value
 
 
 def _ablation(metrics: pd.DataFrame, key: str, name: str, expect_knn: str, expect_ae: str,
@@ -163,11 +182,15 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
            both: pd.DataFrame | None = None, coverage: pd.DataFrame | None = None,
            scale: pd.DataFrame | None = None, walker2d: tuple | None = None,
            conjectures: tuple | None = None, tuning: tuple | None = None, left_out=(),
-           pressure: pd.DataFrame | None = None, kernels: pd.DataFrame | None = None) -> str:
-    """left_out: claims' sweeps the budget does not define (budget.sweeps) and nobody ran at it."""
+           pressure: pd.DataFrame | None = None, kernels: pd.DataFrame | None = None, protocol=None) -> str:
+    """left_out: claims' sweeps the budget does not define (budget.sweeps) and nobody ran at it.
+    protocol: the study's (analysis/protocol.py), by which claims 1-2 were judged."""
     lines = ["# nsbench: the paper's claims, tested", "",
              f"Budget: `{budget}`, variant `{variant}`. Final performance = {FINAL_DEFINITIONS[final]}.", "",
-             "How a verdict is reached (analysis/verdicts.py):", "",
+             "How a verdict is reached (analysis/verdicts.py)" + (": claims 1, 2a and 2b by the study's protocol, "
+                                                                  "against delta (the next section); the rest, and "
+                                                                  "claims 1-2 of a budget without a protocol, thus:"
+                                                                  if protocol is not None else ":"), "",
              "- **The seed is the unit.** Each arm's runs are averaged per seed over the configurations a claim "
              "pools (layouts in claim 3, NS and NSR in claims 4-5), so `seeds` counts independent replicates and "
              f"`runs` the runs behind them. A verdict needs {stats.MIN_SEEDS} seeds per arm; below, *too few seeds*. "
@@ -208,6 +231,8 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "a row can exclude 0 and still be *inconclusive* after Holm, or include 0 and still get a verdict "
              "(the test is the sign-flip test, not the interval), and where a task is solved by a few seeds "
              "only (a two-valued outcome) they cover far less than 95% at 3-5 seeds.", ""]
+    if protocol is not None:
+        lines += protocol_section(protocol)
     if scale is not None and len(scale):
         lines += ["Normalised scores (aggregates, equivalence margins) put every task on one scale: "
                   "(final - random) / (reference - random), with these anchors. \"random\" is the mean generation-0 "
@@ -275,6 +300,33 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
     from nsbench.analysis import conjectures as conj, equal_tuning  # beyond the paper's own comparisons
 
     return "\n".join(lines + equal_tuning.section(tuning, _md) + conj.section(conjectures, _md))
+
+
+def protocol_section(protocol) -> list[str]:
+    """What the study declared, and how claims 1-2 are judged by it."""
+    kind = ("**exploratory**: declared " + protocol.declared + "; its verdicts describe these runs and confirm "
+            "nothing" if not protocol.confirmatory else "**confirmatory**: declared " + protocol.declared)
+    deltas = pd.DataFrame([{"task": TASK_LABEL.get(t, t), "random": protocol.anchors[t]["random"],
+                            "reference": protocol.anchors[t]["reference"], "delta": protocol.delta(t)}
+                           for t in protocol.tasks])
+    return ["## The study's protocol", "",
+            f"Claims 1, 2a and 2b are judged by `{protocol.path.relative_to(protocol.path.parents[2])}`, study "
+            f"`{protocol.study}`, {kind}. Seeds {', '.join(map(str, protocol.seeds))}; {protocol.test}; final "
+            f"performance: {FINAL_DEFINITIONS[protocol.final]}; alpha {protocol.alpha:g} family-wise, each "
+            "direction at alpha/2, Holm within each claim's family.", "",
+            f"**delta**, the smallest effect of interest per task: {protocol.delta_fraction:g} x |reference - "
+            f"random| ({protocol.delta_from}):", "", _md(deltas), "",
+            "Each row's verdict (analysis/judged.py): *holds* when the difference exceeds +delta, *fails* when it is "
+            "below -delta, *negligible* when it is within +-delta (two one-sided tests), each by the exact sign-flip "
+            "test of the per-seed differences shifted by delta, Holm-adjusted (`p_*_holm`) and below alpha/2; "
+            "else *inconclusive*. *Untestable at this budget*: with k seeds whose difference is not 0 (methods that "
+            "have not diverged tie exactly) a directional test's smallest p is 2^-k, and after Holm at least "
+            "max(m 2^-kmax, 2^-k) for the family's m rows; where that reaches alpha/2 no directional outcome could "
+            "pass, and *negligible* would rest on tied seeds, which say nothing about the methods (*untestable with "
+            "n seeds* where all n differ). *Interim (k of n seeds)* until the protocol's seeds are all in. `d/delta` is "
+            "the difference in units of delta; `flags` names an arm with half or more of its seeds at the task's "
+            "floor (at or below random) or cap (every centre episode of the final window lasting the whole "
+            "episode, on a task whose episodes can end early). The interval is the paired t interval.", ""]
 
 
 def _md(df: pd.DataFrame) -> str:

@@ -183,6 +183,8 @@ def verdict(row: dict, p_adj: float, p_other_adj: float, expect: str) -> str:
         return f"too few seeds ({row['seeds']}; a verdict needs {stats.MIN_SEEDS} per arm)"
     if row.get("identical"):
         return IDENTICAL
+    if expect == "=" and not np.isfinite(row.get("margin", np.nan)):
+        return f"not judged: no equivalence margin ({getattr(row.get('margin'), 'why', 'none declared')})"
     if expect == "=":
         if p_adj < ALPHA:
             return f"equivalent within +-{row['margin']:.4g}"

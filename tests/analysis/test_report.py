@@ -148,3 +148,17 @@ def test_the_report_counts_its_runs_by_the_kernels_they_were_computed_with():
     text = report.render("quick", [], None, None, coverage=pd.DataFrame([{"sweep": "methods", "status": "complete"}]),
                          kernels=table)
     assert "| methods | pinned (x86_64-v3) | 2 |" in text
+
+
+def test_a_claim_without_an_equivalence_margin_says_why_and_the_report_goes_on():
+    """budget=smoke's 200-step Hopper has no per-step bound to rescale the authors' 1000-step ES
+    final to: claim 5's AE row says it is not judged and why, where the report used to abort."""
+    from nsbench.analysis import verdicts
+
+    scale = pd.DataFrame([{"task": "hopper", "random": 30.0, "reference": float("nan"),
+                           "reference from": "none: the authors' ES final is for 1000-step episodes"}])
+    margin = report.margin_of("hopper", "5. AE buffer size", scale)
+    assert margin != margin  # NaN
+    row = {"test": "TOST", "n": 5, "seeds": "5 paired", "identical": False, "margin": margin}
+    assert verdicts.verdict(row, float("nan"), float("nan"), "=") == (
+        "not judged: no equivalence margin (hopper: none: the authors' ES final is for 1000-step episodes)")
