@@ -29,7 +29,7 @@ import pandas as pd
 
 from nsbench.analysis import stats, verdicts
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL
-from nsbench.results import final_performance
+from nsbench.results import FINAL_DEFINITIONS, final_performance
 
 TERMINATING = ("inverted_pendulum", "inverted_double_pendulum", "hopper", "walker2d")  # episodes can end early
 COLUMNS = ["comparison", "seeds", "difference", "ci_low", "ci_high", "delta", "d/delta", "p_better", "p_worse",
@@ -125,17 +125,44 @@ def family(runs: pd.DataFrame, protocol, claim: str) -> pd.DataFrame:
     return table[[c for c in COLUMNS if c in table]]
 
 
-def three_of_four(table: pd.DataFrame) -> pd.DataFrame:
+def three_of_four(table: pd.DataFrame, by: str = " by more than delta") -> pd.DataFrame:
     """Claim 2b as worded: NSR-AE beats NSR-KNN on three of four tasks (holds on >= 3 rows)."""
     v = table["verdict"]
     holds = int((v == "holds").sum())
     open_ = int(v.isin(["holds", "inconclusive"]).sum())
     if len(table) != 4:
-        word = f"not judged (the claim counts four tasks; the protocol has {len(table)})"
+        word = f"not judged (the claim counts four tasks; these runs have {len(table)})"
     elif not v.isin(["holds", "fails", "negligible", "inconclusive"]).all():
         word = "not decided (a task has no verdict)"
     else:
         word = "holds" if holds >= 3 else "fails" if open_ < 3 else "inconclusive"
-    summary = {"comparison": "NSR-AE > NSR-KNN by more than delta on three of four tasks",
-               "verdict": f"{word} ({holds} of {len(table)} hold)"}
+    summary = {"comparison": f"NSR-AE > NSR-KNN{by} on three of four tasks", "verdict": f"{word} ({holds} of "
+               f"{len(table)} hold)"}
     return pd.concat([table, pd.DataFrame([summary])], ignore_index=True)
+
+
+def section(protocol, md) -> list[str]:
+    """What the study declared, and how claims 1-2 are judged by it."""
+    kind = ("**exploratory**: declared " + protocol.declared + "; its verdicts describe these runs and confirm "
+            "nothing" if not protocol.confirmatory else "**confirmatory**: declared " + protocol.declared)
+    deltas = pd.DataFrame([{"task": TASK_LABEL.get(t, t), "random": protocol.anchors[t]["random"],
+                            "reference": protocol.anchors[t]["reference"], "delta": protocol.delta(t)}
+                           for t in protocol.tasks])
+    return ["## The study's protocol", "",
+            f"Claims 1, 2a and 2b are judged by `{protocol.path.relative_to(protocol.path.parents[2])}`, study "
+            f"`{protocol.study}`, {kind}. Seeds {', '.join(map(str, protocol.seeds))}; {protocol.test}; final "
+            f"performance: {FINAL_DEFINITIONS[protocol.final]}; alpha {protocol.alpha:g} family-wise, each "
+            "direction at alpha/2, Holm within each claim's family.", "",
+            f"**delta**, the smallest effect of interest per task: {protocol.delta_fraction:g} x |reference - "
+            f"random| ({protocol.delta_from}):", "", md(deltas), "",
+            "Each row's verdict (analysis/judged.py): *holds* when the difference exceeds +delta, *fails* when it is "
+            "below -delta, *negligible* when it is within +-delta (two one-sided tests), each by the exact sign-flip "
+            "test of the per-seed differences shifted by delta, Holm-adjusted (`p_*_holm`) and below alpha/2; "
+            "else *inconclusive*. *Untestable at this budget*: with k seeds whose difference is not 0 (methods that "
+            "have not diverged tie exactly) a directional test's smallest p is 2^-k, and after Holm at least "
+            "max(m 2^-kmax, 2^-k) for the family's m rows; where that reaches alpha/2 no directional outcome could "
+            "pass, and *negligible* would rest on tied seeds, which say nothing about the methods (*untestable with "
+            "n seeds* where all n differ). *Interim (k of n seeds)* until the protocol's seeds are all in. `d/delta` is "
+            "the difference in units of delta; `flags` names an arm with half or more of its seeds at the task's "
+            "floor (at or below random) or cap (every centre episode of the final window lasting the whole "
+            "episode, on a task whose episodes can end early). The interval is the paired t interval.", ""]

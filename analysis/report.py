@@ -43,21 +43,6 @@ def _table(rows: list[dict], expects: list[str]) -> pd.DataFrame:
     return t[cols]
 
 
-def _three_of_four(table: pd.DataFrame) -> pd.DataFrame:
-    """Claim 2 as worded: NSR-AE beats NSR-KNN on three of four tasks."""
-    v = table["verdict"]
-    holds, possible = int((v == "holds").sum()), int(v.isin(["holds", "inconclusive"]).sum())
-    if len(table) != 4:
-        word = f"not judged (the claim counts four tasks; these runs have {len(table)})"
-    elif v.isin(["holds", "fails", "inconclusive"]).sum() < 4:
-        word = "not decided (a task lacks a verdict)"
-    else:
-        word = "holds" if holds >= 3 else "fails" if possible < 3 else "inconclusive"
-    summary = {"comparison": "NSR-AE > NSR-KNN on three of four tasks", "test": "count of the rows above",
-               "verdict": f"{word} ({holds} of {len(table)} hold)"}
-    return pd.concat([table, pd.DataFrame([summary])], ignore_index=True)
-
-
 def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arch: pd.DataFrame,
            final: str = "paper", scale: pd.DataFrame | None = None, protocol=None) -> list:
     """[(claim text, DataFrame of comparisons)] from the four sweeps' per-generation metrics; each
@@ -88,7 +73,7 @@ def claims(methods: pd.DataFrame, sparsity: pd.DataFrame, seq: pd.DataFrame, arc
         rows = [verdicts.compare(fm, {"method.name": "nsr_ae"}, {"method.name": "nsr_knn"}, ">",
                                  f"{TASK_LABEL.get(t, t)}: NSR-AE - NSR-KNN", {"env.name": t}, family_size=len(tasks))
                 for t in tasks]
-        out.append((CLAIM_TEXT["2b"], _three_of_four(_table(rows, [">"] * len(rows)))))
+        out.append((CLAIM_TEXT["2b"], judged.three_of_four(_table(rows, [">"] * len(rows)), "")))
     if not len(methods):
         out += [(CLAIM_TEXT[1], None), (CLAIM_TEXT["2a"], None), (CLAIM_TEXT["2b"], None)]
     if not len(sparsity):
@@ -232,7 +217,7 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
              "(the test is the sign-flip test, not the interval), and where a task is solved by a few seeds "
              "only (a two-valued outcome) they cover far less than 95% at 3-5 seeds.", ""]
     if protocol is not None:
-        lines += protocol_section(protocol)
+        lines += judged.section(protocol, _md)
     if scale is not None and len(scale):
         lines += ["Normalised scores (aggregates, equivalence margins) put every task on one scale: "
                   "(final - random) / (reference - random), with these anchors. \"random\" is the mean generation-0 "
@@ -300,33 +285,6 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
     from nsbench.analysis import conjectures as conj, equal_tuning  # beyond the paper's own comparisons
 
     return "\n".join(lines + equal_tuning.section(tuning, _md) + conj.section(conjectures, _md))
-
-
-def protocol_section(protocol) -> list[str]:
-    """What the study declared, and how claims 1-2 are judged by it."""
-    kind = ("**exploratory**: declared " + protocol.declared + "; its verdicts describe these runs and confirm "
-            "nothing" if not protocol.confirmatory else "**confirmatory**: declared " + protocol.declared)
-    deltas = pd.DataFrame([{"task": TASK_LABEL.get(t, t), "random": protocol.anchors[t]["random"],
-                            "reference": protocol.anchors[t]["reference"], "delta": protocol.delta(t)}
-                           for t in protocol.tasks])
-    return ["## The study's protocol", "",
-            f"Claims 1, 2a and 2b are judged by `{protocol.path.relative_to(protocol.path.parents[2])}`, study "
-            f"`{protocol.study}`, {kind}. Seeds {', '.join(map(str, protocol.seeds))}; {protocol.test}; final "
-            f"performance: {FINAL_DEFINITIONS[protocol.final]}; alpha {protocol.alpha:g} family-wise, each "
-            "direction at alpha/2, Holm within each claim's family.", "",
-            f"**delta**, the smallest effect of interest per task: {protocol.delta_fraction:g} x |reference - "
-            f"random| ({protocol.delta_from}):", "", _md(deltas), "",
-            "Each row's verdict (analysis/judged.py): *holds* when the difference exceeds +delta, *fails* when it is "
-            "below -delta, *negligible* when it is within +-delta (two one-sided tests), each by the exact sign-flip "
-            "test of the per-seed differences shifted by delta, Holm-adjusted (`p_*_holm`) and below alpha/2; "
-            "else *inconclusive*. *Untestable at this budget*: with k seeds whose difference is not 0 (methods that "
-            "have not diverged tie exactly) a directional test's smallest p is 2^-k, and after Holm at least "
-            "max(m 2^-kmax, 2^-k) for the family's m rows; where that reaches alpha/2 no directional outcome could "
-            "pass, and *negligible* would rest on tied seeds, which say nothing about the methods (*untestable with "
-            "n seeds* where all n differ). *Interim (k of n seeds)* until the protocol's seeds are all in. `d/delta` is "
-            "the difference in units of delta; `flags` names an arm with half or more of its seeds at the task's "
-            "floor (at or below random) or cap (every centre episode of the final window lasting the whole "
-            "episode, on a task whose episodes can end early). The interval is the paired t interval.", ""]
 
 
 def _md(df: pd.DataFrame) -> str:
