@@ -127,15 +127,21 @@ def family(runs: pd.DataFrame, protocol, claim: str) -> pd.DataFrame:
 
 def three_of_four(table: pd.DataFrame, by: str = " by more than delta") -> pd.DataFrame:
     """Claim 2b as worded: NSR-AE beats NSR-KNN on three of four tasks (holds on >= 3 rows)."""
-    v = table["verdict"]
-    holds = int((v == "holds").sum())
-    open_ = int(v.isin(["holds", "inconclusive"]).sum())
+    v = table["verdict"].astype(str)
+    holds, against = int((v == "holds").sum()), int(v.isin(["fails", "negligible"]).sum())
+    could = holds + int(v.isin(["inconclusive"]).sum() + v.str.startswith("interim").sum())  # rows that may yet hold
     if len(table) != 4:
         word = f"not judged (the claim counts four tasks; these runs have {len(table)})"
-    elif not v.isin(["holds", "fails", "negligible", "inconclusive"]).all():
-        word = "not decided (a task has no verdict)"
+    elif holds >= 3:
+        word = "holds"
+    elif len(table) - against < 3:
+        word = "fails"
+    elif could < 3:
+        word = f"untestable ({int(v.str.startswith(('untestable', 'not judged')).sum())} of 4 rows cannot be judged)"
+    elif v.str.startswith("interim").any():
+        word = "interim"
     else:
-        word = "holds" if holds >= 3 else "fails" if open_ < 3 else "inconclusive"
+        word = "inconclusive"
     summary = {"comparison": f"NSR-AE > NSR-KNN{by} on three of four tasks", "verdict": f"{word} ({holds} of "
                f"{len(table)} hold)"}
     return pd.concat([table, pd.DataFrame([summary])], ignore_index=True)

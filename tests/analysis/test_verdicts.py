@@ -197,12 +197,20 @@ def test_paired_probability_of_improvement_of_identical_runs_is_exactly_a_half()
 
 
 def test_claim_2_is_three_of_four_tasks_as_the_paper_words_it():
+    from nsbench.analysis.judged import three_of_four
+
     t = pd.DataFrame({"comparison": list("abcd"), "verdict": ["holds", "holds", "holds", "fails"]})
-    assert report._three_of_four(t).iloc[-1]["verdict"] == "holds (3 of 4 hold)"
+    assert three_of_four(t).iloc[-1]["verdict"] == "holds (3 of 4 hold)"
     t["verdict"] = ["holds", "holds", "fails", "fails"]
-    assert report._three_of_four(t).iloc[-1]["verdict"] == "fails (2 of 4 hold)"
+    assert three_of_four(t).iloc[-1]["verdict"] == "fails (2 of 4 hold)"
     t["verdict"] = ["holds", "holds", "inconclusive", "fails"]
-    assert report._three_of_four(t).iloc[-1]["verdict"] == "inconclusive (2 of 4 hold)"
+    assert three_of_four(t).iloc[-1]["verdict"] == "inconclusive (2 of 4 hold)"
+    t["verdict"] = ["holds", "negligible", "negligible", "inconclusive"]  # at most 2 can still hold
+    assert three_of_four(t).iloc[-1]["verdict"] == "fails (1 of 4 hold)"
+    t["verdict"] = ["holds", "holds", "holds", "untestable with 7 seeds (...)"]
+    assert three_of_four(t).iloc[-1]["verdict"] == "holds (3 of 4 hold)"
+    t["verdict"] = ["holds", "inconclusive", "untestable at this budget (...)", "untestable at this budget (...)"]
+    assert three_of_four(t).iloc[-1]["verdict"] == "untestable (2 of 4 rows cannot be judged) (1 of 4 hold)"
 
 
 def test_per_task_table_uses_t_intervals_and_iqm_only_from_four_seeds():
