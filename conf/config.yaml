@@ -51,7 +51,8 @@ hydra:
       env: the task; method: the novelty kind and reward pressure (it sets novelty and pressure);
       budget: generations, population and the sweeps' seeds; variant=authors: the authors' code (it
       sets variant_novelty and variant_task); rerun: the recording; launcher: where a sweep's runs
-      go; sweep: a grid of runs (+sweep=NAME).
+      go; sweep: a grid of runs (+sweep=NAME); protocol: a study's declaration, which the report judges
+      its claims by (conf/protocol, analysis/protocol.py), not a run option.
 
       Every key with its default, allowed values and meaning: docs/manual/config.md.
       The manual: README.md and docs/ (make docs renders it as a site in results/site).
