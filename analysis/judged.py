@@ -29,7 +29,7 @@ import pandas as pd
 
 from nsbench.analysis import stats, verdicts
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL
-from nsbench.results import FINAL_DEFINITIONS, final_performance
+from nsbench.results import FINAL_DEFINITIONS, FINAL_FRACTION, final_performance
 
 TERMINATING = ("inverted_pendulum", "inverted_double_pendulum", "hopper", "walker2d")  # episodes can end early
 COLUMNS = ["comparison", "seeds", "difference", "ci_low", "ci_high", "delta", "d/delta", "p_better", "p_worse",
@@ -42,7 +42,7 @@ def per_run(metrics: pd.DataFrame, final: str) -> pd.DataFrame:
     rows = []
     for run_dir, g in metrics.groupby("run_dir", sort=True):
         g = g.sort_values("generation")
-        k = max(1, math.ceil(0.1 * len(g)))
+        k = max(1, math.ceil(FINAL_FRACTION * len(g)))  # the final window, as results.final_performance's
         cap = g["env.max_episode_steps"].iloc[0] if "env.max_episode_steps" in g else np.nan
         full = bool((g["centre_steps"].iloc[-k:] >= cap).all()) if "centre_steps" in g and np.isfinite(cap) else False
         rows.append({"run_dir": run_dir, "env.name": g["env.name"].iloc[0], "method.name": g["method.name"].iloc[0],

@@ -18,7 +18,7 @@ PROTOCOL_DIR = Path(__file__).resolve().parent.parent / "conf" / "protocol"
 KINDS = ("exploratory", "confirmatory")
 CLAIMS = ("1", "2a", "2b")
 METHODS = ("es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae")
-FINALS = ("paper", "authors", "evaluation")
+FINALS = ("paper", "authors")  # results.FINAL_DEFINITIONS
 
 
 class ProtocolError(ValueError):

@@ -19,8 +19,8 @@ def limit_math_threads(force: bool = False) -> None:
             _os.environ.setdefault(var, "1")
 
 
-# Before anything imports numpy or torch: their kernels are chosen when they load (nsbench/kernels.py).
+# Before anything imports numpy or torch: their kernels are chosen when they load (nsbench/kernels.py);
+# it also leaves one math thread per process (pinned: always; native: unless the user set another).
 _kernels.apply_from_environment()
-limit_math_threads()
 
 __version__ = "0.1.0"

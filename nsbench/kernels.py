@@ -45,18 +45,19 @@ THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"
 KERNEL_VARIABLES = (*PINNED["x86_64-v3"], *CLEARED, *THREAD_VARIABLES)  # what apply() may change
 MARK_VARIABLE = "NSBENCH_KERNELS_SET"  # {variable: [its value before nsbench, the value nsbench set]}
 WARNED_VARIABLE = "NSBENCH_KERNELS_WARNED"  # why pinned could not be had, once said in this launch
-PINNED_NUMPY = (2, 4)
+PINNED_NUMPY = (2, 4)  # the first numpy whose dispatch targets are named X86_V3, X86_V4, ...
 # the recorded keys that decide the arithmetic (the CPU's name does not): a run's identity in a
 # bundle, and what a resume compares (policy and mkl_cbwr recorded since kernels=pinned)
-ARITHMETIC = ("machine", "blas", "numpy_simd", "torch_cpu", "policy", "mkl_cbwr")  # the first numpy whose dispatch targets are named X86_V3, X86_V4, ...
+ARITHMETIC = ("machine", "blas", "numpy_simd", "torch_cpu", "policy", "mkl_cbwr")
 
 
 class KernelWarning(UserWarning):
     """Kernels that could not be pinned: this process's runs are recorded as kernels=native."""
 
 
-# what apply() did in this process: the policy asked for, the one in effect, why they differ
-_state: dict = {"asked": None, "policy": None, "family": None, "why": None, "saved": {}, "mkl_cbwr": None}
+# what apply() did in this process: the policy in effect, why pinned could not be had, the user's
+# variables before nsbench set any, and the MKL branch torch loaded (or will load) with
+_state: dict = {"policy": None, "family": None, "why": None, "saved": {}, "mkl_cbwr": None}
 
 
 def family() -> str | None:
@@ -175,7 +176,7 @@ def apply(policy: str) -> None:
     if _state["mkl_cbwr"] is None:  # MKL reads it when torch loads: what a torch loaded before us saw
         _state["mkl_cbwr"] = os.environ.get("MKL_CBWR") or "AUTO"
     fam = family()
-    _state.update(asked=policy, policy=policy, family=fam, why=None)
+    _state.update(policy=policy, family=fam, why=None)
     os.environ[POLICY_VARIABLE] = policy
     if policy == "native":
         _restore(saved)

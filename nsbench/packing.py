@@ -113,7 +113,7 @@ def _cell(v):
 KERNEL_KEYS = ARITHMETIC  # what decides the arithmetic (nsbench/kernels.py)
 
 
-def _kernels(rows: pd.DataFrame) -> str:
+def kernels_text(rows: pd.DataFrame) -> str:
     """The run's CPU kernels as one text ("unknown" for runs made before run.json recorded them);
     keys a run did not record yet are left out, so older runs keep the identity they were packed with."""
     values = [rows[f"run.kernels.{k}"].iloc[0] if f"run.kernels.{k}" in rows else None for k in KERNEL_KEYS]
@@ -124,7 +124,7 @@ def _kernels(rows: pd.DataFrame) -> str:
 def _identity(rows: pd.DataFrame) -> tuple:
     """(config_hash, seed, kernels): one config and seed computed on other CPU kernels is another
     result, as legitimate as the first (nsbench/kernels.py), so both are kept."""
-    return rows["config_hash"].iloc[0], int(rows["cfg.seed"].iloc[0]), _kernels(rows)
+    return rows["config_hash"].iloc[0], int(rows["cfg.seed"].iloc[0]), kernels_text(rows)
 
 
 def _same_result(a: pd.DataFrame, b: pd.DataFrame) -> bool:

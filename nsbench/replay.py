@@ -48,7 +48,7 @@ def replay(bundle, generations: int = 3, include=(), limit: int | None = None, l
            recorded: str | None = None) -> pd.DataFrame:
     """One row per replayed run: the kernels it recorded, and whether its first generations agree here."""
     from nsbench.bundle import read_table
-    from nsbench.packing import _kernels
+    from nsbench.packing import kernels_text
     from nsbench.runner import run
 
     df, _ = read_table(bundle)
@@ -56,7 +56,7 @@ def replay(bundle, generations: int = 3, include=(), limit: int | None = None, l
     for run_dir, g in df.groupby("run_dir", sort=True):
         if include and not any(fnmatch.fnmatch(run_dir, pattern) for pattern in include):
             continue
-        if recorded is not None and recorded not in _kernels(g):
+        if recorded is not None and recorded not in kernels_text(g):
             continue
         if limit is not None and len(rows) >= limit:
             break
@@ -66,7 +66,7 @@ def replay(bundle, generations: int = 3, include=(), limit: int | None = None, l
             run(_replay_config(json.loads(g["config_json"].iloc[0]), n), Path(tmp))
             new = pd.read_csv(Path(tmp) / METRICS_FILE)
         first, columns = _first_difference(g.head(n).reset_index(drop=True), new)
-        rows.append({"run_dir": run_dir, "recorded_kernels": _kernels(g), "generations": n,
+        rows.append({"run_dir": run_dir, "recorded_kernels": kernels_text(g), "generations": n,
                      "agrees": first is None, "first_difference": first, "columns": " ".join(columns)})
         log(f"{'agrees' if first is None else f'differs at generation {first} ({columns[0]})':<40} {run_dir}")
     return pd.DataFrame(rows)
