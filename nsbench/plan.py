@@ -234,19 +234,47 @@ def compose_in_app(overrides) -> dict:
     return OmegaConf.to_container(compose(config_name="config", overrides=list(overrides)), resolve=True)
 
 
-def main(argv) -> int:
-    """python -m nsbench OVERRIDES --plan: the sweep's grid points, what is done, the env steps and
-    time the rest will take; trains nothing."""
+def compose_sweep(overrides):
+    """A sweep's composed config (Hydra's node included) and its grid points with their step caps."""
     from hydra import compose, initialize_config_dir
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from omegaconf import open_dict
 
     from nsbench.config.store import CONF_DIR
 
-    overrides = [a for a in argv if a not in ("--plan", "-m", "--multirun")]
+    # compose() takes one value per key: a command line's sweeps (env=a,b seed=range(5)) are put back
+    # among the overrides the grid reads (sweep_grid.grid_points), after the one-value ones are composed
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    single = [o.input_line for o in parsed if not o.is_sweep_override()]
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        config = compose(config_name="config", overrides=overrides, return_hydra_config=True)
-        points = point_costs(config, compose_in_app)
-        sweep_dir = Path(config.hydra.sweep.dir)
-        parallel = parallel_jobs(config)
+        config = compose(config_name="config", overrides=single, return_hydra_config=True)
+        with open_dict(config):
+            config.hydra.overrides.task = [o.input_line for o in parsed if not o.get_key_element().startswith("hydra.")]
+        return config, point_costs(config, compose_in_app)
+
+
+def run_seconds(overrides) -> dict:
+    """Per task: the run-seconds a sweep's points not yet complete will take (as plan_table counts
+    them, one run at a time), and how many points that is; for a study's cost (analysis/power.py)."""
+    config, points = compose_sweep(overrides)
+    sweep_dir = Path(config.hydra.sweep.dir)
+    here, state = this_sweep(sweep_dir, points)
+    sp = Speeds(here, rates_before(sweep_dir), points)
+    out = {}
+    for p in points:
+        if state[p.name] != "complete":
+            runs, secs = out.get(p.task, (0, 0.0))
+            out[p.task] = (runs + 1, secs + (sp.seconds(p) or float("nan")))
+    return out
+
+
+def main(argv) -> int:
+    """python -m nsbench OVERRIDES --plan: the sweep's grid points, what is done, the env steps and
+    time the rest will take; trains nothing."""
+    overrides = [a for a in argv if a not in ("--plan", "-m", "--multirun")]
+    config, points = compose_sweep(overrides)
+    sweep_dir = Path(config.hydra.sweep.dir)
+    parallel = parallel_jobs(config)
     table, summary = plan_table(sweep_dir, points, parallel)
     print(f"plan for {sweep_dir}:")
     print(table.to_string(index=False))

@@ -33,6 +33,18 @@ def test_the_plan_counts_complete_running_and_left_points_and_trains_nothing(tmp
         "behavior.length=100,method=ns_knn,seed=0", "behavior.length=50,method=ns_knn,seed=0"]
 
 
+def test_a_plan_takes_the_sweeps_given_on_the_command_line(tmp_path):
+    """A study's launch names its tasks and seeds on the command line (env=a,b seed=100,101): the plan
+    is of that grid, the command line's values over the sweep file's."""
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=methods", "budget=smoke", "rerun=off",
+                           "env=inverted_pendulum,hopper", "seed=100,101", f"hydra.sweep.dir={tmp_path}", "--plan"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rows = {line.split()[0]: line.split() for line in proc.stdout.splitlines() if line.strip()}
+    assert rows["inverted_pendulum"][1] == rows["hopper"][1] == "10"  # 5 methods x 2 seeds each
+    assert "half_cheetah" not in rows and "sweep: 20 grid points" in proc.stdout
+
+
 def test_a_bad_override_in_a_plan_is_one_line():
     proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=nosuch", "--plan"], cwd=ROOT,
                           capture_output=True, text=True, timeout=120)
