@@ -24,7 +24,6 @@ import numpy as np
 import pandas as pd
 
 from nsbench import results
-from nsbench.kernels import label as kernel_label
 from nsbench.metrics import COLUMNS
 
 FORMAT = 1
@@ -92,7 +91,7 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
         cfg = json.loads(g["config_json"].iloc[0])
         info = json.loads(g["run_json"].iloc[0])
         meta = {"run_dir": run_dir, "status": info.get("status"), "sweep": g["sweep"].iloc[0],
-                "config_hash": info.get("config_hash"), "run_kernels": kernel_label(info.get("kernels")),
+                "config_hash": info.get("config_hash"), **results.run_fields(info),
                 **results.flatten(cfg)}
         if per == "run":
             summary = {k: info.get(k) for k in results.RUN_SUMMARY}

@@ -12,16 +12,15 @@ import csv
 import json
 import math
 import platform
-import subprocess
 import time
 import warnings
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import yaml
 
+from nsbench import provenance
 from nsbench.atomic import atomic_write_text
 from nsbench.kernels import kernels
 from nsbench.kernels import label as kernel_label
@@ -41,9 +40,6 @@ FINAL_DEFINITIONS = {
     "authors": "the authors' box-plot value: mean of the 50-generation trailing mean without its last 100 values",
 }
 TRAILING_WINDOW = 50  # the authors logged a 50-iteration trailing mean
-PACKAGES = ("nsbench", "numpy", "torch", "mujoco", "gymnasium", "hydra-core", "pandas", "rerun-sdk")
-
-
 def trailing_mean(x, window: int = TRAILING_WINDOW) -> np.ndarray:
     """Value g: the mean of x[g-window+1 .. g], the front padded with x[0]: the authors' logged
     score at iteration g (core_components/utility.py rolling_mean at 612a1c7 over the returns
@@ -78,24 +74,19 @@ def final_performance(centre_returns, definition: str = "paper") -> float:
     return float(x[-k:].mean())
 
 
-def versions(packages=PACKAGES) -> dict:
-    """Python's and each package's installed version (None where it is not installed)."""
-    out = {"python": platform.python_version()}
-    for name in packages:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = None
-    return out
+def evaluation_return(info: dict | None) -> float:
+    """The mean return of a run's final-centre evaluation episodes (NaN where it ran none)."""
+    ev = (info or {}).get("evaluation") or {}
+    return float(ev["mean"]) if "mean" in ev else math.nan
 
 
-def _git_commit() -> str | None:
-    try:
-        here = Path(__file__).resolve().parent
-        res = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
-        return res.stdout.strip() if res.returncode == 0 else None
-    except (OSError, subprocess.SubprocessError):
-        return None
+def run_fields(info: dict | None) -> dict:
+    """The run.json fields every tidy row carries beside the config: the kernels it computed with, its
+    evaluation episodes' mean, and what the audit of a confirmatory study reads (analysis/audit.py)."""
+    info = info or {}
+    return {"run_kernels": kernel_label(info.get("kernels")), "evaluation_return": evaluation_return(info),
+            "run_git_commit": info.get("git_commit"), "run_git_dirty": info.get("git_dirty"),
+            "run_started": info.get("started")}
 
 
 def read_run_json(run_dir: Path) -> dict | None:
@@ -117,7 +108,8 @@ class RunWriter:
         self.generations, self.config_hash = generations, config_hash
         self.started = time.time()
         self.info = {"status": "running", "config_hash": config_hash, "generations": generations,
-                     "started": self.started, "versions": versions(), "git_commit": _git_commit(),
+                     "started": self.started, "versions": provenance.versions(), "git_commit": provenance.git_commit(),
+                     "git_dirty": provenance.git_dirty(),
                      "host": platform.node(), "kernels": kernels()}
         self._write_info()
         self._file = open(self.dir / METRICS_FILE, "w", newline="")
@@ -153,9 +145,12 @@ class RunWriter:
         self.info.update(fields)
         self._write_info()
 
-    def finish(self, history: list[dict]) -> dict:
+    def finish(self, history: list[dict], evaluation: dict | None = None) -> dict:
+        """evaluation: the final centre's K evaluation episodes (RunSession.evaluation), where asked for."""
         self._file.close()
         centre = [h["centre_return"] for h in history]
+        if evaluation is not None:
+            self.info["evaluation"] = evaluation
         self.info.update(status="complete", finished=time.time(), generations_done=len(history),
                          final_performance=final_performance(centre), final_definition=FINAL_DEFINITION,
                          best_return=float(max(centre)), env_steps=int(history[-1]["env_steps"]),
@@ -285,7 +280,7 @@ def load(*paths, include_incomplete: bool = False, per: str = "generation", beha
             continue
         cfg = flatten(read_config(d))
         meta = {"run_dir": str(d), "status": status, "sweep": sweep_of(d), "config_hash": info.get("config_hash"),
-                "run_kernels": kernel_label(info.get("kernels")), **cfg}
+                **run_fields(info), **cfg}
         if per == "run":
             frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in RUN_SUMMARY}}]))
         else:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from nsbench import build, kernels, results
+from nsbench import build, kernels, results, seeding
 from nsbench.behavior_log import BehaviorLog
 from nsbench.checkpoint import CheckpointWriter, kept_hash
 from nsbench.config import ConfigError, config_hash, upgrade, validate
@@ -182,10 +182,22 @@ class RunSession:
             if self.trackers is not None:
                 self.trackers.finish("interrupted" if isinstance(exc, (Interrupted, KeyboardInterrupt)) else "failed")
 
+    def evaluation(self) -> dict | None:
+        """The final centre on the config's K evaluation episodes (evaluation.episodes), for run.json;
+        None where it asks for none. Computed from the trained state, so a resume recomputes it bit for bit."""
+        ev = self.cfg.get("evaluation") or {}
+        k = int(ev.get("episodes", 0))
+        if k == 0:
+            return None
+        seed = int(ev.get("seed", 0))
+        returns = self.trainer.evaluate_centre(seeding.evaluation_seeds(seed, k))
+        return {"episodes": k, "seed": seed, "returns": returns.tolist(), "mean": float(returns.mean())}
+
     def complete(self) -> dict:
+        evaluation = self.evaluation()  # before the evaluator closes
         self._close()
         cfg, run_dir = self.cfg, self.run_dir
-        info = self.writer.finish(self.trainer.history)
+        info = self.writer.finish(self.trainer.history, evaluation)
         self.checkpoints.discard()
         if cfg.get("plot", True):
             from nsbench.viz.curve import plot_run
@@ -194,6 +206,7 @@ class RunSession:
                               f"({cfg['generations']} generations)")
         if self.trackers is not None:
             self.trackers.finish("complete")
+        on_k = f"; {evaluation['episodes']} evaluation episodes: {evaluation['mean']:.1f}" if evaluation else ""
         log.info(f"{self.label}complete: final performance {info['final_performance']:.1f} "
-                 f"({results.FINAL_DEFINITION}); results in {run_dir}")
+                 f"({results.FINAL_DEFINITION}{on_k}); results in {run_dir}")
         return info

@@ -16,6 +16,7 @@ ACTION_NOISE = 2
 LAYER_CHOICE = 3
 POLICY_INIT = 4
 NOVELTY_MODEL = 5
+EVALUATION = 6  # the final centre's evaluation episodes (evaluation_seeds): one set for every run
 CENTRE = 2**31 - 1  # the member index used for the centre policy's own streams
 
 
@@ -35,3 +36,9 @@ def member_seeds(seed: int, generation: int, members: int, stream: int) -> np.nd
     ids = list(range(members)) + [CENTRE]
     seeds = [int_seed(seed, generation, i, stream) for i in ids]
     return np.array(seeds, dtype=np.int64)
+
+
+def evaluation_seeds(seed: int, episodes: int) -> np.ndarray:
+    """The reset seeds of the K evaluation episodes: from evaluation.seed alone, not the run's seed,
+    so every run of a study (any method, any seed) is scored on the same starting states."""
+    return np.array([int_seed(seed, 0, i, EVALUATION) for i in range(episodes)], dtype=np.int64)

@@ -188,6 +188,17 @@ class Trainer:
             cb.on_generation(record)
         return metrics
 
+    def evaluate_centre(self, reset_seeds) -> np.ndarray:
+        """The centre's returns on fixed episodes, one per reset seed, acting with its mean action
+        and the observation statistics it ended with (frozen): the final-performance estimate a
+        confirmatory study declares (evaluation.episodes), apart from the noisy episode per generation."""
+        k = len(reset_seeds)
+        params = np.repeat(self.es.theta[None, :], k, axis=0)
+        noise = np.full(k, -1, dtype=np.int64) if self.stochastic else None
+        out = self.evaluate(params, np.asarray(reset_seeds, dtype=np.int64), noise_seeds=noise,
+                            obs_norm=self.normalizer.stats(), track_obs=False, generation=len(self.history))
+        return np.asarray(out.returns[:k], dtype=np.float64)
+
     def novelty_step(self, out: Rollouts) -> tuple:
         """The scorer's part of a generation, which needs nothing from the ES step: score the
         population against the archive, archive population and centre, train the AE. With

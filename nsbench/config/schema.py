@@ -172,6 +172,16 @@ class Variant:  # options: conf/variant/*.yaml
 
 
 @dataclass
+class Evaluation:
+    """The final centre on K fixed episodes after training (a confirmatory study's final performance,
+    conf/protocol): one noisy episode per generation is a poor estimate of where a run ended."""
+    episodes: int = key(0, Int(0), "K: episodes the final centre runs after the last generation, its actions "
+                        "the mean (0: none)", added="0.8")
+    seed: int = key(1_000_000, Int(0), "the evaluation episodes' seed: the same K starting states for every run, "
+                    "whatever its seed or method (paired across arms)", added="0.8")
+
+
+@dataclass
 class Budget:  # options: conf/budget/*.yaml
     name: str = key(MISSING, Text(), "budget name (smoke, quick, paper): the sweeps' folder")
     sweep_seeds: str = key(MISSING, Anything(), "the seeds a sweep runs, e.g. 0,1,2")
@@ -207,6 +217,7 @@ class Run:
     checkpoint_every: int = key(10, Int(0), "generations between checkpoints (0: never)", identity=False)
     save_behaviors: bool = key(False, Bool(), "write behaviors.npz: where each member's episode ended (its last BC "
                                "point) and its return, every generation (the maze figure)", identity=False, added="0.3")
+    evaluation: Evaluation = key(Evaluation(), None, "the final centre's evaluation episodes", added="0.8")
     behavior: Behavior = key(Behavior(), None, "the behaviour characteristic")
     policy: Policy = key(Policy(), None, "the policy network")
     es: ES = key(ES(), None, "the searcher")
@@ -221,7 +232,7 @@ class Run:
                           "tracker=[tensorboard,mlflow,wandb]; default none)", identity=False, added="0.5")
 
 
-SECTIONS = {"behavior": Behavior, "policy": Policy, "es": ES, "env": Env, "method": Method, "pressure": Pressure,
+SECTIONS = {"evaluation": Evaluation, "behavior": Behavior, "policy": Policy, "es": ES, "env": Env, "method": Method, "pressure": Pressure,
             "budget": Budget, "rerun": Rerun, "variant": Variant}  # novelty: NOVELTY_KINDS, by the method's kind
 PRESENTATION_KEYS = tuple(f.name for f in fields(Run) if not f.metadata["identity"])
 
