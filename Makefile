@@ -8,7 +8,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow mutation tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
+.PHONY: run test test-slow mutation power study tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 $(BIN)/.installed: pyproject.toml
 # One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
@@ -107,6 +107,16 @@ $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 report: $(call needs,$(BIN)/.installed $(RESULTS)/bench/novelty.json)
 	$(if $(FROM),,sweeps=$$($(PYTHON) -m nsbench.sweep_summary $(BUDGET)) && $(MAKE) --no-print-directory $$sweeps)
 	$(DRAW) report
+
+# --- declared studies (conf/protocol/<study>.yaml): the power before the runs, then the runs it declares ---
+STUDY ?= paper
+LOOK ?=
+PILOTS ?= docs/results/quick.parquet docs/results/long.parquet
+power: $(BIN)/.installed         ## per claim row the seeds for 80% power, the two-look threshold, the cost
+	$(PYTHON) -m nsbench.analysis power --protocol conf/protocol/$(STUDY).yaml $(foreach p,$(PILOTS),--pilot $(p))
+study: $(BIN)/.installed         ## the runs conf/protocol/$(STUDY).yaml declares, up to LOOK (ARGS=--plan: the cost)
+	$(PYTHON) -m nsbench.analysis study --protocol conf/protocol/$(STUDY).yaml $(if $(LOOK),--look $(LOOK)) -- \
+		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true $(ARGS)
 
 # --- published results: one Parquet bundle (README, "Published results") ---
 # one bundle per budget: docs/results/quick.parquet, docs/results/long.parquet

@@ -6,6 +6,7 @@
        python -m nsbench.analysis merge A.parquet B.parquet ... -o C.parquet
        python -m nsbench.analysis unpack BUNDLE.parquet [-o ROOT]
        python -m nsbench.analysis publish [--from docs/results/quick.parquet] [--docs docs]
+       python -m nsbench.analysis power --protocol P.yaml --pilot A.parquet ... | study --protocol P.yaml [--look K]
 
 Draws from existing results only (make figN runs the missing sweep points first): the run
 folders under --root, or a results bundle (--from: nsbench.bundle), which gives the same figures
@@ -30,6 +31,7 @@ from nsbench import bundle, packing, unpacking
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze", "fig_conjectures",
            "fig_tuning"]
 BUNDLE_COMMANDS = ("pack", "merge", "unpack", "publish")
+STUDY_COMMANDS = ("power", "study")
 PUBLISHED_BUNDLE = "docs/results/quick.parquet"
 
 
@@ -193,6 +195,10 @@ def main(argv=None) -> None:
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv and argv[0] in BUNDLE_COMMANDS:
         return bundle_main(argv)
+    if argv and argv[0] in STUDY_COMMANDS:  # a study's power before its runs, and its runs
+        from nsbench.analysis import study
+
+        return study.main(argv)
     ap = argparse.ArgumentParser(prog="python -m nsbench.analysis")
     ap.add_argument("what", choices=FIGURES + ["report", *BUNDLE_COMMANDS])
     ap.add_argument("--results", nargs="*", help="result folders (default: results/sweeps/<sweep>/<budget>)")

@@ -27,7 +27,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from nsbench.analysis import stats, verdicts
+from nsbench.analysis import audit, stats, verdicts
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL
 from nsbench.results import FINAL_DEFINITIONS, FINAL_FRACTION, final_performance
 
@@ -36,18 +36,34 @@ COLUMNS = ["comparison", "seeds", "difference", "ci_low", "ci_high", "delta", "d
            "p_within", "p_better_holm", "p_worse_holm", "p_within_holm", "verdict", "flags"]
 
 
+EVALUATION = "evaluation"  # a protocol's final: the final centre's mean return on its K evaluation episodes
+AUDITED = ("run_git_commit", "run_git_dirty", "run_started")  # what analysis/audit.py reads of each run
+
+
+def definition(final: str) -> str:
+    """A final-performance definition in words."""
+    if final == EVALUATION:
+        return "the final centre's mean return on the protocol's evaluation episodes (the same for every run)"
+    return FINAL_DEFINITIONS[final]
+
+
 def per_run(metrics: pd.DataFrame, final: str) -> pd.DataFrame:
-    """One row per run: task, method, seed, final performance, and whether its final window's centre
-    episodes all ran to the episode's end."""
+    """One row per run: task, method, seed, final performance (NaN for final=evaluation where the
+    run has no evaluation episodes), whether its final window's centre episodes all ran to the
+    episode's end, and what the audit reads."""
     rows = []
     for run_dir, g in metrics.groupby("run_dir", sort=True):
         g = g.sort_values("generation")
         k = max(1, math.ceil(FINAL_FRACTION * len(g)))  # the final window, as results.final_performance's
         cap = g["env.max_episode_steps"].iloc[0] if "env.max_episode_steps" in g else np.nan
         full = bool((g["centre_steps"].iloc[-k:] >= cap).all()) if "centre_steps" in g and np.isfinite(cap) else False
+        if final == EVALUATION:
+            value = float(g["evaluation_return"].iloc[0]) if "evaluation_return" in g else math.nan
+        else:
+            value = final_performance(g["centre_return"].to_numpy(), final)
         rows.append({"run_dir": run_dir, "env.name": g["env.name"].iloc[0], "method.name": g["method.name"].iloc[0],
-                     "seed": int(g["seed"].iloc[0]), "final": final_performance(g["centre_return"].to_numpy(), final),
-                     "full_episodes": full})
+                     "seed": int(g["seed"].iloc[0]), "final": value, "full_episodes": full,
+                     **{c: g[c].iloc[0] if c in g else None for c in AUDITED}})
     return pd.DataFrame(rows)
 
 
@@ -66,13 +82,30 @@ def _flags(runs: pd.DataFrame, task: str, methods: tuple, random: float) -> str:
     return "; ".join(said)
 
 
+def _unusable(runs: pd.DataFrame, protocol) -> str | None:
+    """Why an arm's runs cannot be judged (None: they can): no evaluation episodes where the protocol's
+    final is their mean, or, for a confirmatory protocol, a run the audit trail rules out."""
+    if protocol.final == EVALUATION and runs["final"].isna().any():
+        return f"not judged: {int(runs['final'].isna().sum())} of {len(runs)} runs have no evaluation episodes"
+    if protocol.confirmatory and len(runs):
+        why = [w for w in audit.reasons(protocol.path, runs.itertuples()).values() if w]
+        if why:
+            return f"not judged: {len(why)} of {len(runs)} runs fail the protocol's audit trail ({why[0]})"
+    return None
+
+
 def _row(runs: pd.DataFrame, comparison, protocol) -> dict:
     task, a, b = comparison.task, comparison.a, comparison.b
     label = f"{TASK_LABEL.get(task, task)}: {METHOD_LABEL.get(a, a)} - {METHOD_LABEL.get(b, b)}"
     delta = protocol.delta(task)
-    arms = verdicts.arms(runs[runs["env.name"] == task], {"method.name": a}, {"method.name": b})
+    mine = runs[(runs["env.name"] == task) & runs["method.name"].isin([a, b])]
+    arms = verdicts.arms(mine, {"method.name": a}, {"method.name": b})
     row = {"comparison": label, "delta": delta, "_n": min(len(arms.a), len(arms.b)), "_k": 0,
            "flags": _flags(runs, task, (a, b), float(protocol.anchors[task]["random"]))}
+    unusable = _unusable(mine, protocol)
+    if unusable:
+        row.update(seeds=f"{len(arms.a)} vs {len(arms.b)}", _why=unusable)
+        return row
     if not arms.paired:
         row.update(seeds=f"{len(arms.a)} vs {len(arms.b)}", _why="not judged: no runs" if row["_n"] == 0 else
                    "not judged: the arms share no seeds (the protocol pairs them by seed)")
@@ -87,10 +120,38 @@ def _row(runs: pd.DataFrame, comparison, protocol) -> dict:
     return row
 
 
+DECISIVE = ("holds", "fails", "negligible")
+
+
 def family(runs: pd.DataFrame, protocol, claim: str) -> pd.DataFrame:
-    """The claim's declared rows, Holm within the family at alpha / 2 per direction, and verdicts."""
+    """The claim's declared rows, Holm within the family at alpha / 2 per direction, and verdicts.
+    A sequential protocol judges each look's first seeds at its per-look threshold; a row's verdict is
+    the first look's that decides it, interim while a look it needs is not complete."""
+    if not protocol.sequential:
+        return _judged(runs, protocol, claim, protocol.seeds, protocol.alpha / 2)
+    at = [_judged(runs[runs["seed"].isin(protocol.seeds[:n])], protocol, claim, protocol.seeds[:n],
+                  protocol.threshold) for n in protocol.looks]
+    out, last = [], len(at)
+    for i in range(len(at[0])):
+        for look, (n, table) in enumerate(zip(protocol.looks, at), 1):
+            row, v = table.iloc[i].copy(), str(table.iloc[i]["verdict"])
+            if v in DECISIVE:
+                row["verdict"] = f"{v} (look {look} of {last}, {n} seeds)"
+                break
+            if v.startswith("interim") or look == last:
+                before = f"; look {look - 1}: {out_verdict}" if look > 1 else ""
+                row["verdict"] = (f"interim ({v[len('interim ('):-1]} for look {look} of {last}{before})"
+                                  if v.startswith("interim") else f"{v} (look {look} of {last}, {n} seeds)")
+                break
+            out_verdict = v
+        out.append(row)
+    return pd.DataFrame(out).reset_index(drop=True)
+
+
+def _judged(runs: pd.DataFrame, protocol, claim: str, seeds, half: float) -> pd.DataFrame:
+    """The family's rows on these seeds, each direction at `half` after Holm."""
     rows = [_row(runs, c, protocol) for c in protocol.family(claim)]
-    m, half, n_declared = len(rows), protocol.alpha / 2, len(protocol.seeds)
+    m, n_declared = len(rows), len(seeds)
     for kind in ("p_better", "p_worse", "p_within"):
         adjusted = verdicts.holm([r.get(kind, np.nan) for r in rows])
         for r, p in zip(rows, adjusted):
@@ -157,7 +218,7 @@ def section(protocol, md) -> list[str]:
     return ["## The study's protocol", "",
             f"Claims 1, 2a and 2b are judged by `{protocol.path.relative_to(protocol.path.parents[2])}`, study "
             f"`{protocol.study}`, {kind}. Seeds {', '.join(map(str, protocol.seeds))}; {protocol.test}; final "
-            f"performance: {FINAL_DEFINITIONS[protocol.final]}; alpha {protocol.alpha:g} family-wise, each "
+            f"performance: {definition(protocol.final)}; alpha {protocol.alpha:g} family-wise, each "
             "direction at alpha/2, Holm within each claim's family.", "",
             f"**delta**, the smallest effect of interest per task: {protocol.delta_fraction:g} x |reference - "
             f"random| ({protocol.delta_from}):", "", md(deltas), "",
@@ -171,4 +232,27 @@ def section(protocol, md) -> list[str]:
             "n seeds* where all n differ). *Interim (k of n seeds)* until the protocol's seeds are all in. `d/delta` is "
             "the difference in units of delta; `flags` names an arm with half or more of its seeds at the task's "
             "floor (at or below random) or cap (every centre episode of the final window lasting the whole "
-            "episode, on a task whose episodes can end early). The interval is the paired t interval.", ""]
+            "episode, on a task whose episodes can end early). The interval is the paired t interval.", "",
+            *_declared_more(protocol)]
+
+
+def _declared_more(protocol) -> list[str]:
+    """What a confirmatory protocol adds: its evaluation episodes, its looks, how n was chosen, the audit."""
+    said = []
+    if protocol.evaluation:
+        said.append(f"Final performance is the final centre's mean return on {protocol.evaluation['episodes']} "
+                    f"evaluation episodes (evaluation.seed {protocol.evaluation['seed']}: the same starting states "
+                    "for every run).")
+    if protocol.sequential:
+        looks = protocol.looks
+        said.append(f"Sequential plan: looks at {' and '.join(map(str, looks))} seeds (the protocol's seeds in "
+                    f"order), each judged at {protocol.threshold:.4g} per direction after Holm (Pocock: one threshold "
+                    "for every look, found by simulation to keep each direction's family-wise error at alpha/2); "
+                    "a row's verdict is the first look's that decides it.")
+    if protocol.power:
+        said.append(f"Seeds chosen: {protocol.power.get('chosen', '')}".rstrip())
+    if protocol.confirmatory:
+        said.append("Audit trail (analysis/audit.py): a row is judged only from runs made from a commit that holds "
+                    "this protocol as it reads now, with no uncommitted changes, begun after the protocol's commit; "
+                    "any other run makes the row *not judged*, with the reason.")
+    return [" ".join(said), ""] if said else []

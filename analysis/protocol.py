@@ -18,7 +18,7 @@ PROTOCOL_DIR = Path(__file__).resolve().parent.parent / "conf" / "protocol"
 KINDS = ("exploratory", "confirmatory")
 CLAIMS = ("1", "2a", "2b")
 METHODS = ("es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae")
-FINALS = ("paper", "authors")  # results.FINAL_DEFINITIONS
+FINALS = ("paper", "authors", "evaluation")  # results.FINAL_DEFINITIONS; evaluation: the final centre on K episodes
 
 
 class ProtocolError(ValueError):
@@ -52,7 +52,31 @@ class Protocol:
     delta_from: str
     anchors: dict          # task -> {"random": x, "reference": y}
     claims: dict           # claim -> {"a": [...], "b": method, "tasks": [...]}
-    sequential: dict | None
+    sequential: dict | None  # {"looks": [n1, n2], "threshold": c}: each look judged at c, the first decisive verdict stands
+    evaluation: dict | None = None  # {"episodes": K, "seed": s}: final=evaluation's episodes
+    power: dict | None = None       # how n was chosen (analysis/power.py), as declared
+
+    @property
+    def looks(self) -> tuple:
+        """The seed counts at which the study is judged (one look: all its seeds)."""
+        return tuple(self.sequential["looks"]) if self.sequential else (len(self.seeds),)
+
+    @property
+    def threshold(self) -> float:
+        """Each direction's level at each look: alpha / 2, or the sequential plan's per-look threshold."""
+        return float(self.sequential["threshold"]) if self.sequential else self.alpha / 2
+
+    def launch(self, n: int | None = None) -> list[str]:
+        """The overrides that run the study's runs (python -m nsbench ...): its budget, sweep, tasks,
+        methods, its first n seeds (all by default; beyond them the next whole numbers, for costing a
+        plan before it is declared), and its evaluation episodes."""
+        n = len(self.seeds) if n is None else n
+        seeds = list(self.seeds[:n]) + list(range(max(self.seeds) + 1, max(self.seeds) + 1 + n - len(self.seeds)))
+        ev = [f"evaluation.episodes={self.evaluation['episodes']}", f"evaluation.seed={self.evaluation['seed']}"] \
+            if self.evaluation else []
+        return [f"budget={self.budget}", f"+sweep={self.sweep}", f"env={','.join(self.tasks)}",
+                f"method={','.join(self.methods)}", f"seed={','.join(map(str, seeds))}", *ev,
+                f"hydra.sweep.dir=results/sweeps/{self.sweep}/{self.budget}"]
 
     @property
     def confirmatory(self) -> bool:
@@ -131,6 +155,21 @@ def load(path) -> Protocol:
         for t in c["tasks"]:
             if t not in tasks:
                 raise ProtocolError(f"{where}: task {t!r} is not one of the study's ({', '.join(tasks)})")
+    evaluation = doc.get("evaluation")
+    if final == "evaluation" or evaluation is not None:
+        ev = _need(path, doc, "evaluation", dict, "a mapping with episodes (K >= 1) and seed (final=evaluation)")
+        if not all(isinstance(ev.get(k), int) and not isinstance(ev.get(k), bool) for k in ("episodes", "seed")) \
+                or ev["episodes"] < 1 or ev["seed"] < 0:
+            raise ProtocolError(f"{path}: evaluation={ev!r}: needs whole numbers episodes >= 1 and seed >= 0")
+    sequential = doc.get("sequential")
+    if sequential is not None:
+        looks = sequential.get("looks") if isinstance(sequential, dict) else None
+        c = sequential.get("threshold") if isinstance(sequential, dict) else None
+        if not isinstance(looks, list) or len(looks) < 2 or any(not isinstance(k, int) for k in looks) \
+                or looks != sorted(set(looks)) or looks[-1] != len(seeds) or not isinstance(c, float) \
+                or not 0 < c <= alpha / 2:
+            raise ProtocolError(f"{path}: sequential={sequential!r}: needs looks (increasing seed counts, the last "
+                                f"all {len(seeds)} seeds) and a per-look threshold in (0, alpha/2]")
     return Protocol(path=path, study=_need(path, doc, "study", str, "the study's name"), kind=kind,
                     declared=str(_need(path, doc, "declared", str, "when, and whether before or after the runs")),
                     budget=_need(path, doc, "budget", str, "the budget its runs use"),
@@ -138,7 +177,8 @@ def load(path) -> Protocol:
                     methods=methods, seeds=tuple(seeds), alpha=float(alpha),
                     test=_need(path, doc, "test", str, "the test, in words"), final=final,
                     delta_fraction=float(fraction), delta_from=str(delta.get("from", "")), anchors=anchors,
-                    claims={str(k): v for k, v in claims.items()}, sequential=doc.get("sequential"))
+                    claims={str(k): v for k, v in claims.items()}, sequential=sequential, evaluation=evaluation,
+                    power=doc.get("power"))
 
 
 def for_budget(budget: str, folder: Path = PROTOCOL_DIR) -> Protocol | None:

@@ -23,7 +23,8 @@ def _protocol(tmp_path, seeds=8, **over):
     import yaml
 
     path = tmp_path / "p.yaml"
-    path.write_text(yaml.safe_dump({**GOOD, "seeds": list(range(seeds)), **over}))
+    # exploratory: these tests are of the verdicts; a confirmatory study's audit trail is test_audit.py's
+    path.write_text(yaml.safe_dump({**GOOD, "kind": "exploratory", "seeds": list(range(seeds)), **over}))
     return protocol.load(path)  # delta on hopper: 124
 
 
@@ -59,7 +60,7 @@ def test_an_arm_at_the_cap_is_flagged(tmp_path):
 def test_all_seeds_differing_but_too_few_for_the_family_is_untestable_with_that_many(tmp_path):
     import yaml
 
-    doc = {**GOOD, "seeds": list(range(5)), "tasks": ["hopper", "half_cheetah"],
+    doc = {**GOOD, "kind": "exploratory", "seeds": list(range(5)), "tasks": ["hopper", "half_cheetah"],
            "delta": {**GOOD["delta"], "anchors": {**GOOD["delta"]["anchors"],
                                                   "half_cheetah": {"random": -150.0, "reference": 2200.0}}},
            "claims": {"2a": {"a": ["nsr_knn"], "b": "es", "tasks": ["hopper", "half_cheetah"]}}}

@@ -1,0 +1,91 @@
+"""The audit trail a confirmatory verdict needs (conf/protocol): every run it uses was made from a
+commit that holds the study's protocol as it reads now, with no uncommitted changes, and began after
+the protocol was committed. A run that fails any of these is one whose design could have been chosen
+with its results in view; the report then says which and why, and judges nothing from it.
+
+Read from git (the checkout the report runs in) and from each run's run.json (git_commit, git_dirty,
+started: nsbench/results.py). Where there is no git history to read, nothing can be checked, and
+the report says so rather than trust the runs.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import subprocess
+from pathlib import Path
+
+def _git(repo, *args) -> subprocess.CompletedProcess | None:
+    try:
+        return subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def _where(path) -> tuple[Path, str] | None:
+    """(the git checkout holding the file, the file's path in it), None outside git."""
+    path = Path(path).resolve()
+    top = _git(path.parent, "rev-parse", "--show-toplevel")
+    if top is None or top.returncode != 0:
+        return None
+    return Path(top.stdout.strip()), path.relative_to(Path(top.stdout.strip()).resolve()).as_posix()
+
+
+def uncommitted(path) -> str | None:
+    """Why the protocol file is not as committed ("not committed", "has uncommitted changes"); None when it is."""
+    where = _where(path)
+    tracked = where and _git(where[0], "ls-files", "--error-unmatch", where[1])
+    if not tracked or tracked.returncode != 0:
+        return "not committed to git"
+    diff = _git(where[0], "diff", "--quiet", "HEAD", "--", where[1])
+    return "has uncommitted changes" if diff is None or diff.returncode != 0 else None
+
+
+def declared_at(repo, rel: str) -> tuple[str, float] | None:
+    """The commit that gave the protocol file its present content, and that commit's time."""
+    out = _git(repo, "log", "-1", "--format=%H %ct", "--", rel)
+    if out is None or out.returncode != 0 or not out.stdout.strip():
+        return None
+    sha, when = out.stdout.split()
+    return sha, float(when)
+
+
+@functools.lru_cache(maxsize=None)
+def _holds(repo, commit: str, declared: str, rel: str, text: str) -> str | None:
+    """Why a run's commit does not hold the protocol as it reads now (None: it does)."""
+    known = _git(repo, "cat-file", "-e", f"{commit}^{{commit}}")
+    if known is None or known.returncode != 0:
+        return f"made from commit {commit[:12]}, which is not in this history"
+    ancestor = _git(repo, "merge-base", "--is-ancestor", declared, commit)
+    if ancestor is None or ancestor.returncode != 0:
+        return f"made from commit {commit[:12]}, which does not descend from the protocol's commit {declared[:12]}"
+    there = _git(repo, "show", f"{commit}:{rel}")
+    if there is None or there.returncode != 0 or there.stdout != text:
+        return f"made from commit {commit[:12]}, whose {rel} differs from the present one"
+    return None
+
+
+def reasons(path, runs) -> dict:
+    """run_dir -> why it cannot count for the protocol at `path` (None: it can). runs: rows with
+    run_dir, run_git_commit, run_git_dirty and run_started (run.json's git_commit, git_dirty, started)."""
+    where = _where(path)
+    at = where and not uncommitted(path) and declared_at(*where)
+    if not at:
+        return {r.run_dir: f"no git history here holds {path} as it reads now: the runs cannot be checked against it"
+                for r in runs}
+    (repo, rel), (declared, when) = where, at
+    text = Path(path).read_text()
+    out = {}
+    for r in runs:
+        commit, started = r.run_git_commit, r.run_started
+        if not isinstance(commit, str) or not commit:
+            out[r.run_dir] = "made from no recorded commit"
+        elif r.run_git_dirty is True or r.run_git_dirty is None or (isinstance(r.run_git_dirty, float)
+                                                                    and math.isnan(r.run_git_dirty)):
+            out[r.run_dir] = (f"made from a checkout of {commit[:12]} with uncommitted changes" if r.run_git_dirty is True
+                              else f"made from {commit[:12]} without a record of uncommitted changes")
+        elif not (isinstance(started, (int, float)) and started > when):
+            out[r.run_dir] = f"begun before the protocol's commit {declared[:12]}"
+        else:
+            out[r.run_dir] = _holds(repo, commit, declared, rel, text)
+    return out
