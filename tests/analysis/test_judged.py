@@ -70,3 +70,30 @@ def test_all_seeds_differing_but_too_few_for_the_family_is_untestable_with_that_
     table = judged.family(runs.assign(run_dir=runs["run_dir"] + runs["env.name"]), protocol.load(path), "2a")
     assert table["verdict"].tolist() == ["untestable with 5 seeds (a directional test's smallest adjusted p, "
                                          "max(2 x 2^-5, 2^-5) = 0.0625, is >= alpha/2 = 0.025)"] * 2
+
+
+def _sequential(tmp_path, diffs, looks=(8, 16)):
+    p = _protocol(tmp_path, seeds=looks[-1], sequential={"looks": list(looks), "threshold": 0.0139})
+    return judged.family(_runs(diffs), p, "2a")["verdict"].item()
+
+
+def test_a_sequential_study_stops_a_row_at_the_first_look_that_decides_it(tmp_path):
+    rng = np.random.default_rng(1)
+    assert _sequential(tmp_path, [300.0] * 5) == "interim (5 of 8 seeds for look 1 of 2)"
+    assert _sequential(tmp_path, 300 + rng.normal(0, 20, 8)) == "holds (look 1 of 2, 8 seeds)"
+    noisy = 124 + rng.normal(0, 200, 8)
+    assert _sequential(tmp_path, noisy) == "interim (8 of 16 seeds for look 2 of 2; look 1: inconclusive)"
+    # look 1 undecided, then 8 more seeds clearly beyond delta: decided at look 2 on all 16
+    assert _sequential(tmp_path, np.r_[noisy, 400 + rng.normal(0, 20, 8)]) == "holds (look 2 of 2, 16 seeds)"
+
+
+def test_final_evaluation_reads_the_evaluation_episodes_and_a_run_without_them_is_not_judged(tmp_path):
+    runs = _runs([300.0] * 8)
+    p = _protocol(tmp_path, final="evaluation", evaluation={"episodes": 10, "seed": 1})
+    metrics = pd.DataFrame([{"run_dir": r.run_dir, "env.name": r._2, "method.name": r._3, "seed": r.seed,
+                             "generation": 0, "centre_return": 0.0, "evaluation_return": r.final}
+                            for r in runs.itertuples()])
+    assert judged.family(judged.per_run(metrics, "evaluation"), p, "2a")["verdict"].item() == "holds"
+    metrics.loc[0, "evaluation_return"] = np.nan  # one run made without evaluation.episodes
+    verdict = judged.family(judged.per_run(metrics, "evaluation"), p, "2a")["verdict"].item()
+    assert verdict == "not judged: 1 of 16 runs have no evaluation episodes"

@@ -42,6 +42,15 @@ def test_delta_is_the_declared_fraction_of_the_frozen_range(tmp_path):
     ({"claims": {"2a": {"a": ["ns_ae"], "b": "es", "tasks": ["hopper"]}}},
      "claims.2a: method 'ns_ae' is not one of the study's (es, nsr_knn)"),
     ({"delta": {"fraction": 0.1, "anchors": {}}}, "delta.anchors.hopper: needs numbers random and reference"),
+    ({"final": "evaluation"}, "evaluation: missing (a mapping with episodes (K >= 1) and seed (final=evaluation))"),
+    ({"final": "evaluation", "evaluation": {"episodes": 0, "seed": 1}},
+     "evaluation={'episodes': 0, 'seed': 1}: needs whole numbers episodes >= 1 and seed >= 0"),
+    ({"sequential": {"looks": [1, 3], "threshold": 0.0139}},
+     "sequential={'looks': [1, 3], 'threshold': 0.0139}: needs looks (increasing seed counts, the last all 2 seeds) "
+     "and a per-look threshold in (0, alpha/2]"),
+    ({"sequential": {"looks": [1, 2], "threshold": 0.03}},
+     "sequential={'looks': [1, 2], 'threshold': 0.03}: needs looks (increasing seed counts, the last all 2 seeds) "
+     "and a per-look threshold in (0, alpha/2]"),
 ])
 def test_a_bad_protocol_is_one_line_naming_the_key(tmp_path, change, message):
     path = _write(tmp_path, {**GOOD, **change})
@@ -55,3 +64,21 @@ def test_two_protocols_for_one_budget_are_refused(tmp_path):
     _write(tmp_path, GOOD, "b.yaml")
     with pytest.raises(protocol.ProtocolError, match="budget=b: two protocols declare it"):
         protocol.for_budget("b", tmp_path)
+
+
+def test_the_paper_study_is_declared_confirmatory_with_its_looks_and_evaluation_episodes():
+    p = protocol.for_budget("paper")
+    assert p.confirmatory and "before any of its runs" in p.declared and p.final == "evaluation"
+    assert min(p.seeds) >= 100 and p.looks == (11, 22) and p.threshold < p.alpha / 2
+    earlier = set().union(*(protocol.for_budget(b).seeds for b in ("quick", "long")))
+    assert not earlier & set(p.seeds)  # a new study's seeds are disjoint from every earlier study's
+
+
+def test_a_study_launches_its_declared_runs_and_nothing_else():
+    p = protocol.for_budget("paper")
+    first = p.launch(p.looks[0])
+    assert first[:4] == ["budget=paper", "+sweep=methods", "env=inverted_pendulum,inverted_double_pendulum,half_cheetah",
+                         "method=es,ns_knn,ns_ae,nsr_knn,nsr_ae"]
+    assert first[4] == "seed=" + ",".join(str(s) for s in range(100, 111))
+    assert "evaluation.episodes=10" in first and "hydra.sweep.dir=results/sweeps/methods/paper" in first
+    assert p.launch()[4].endswith(",121") and p.launch(24)[4].endswith(",121,122,123")  # costing a longer plan
