@@ -56,12 +56,14 @@ def _holds(repo, commit: str, declared: str, rel: str, text: str) -> str | None:
     known = _git(repo, "cat-file", "-e", f"{commit}^{{commit}}")
     if known is None or known.returncode != 0:
         return f"made from commit {commit[:12]}, which is not in this history"
+    there = _git(repo, "show", f"{commit}:{rel}")
+    if there is None or there.returncode != 0:
+        return f"made from commit {commit[:12]}, which has no {rel}: the run is older than its protocol"
+    if there.stdout != text:
+        return f"made from commit {commit[:12]}, whose {rel} differs from the present one: the protocol changed"
     ancestor = _git(repo, "merge-base", "--is-ancestor", declared, commit)
     if ancestor is None or ancestor.returncode != 0:
         return f"made from commit {commit[:12]}, which does not descend from the protocol's commit {declared[:12]}"
-    there = _git(repo, "show", f"{commit}:{rel}")
-    if there is None or there.returncode != 0 or there.stdout != text:
-        return f"made from commit {commit[:12]}, whose {rel} differs from the present one"
     return None
 
 
