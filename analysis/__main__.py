@@ -24,7 +24,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 from nsbench.analysis import (conjectures, data, equal_tuning, fig_aggregate, novelty_cost, pressure, protocol, report,
-                              walker2d)
+                              robustness, walker2d)
 
 from nsbench import bundle, packing, unpacking
 
@@ -96,7 +96,7 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
     where = bundle.BENCH_FILES["novelty"]
     grid = report.grid_selection(parts["sparsity"], final) if len(parts["sparsity"]) else None
     aggregate = fig_aggregate.tables(parts["methods"], final) if len(parts["methods"]) else None
-    return report.render(budget, tables, agg, novelty_cost.read(source.bench("novelty"), where), where, final,
+    text = report.render(budget, tables, agg, novelty_cost.read(source.bench("novelty"), where), where, final,
                          variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
                          coverage=data.sweep_coverage(source, budget, read, variant), scale=scale,
@@ -105,6 +105,8 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
                          walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)),
                          conjectures=_conjectures(source, budget, variant, final, scale),
                          tuning=_tuning(source, budget, variant, final, parts["methods"]))
+    more = robustness.section(parts["methods"], declared, report._md)  # a confirmatory study's (none else)
+    return text + "\n".join(more) + ("\n" if more else "")
 
 
 def _tuning(source: data.Results, budget: str, variant: str, final: str, methods) -> tuple | None:

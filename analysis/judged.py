@@ -27,7 +27,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from nsbench.analysis import audit, stats, verdicts
+from nsbench.analysis import audit, robustness, stats, verdicts
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL
 from nsbench.results import FINAL_DEFINITIONS, FINAL_FRACTION, final_performance
 
@@ -112,6 +112,8 @@ def _row(runs: pd.DataFrame, comparison, protocol) -> dict:
         return row
     d = (arms.a - arms.b).to_numpy(np.float64)
     diff, lo, hi = stats.paired_t_ci(d)
+    if protocol.confirmatory:  # the test's own interval: the shifts it does not reject at the per-look level
+        lo, hi = robustness.sign_flip_interval(d, protocol.threshold)
     row.update(seeds=f"{d.size} paired", difference=diff, ci_low=lo, ci_high=hi, _k=int(np.sum(d != 0)),
                **{"d/delta": diff / delta,
                   "p_better": stats.sign_flip_p(d - delta, "greater"),
@@ -252,6 +254,9 @@ def _declared_more(protocol) -> list[str]:
     if protocol.power:
         said.append(f"Seeds chosen: {protocol.power.get('chosen', '')}".rstrip())
     if protocol.confirmatory:
+        said.append(f"The interval is the sign-flip test's own: the shifts of the per-seed differences neither "
+                    f"one-sided test rejects at {protocol.threshold:.4g} (a {1 - 2 * protocol.threshold:.1%} interval), "
+                    "not the t interval.")
         said.append("Audit trail (analysis/audit.py): a row is judged only from runs made from a commit that holds "
                     "this protocol as it reads now, with no uncommitted changes, begun after the protocol's commit; "
                     "any other run makes the row *not judged*, with the reason.")
