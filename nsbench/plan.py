@@ -237,6 +237,7 @@ def compose_in_app(overrides) -> dict:
 def compose_sweep(overrides):
     """A sweep's composed config (Hydra's node included) and its grid points with their step caps."""
     from hydra import compose, initialize_config_dir
+    from hydra.core.hydra_config import HydraConfig
     from hydra.core.override_parser.overrides_parser import OverridesParser
     from omegaconf import open_dict
 
@@ -250,6 +251,7 @@ def compose_sweep(overrides):
         config = compose(config_name="config", overrides=single, return_hydra_config=True)
         with open_dict(config):
             config.hydra.overrides.task = [o.input_line for o in parsed if not o.get_key_element().startswith("hydra.")]
+        HydraConfig.instance().set_config(config)  # ${hydra:...} in a launcher's keys (slurm: workers) resolves
         return config, point_costs(config, compose_in_app)
 
 

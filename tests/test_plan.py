@@ -45,6 +45,16 @@ def test_a_plan_takes_the_sweeps_given_on_the_command_line(tmp_path):
     assert "half_cheetah" not in rows and "sweep: 20 grid points" in proc.stdout
 
 
+def test_a_plan_for_slurm_resolves_the_launchers_own_keys(tmp_path):
+    """launcher=slurm sets workers from ${hydra:launcher.cpus_per_task}: the plan must resolve it as
+    Hydra's app does (it ended in 'HydraConfig was not set'), and counts SLURM's array parallelism."""
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=methods", "budget=smoke", "env=hopper", "seed=100",
+                           "launcher=slurm", f"hydra.sweep.dir={tmp_path}", "--plan"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "sweep: 5 grid points" in proc.stdout and "256 jobs at a time" in proc.stdout
+
+
 def test_a_bad_override_in_a_plan_is_one_line():
     proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=nosuch", "--plan"], cwd=ROOT,
                           capture_output=True, text=True, timeout=120)
