@@ -11,7 +11,7 @@ the report says so rather than trust the runs.
 from __future__ import annotations
 
 import functools
-import math
+import json
 import subprocess
 from pathlib import Path
 
@@ -69,7 +69,8 @@ def _holds(repo, commit: str, declared: str, rel: str, text: str) -> str | None:
 
 def reasons(path, runs) -> dict:
     """run_dir -> why it cannot count for the protocol at `path` (None: it can). runs: rows with
-    run_dir, run_git_commit, run_git_dirty and run_started (run.json's git_commit, git_dirty, started)."""
+    run_dir and run_pieces (run.json's pieces: each stretch of a resumed run, its commit, git_dirty and
+    start), or, for a run made before pieces were recorded, run_git_commit, run_git_dirty, run_started."""
     where = _where(path)
     at = where and not uncommitted(path) and declared_at(*where)
     if not at:
@@ -79,15 +80,50 @@ def reasons(path, runs) -> dict:
     text = Path(path).read_text()
     out = {}
     for r in runs:
-        commit, started = r.run_git_commit, r.run_started
-        if not isinstance(commit, str) or not commit:
-            out[r.run_dir] = "made from no recorded commit"
-        elif r.run_git_dirty is True or r.run_git_dirty is None or (isinstance(r.run_git_dirty, float)
-                                                                    and math.isnan(r.run_git_dirty)):
-            out[r.run_dir] = (f"made from a checkout of {commit[:12]} with uncommitted changes" if r.run_git_dirty is True
-                              else f"made from {commit[:12]} without a record of uncommitted changes")
-        elif not (isinstance(started, (int, float)) and started > when):
-            out[r.run_dir] = f"begun before the protocol's commit {declared[:12]}"
+        pieces = json.loads(r.run_pieces) if isinstance(getattr(r, "run_pieces", None), str) else \
+            [{"git_commit": r.run_git_commit, "git_dirty": r.run_git_dirty, "began": r.run_started}]
+        why = [_piece(repo, p, declared, when, rel, text) for p in pieces]  # every piece of a resumed run
+        out[r.run_dir] = next((w for w in why if w), None)
+    return out
+
+
+def _piece(repo, piece: dict, declared: str, when: float, rel: str, text: str) -> str | None:
+    commit, dirty, began = piece.get("git_commit"), piece.get("git_dirty"), piece.get("began")
+    if not isinstance(commit, str) or not commit:
+        return "made from no recorded commit"
+    if dirty is not False:
+        return (f"made from a checkout of {commit[:12]} with uncommitted changes" if dirty is True
+                else f"made from {commit[:12]} without a record of uncommitted changes")
+    if not (isinstance(began, (int, float)) and began > when):
+        return f"begun before the protocol's commit {declared[:12]}"
+    return _holds(repo, commit, declared, rel, text)
+
+
+@functools.lru_cache(maxsize=None)
+def _declared_hash(overrides: tuple, seed: int) -> str:
+    from nsbench.config import config_hash
+    from nsbench.config.store import compose_config
+
+    cfg = compose_config(list(overrides))
+    return config_hash({**cfg, "seed": seed})
+
+
+def declared_configs(protocol, runs) -> dict:
+    """run_dir -> why it is not one of the runs the protocol declares (None: it is): its config must be
+    the one `make study` gives its task, method and seed (the same config_hash), one run per seed.
+    runs: a frame with run_dir, env.name, method.name, seed, config_hash."""
+    ev = protocol.evaluation or {}
+    extra = (f"evaluation.episodes={ev['episodes']}", f"evaluation.seed={ev['seed']}") if ev else ()
+    out, seen = {}, {}
+    for r in runs.to_dict("records"):
+        task, method, seed = r["env.name"], r["method.name"], int(r["seed"])
+        want = _declared_hash((f"budget={protocol.budget}", f"env={task}", f"method={method}", *extra), seed)
+        if r.get("config_hash") != want:
+            out[r["run_dir"]] = (f"{r['run_dir']} is not the declared run of its task, method and seed (config_hash "
+                                 f"{r.get('config_hash')}, the protocol's {want})")
+        elif (task, method, seed) in seen:
+            out[r["run_dir"]] = f"two runs of {task} {method} seed {seed} ({seen[(task, method, seed)]}, {r['run_dir']})"
         else:
-            out[r.run_dir] = _holds(repo, commit, declared, rel, text)
+            out[r["run_dir"]] = None
+        seen.setdefault((task, method, seed), r["run_dir"])
     return out

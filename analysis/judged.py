@@ -37,7 +37,7 @@ COLUMNS = ["comparison", "seeds", "difference", "ci_low", "ci_high", "delta", "d
 
 
 EVALUATION = "evaluation"  # a protocol's final: the final centre's mean return on its K evaluation episodes
-AUDITED = ("run_git_commit", "run_git_dirty", "run_started")  # what analysis/audit.py reads of each run
+AUDITED = ("run_git_commit", "run_git_dirty", "run_started", "run_pieces")  # what analysis/audit.py reads of each run
 
 
 def definition(final: str) -> str:
@@ -63,7 +63,7 @@ def per_run(metrics: pd.DataFrame, final: str) -> pd.DataFrame:
             value = final_performance(g["centre_return"].to_numpy(), final)
         rows.append({"run_dir": run_dir, "env.name": g["env.name"].iloc[0], "method.name": g["method.name"].iloc[0],
                      "seed": int(g["seed"].iloc[0]), "final": value, "full_episodes": full,
-                     **{c: g[c].iloc[0] if c in g else None for c in AUDITED}})
+                     **{c: g[c].iloc[0] if c in g else None for c in AUDITED + ("config_hash",)}})
     return pd.DataFrame(rows)
 
 
@@ -89,6 +89,7 @@ def _unusable(runs: pd.DataFrame, protocol) -> str | None:
         return f"not judged: {int(runs['final'].isna().sum())} of {len(runs)} runs have no evaluation episodes"
     if protocol.confirmatory and len(runs):
         why = [w for w in audit.reasons(protocol.path, runs.itertuples()).values() if w]
+        why = why or [w for w in audit.declared_configs(protocol, runs).values() if w]
         if why:
             return f"not judged: {len(why)} of {len(runs)} runs fail the protocol's audit trail ({why[0]})"
     return None
@@ -99,13 +100,15 @@ def _row(runs: pd.DataFrame, comparison, protocol) -> dict:
     label = f"{TASK_LABEL.get(task, task)}: {METHOD_LABEL.get(a, a)} - {METHOD_LABEL.get(b, b)}"
     delta = protocol.delta(task)
     mine = runs[(runs["env.name"] == task) & runs["method.name"].isin([a, b])]
-    arms = verdicts.arms(mine, {"method.name": a}, {"method.name": b})
-    row = {"comparison": label, "delta": delta, "_n": min(len(arms.a), len(arms.b)), "_k": 0,
+    row = {"comparison": label, "delta": delta, "_k": 0,
            "flags": _flags(runs, task, (a, b), float(protocol.anchors[task]["random"]))}
     unusable = _unusable(mine, protocol)
     if unusable:
-        row.update(seeds=f"{len(arms.a)} vs {len(arms.b)}", _why=unusable)
+        row.update(_n=0, seeds=f"{(mine['method.name'] == a).sum()} vs {(mine['method.name'] == b).sum()}",
+                   _why=unusable)
         return row
+    arms = verdicts.arms(mine, {"method.name": a}, {"method.name": b})
+    row["_n"] = min(len(arms.a), len(arms.b))
     if not arms.paired:
         row.update(seeds=f"{len(arms.a)} vs {len(arms.b)}", _why="not judged: no runs" if row["_n"] == 0 else
                    "not judged: the arms share no seeds (the protocol pairs them by seed)")
@@ -123,6 +126,8 @@ def _row(runs: pd.DataFrame, comparison, protocol) -> dict:
 
 
 DECISIVE = ("holds", "fails", "negligible")
+BLINDED = ("difference", "ci_low", "ci_high", "d/delta", "p_better", "p_worse", "p_within", "p_better_holm",
+           "p_worse_holm", "p_within_holm")  # an interim confirmatory row prints none of these
 
 
 def family(runs: pd.DataFrame, protocol, claim: str) -> pd.DataFrame:
@@ -167,10 +172,12 @@ def _judged(runs: pd.DataFrame, protocol, claim: str, seeds, half: float) -> pd.
         best = max(m * 2.0 ** -kmax, 2.0 ** -k)
         if "_why" in r:
             r["verdict"] = r.pop("_why")
-        elif n < stats.MIN_SEEDS:
-            r["verdict"] = f"not judged: too few seeds ({n}; a verdict needs {stats.MIN_SEEDS})"
         elif n < n_declared:
             r["verdict"] = f"interim ({n} of {n_declared} seeds)"
+            if protocol.confirmatory:  # no numbers before the look is complete: nothing to watch as runs arrive
+                r.update({c: np.nan for c in BLINDED})
+        elif n < stats.MIN_SEEDS:
+            r["verdict"] = f"not judged: too few seeds ({n}; a verdict needs {stats.MIN_SEEDS})"
         elif best >= half:
             floor = (f"a directional test's smallest adjusted p, max({m} x 2^-{kmax}, 2^-{k}) = {best:.3g}, is >= "
                      f"alpha/2 = {half:g}")

@@ -65,6 +65,7 @@ def _tests(d: np.ndarray, delta: float) -> dict:
         return float(sps.binomtest(k if alternative == "greater" else n - k, n, 0.5, "greater").pvalue) if n else math.nan
 
     return {"sign-flip > delta": stats.sign_flip_p(above, "greater"), "sign-flip < -delta": stats.sign_flip_p(below, "less"),
+            "sign-flip within delta": max(stats.sign_flip_p(below, "greater"), stats.sign_flip_p(above, "less")),
             "signed-rank > delta": rank(above, "greater"), "signed-rank < -delta": rank(below, "less"),
             "sign > delta": sign(above, "greater"), "sign < -delta": sign(-below, "greater")}
 
@@ -98,6 +99,11 @@ def section(metrics: pd.DataFrame, protocol, md) -> list[str]:
              "each one-sided beyond +delta and below -delta, unadjusted: descriptive only, the verdicts are the "
              "declared rows' (analysis/robustness.py).", ""]
     for claim in protocol.claims:
+        # blind until every declared seed of the claim's arms is in (a look's numbers are the verdict's alone)
         t = table(declared, protocol, claim)
-        lines += [f"### Claim {claim}", "", md(t) if len(t) else "_No row has its paired seeds yet._", ""]
+        done = {(c.task, m) for c in protocol.family(claim) for m in (c.a, c.b)}
+        whole = all(declared[(declared["env.name"] == task) & (declared["method.name"] == m)]["seed"].nunique()
+                    == len(protocol.seeds) for task, m in done)
+        lines += [f"### Claim {claim}", "", md(t) if len(t) and whole else
+                  "_Shown once every declared seed of the claim's runs is in._", ""]
     return lines

@@ -41,3 +41,15 @@ def git_dirty() -> bool | None:
         return {0: False, 1: True}.get(res.returncode)
     except (OSError, subprocess.SubprocessError):
         return None
+
+
+def piece(began: float, from_generation: int = 0) -> dict:
+    """What one stretch of a run's computation was made from: a resumed run has one per piece."""
+    return {"git_commit": git_commit(), "git_dirty": git_dirty(), "host": platform.node(), "began": began,
+            "from_generation": from_generation}
+
+
+def pieces(info: dict) -> list[dict]:
+    """A run.json's pieces, oldest first (a run from before they were recorded: one, from its top-level fields)."""
+    return list(info.get("pieces") or [{"git_commit": info.get("git_commit"), "git_dirty": info.get("git_dirty"),
+                                        "host": info.get("host"), "began": info.get("started"), "from_generation": 0}])

@@ -86,7 +86,7 @@ def run_fields(info: dict | None) -> dict:
     info = info or {}
     return {"run_kernels": kernel_label(info.get("kernels")), "evaluation_return": evaluation_return(info),
             "run_git_commit": info.get("git_commit"), "run_git_dirty": info.get("git_dirty"),
-            "run_started": info.get("started")}
+            "run_started": info.get("started"), "run_pieces": json.dumps(provenance.pieces(info))}
 
 
 def read_run_json(run_dir: Path) -> dict | None:
@@ -107,10 +107,10 @@ class RunWriter:
         self.dir.mkdir(parents=True, exist_ok=True)
         self.generations, self.config_hash = generations, config_hash
         self.started = time.time()
+        piece = provenance.piece(self.started)
         self.info = {"status": "running", "config_hash": config_hash, "generations": generations,
-                     "started": self.started, "versions": provenance.versions(), "git_commit": provenance.git_commit(),
-                     "git_dirty": provenance.git_dirty(),
-                     "host": platform.node(), "kernels": kernels()}
+                     "started": self.started, "versions": provenance.versions(), "git_commit": piece["git_commit"],
+                     "git_dirty": piece["git_dirty"], "host": platform.node(), "kernels": kernels(), "pieces": [piece]}
         self._write_info()
         self._file = open(self.dir / METRICS_FILE, "w", newline="")
         self._csv = csv.DictWriter(self._file, fieldnames=COLUMNS, extrasaction="ignore")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from nsbench import build, kernels, results, seeding
+from nsbench import build, kernels, provenance, results, seeding
 from nsbench.behavior_log import BehaviorLog
 from nsbench.checkpoint import CheckpointWriter, kept_hash
 from nsbench.config import ConfigError, config_hash, upgrade, validate
@@ -121,6 +121,11 @@ class RunSession:
         if resumed:
             self.writer.rewrite(trainer.history)
             self._note_other_kernels(info, len(trainer.history))
+            # every piece's commit kept, the first's on top: a resume never hides where a run began
+            earlier = provenance.pieces(info)
+            now = dict(self.writer.info["pieces"][-1], from_generation=len(trainer.history))
+            self.writer.record(pieces=earlier + [now], git_commit=earlier[0]["git_commit"],
+                               git_dirty=any(p["git_dirty"] is not False for p in earlier + [now]))
         self.recorder = build.make_recorder(cfg, run_dir, evaluator)
         callbacks = [self.writer, self.checkpoints] + ([self.recorder] if self.recorder else [])
         self.trackers = None

@@ -243,3 +243,20 @@ def test_a_fleet_job_that_meets_another_configs_run_fails_and_leaves_it_as_it_wa
     run_fleet(jobs)
     assert sorted(p.name for p in kept.iterdir() if p.name != ".lock") == ["run.json"]  # no error.txt, no metrics
     assert json.loads((tmp_path / "fresh" / "run.json").read_text())["status"] == "complete"
+
+
+def test_a_resume_keeps_where_each_piece_of_the_run_was_made_from(tmp_path):
+    """run.json's pieces: the commit, uncommitted changes and start of each stretch; the first piece's
+    commit stays on top and any dirty piece marks the run dirty (a confirmatory study's audit reads them)."""
+    import json
+
+    run_dir = tmp_path / "run"
+    kill_after_checkpoint(ARGS, run_dir, rows=5, timeout=120)
+    info = json.loads((run_dir / "run.json").read_text())
+    first = dict(info["pieces"][0], git_commit="0" * 40, git_dirty=True, began=1.0)  # as if made elsewhere, dirty
+    (run_dir / "run.json").write_text(json.dumps({**info, "pieces": [first], "git_commit": "0" * 40}))
+    run_cli(*ARGS, f"hydra.run.dir={run_dir}")
+    done = json.loads((run_dir / "run.json").read_text())
+    assert done["status"] == "complete" and len(done["pieces"]) == 2
+    assert done["pieces"][0] == first and done["git_commit"] == "0" * 40 and done["git_dirty"] is True
+    assert 0 < done["pieces"][1]["from_generation"] < 12 and done["pieces"][1]["began"] > 1.0
