@@ -87,6 +87,10 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
     declared = protocol.for_budget(budget) if variant == "paper" else None  # the study's (conf/protocol)
     tables = report.claims(parts["methods"], parts["sparsity"], parts["seq_length"], parts["archive_size"], final,
                            scale, declared)
+    if declared is not None and declared.confirmatory and not robustness.complete(parts["methods"], declared):
+        # a confirmatory study shows no per-method numbers before its declared runs are in: its verdicts come
+        # from the protocol at the looks, not from watching the runs arrive
+        parts = {**parts, "methods": parts["methods"].iloc[0:0]}
     other = "authors" if variant == "paper" else "paper"
     o = by_variant[other]
     both = (report.side_by_side({variant: tables, other: report.claims(o["methods"], o["sparsity"], o["seq_length"],

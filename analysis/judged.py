@@ -110,8 +110,8 @@ def _row(runs: pd.DataFrame, comparison, protocol) -> dict:
     arms = verdicts.arms(mine, {"method.name": a}, {"method.name": b})
     row["_n"] = min(len(arms.a), len(arms.b))
     if not arms.paired:
-        row.update(seeds=f"{len(arms.a)} vs {len(arms.b)}", _why="not judged: no runs" if row["_n"] == 0 else
-                   "not judged: the arms share no seeds (the protocol pairs them by seed)")
+        row.update(seeds=f"{len(arms.a)} vs {len(arms.b)}", _why=WAITING[0] if row["_n"] == 0 else WAITING[1])
+        row["_n"] = 0
         return row
     d = (arms.a - arms.b).to_numpy(np.float64)
     diff, lo, hi = stats.paired_t_ci(d)
@@ -126,6 +126,8 @@ def _row(runs: pd.DataFrame, comparison, protocol) -> dict:
 
 
 DECISIVE = ("holds", "fails", "negligible")
+WAITING = ("not judged: no runs", "not judged: the arms share no seeds (the protocol pairs them by seed)")  # interim
+# where the protocol's seeds are still to come
 BLINDED = ("difference", "ci_low", "ci_high", "d/delta", "p_better", "p_worse", "p_within", "p_better_holm",
            "p_worse_holm", "p_within_holm")  # an interim confirmatory row prints none of these
 
@@ -144,6 +146,8 @@ def family(runs: pd.DataFrame, protocol, claim: str) -> pd.DataFrame:
             row, v = table.iloc[i].copy(), str(table.iloc[i]["verdict"])
             if v in DECISIVE:
                 row["verdict"] = f"{v} (look {look} of {last}, {n} seeds)"
+                break
+            if v.startswith("not judged"):  # the runs cannot be judged at any look: say why, once
                 break
             if v.startswith("interim") or look == last:
                 before = f"; look {look - 1}: {out_verdict}" if look > 1 else ""
@@ -170,12 +174,13 @@ def _judged(runs: pd.DataFrame, protocol, claim: str, seeds, half: float) -> pd.
     for r in rows:
         n, k = r.pop("_n"), r.pop("_k")
         best = max(m * 2.0 ** -kmax, 2.0 ** -k)
-        if "_why" in r:
+        if "_why" in r and not (r["_why"] in WAITING and n_declared):
             r["verdict"] = r.pop("_why")
         elif n < n_declared:
+            r.pop("_why", None)  # no (paired) runs yet: the declared ones are still to come
             r["verdict"] = f"interim ({n} of {n_declared} seeds)"
             if protocol.confirmatory:  # no numbers before the look is complete: nothing to watch as runs arrive
-                r.update({c: np.nan for c in BLINDED})
+                r.update({c: np.nan for c in BLINDED}, flags="")
         elif n < stats.MIN_SEEDS:
             r["verdict"] = f"not judged: too few seeds ({n}; a verdict needs {stats.MIN_SEEDS})"
         elif best >= half:
@@ -241,7 +246,8 @@ def section(protocol, md) -> list[str]:
             "n seeds* where all n differ). *Interim (k of n seeds)* until the protocol's seeds are all in. `d/delta` is "
             "the difference in units of delta; `flags` names an arm with half or more of its seeds at the task's "
             "floor (at or below random) or cap (every centre episode of the final window lasting the whole "
-            "episode, on a task whose episodes can end early). The interval is the paired t interval.", "",
+            "episode, on a task whose episodes can end early)." + ("" if protocol.confirmatory else
+                                                                   " The interval is the paired t interval."), "",
             *_declared_more(protocol)]
 
 

@@ -89,6 +89,12 @@ def table(metrics: pd.DataFrame, protocol, claim: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def complete(metrics: pd.DataFrame, protocol) -> bool:
+    """Whether every declared run (each task x method x seed of the protocol) is in."""
+    have = set(zip(metrics["env.name"], metrics["method.name"], metrics["seed"])) if len(metrics) else set()
+    return all((t, m, s) in have for t in protocol.tasks for m in protocol.methods for s in protocol.seeds)
+
+
 def section(metrics: pd.DataFrame, protocol, md) -> list[str]:
     """The report's robustness section of a confirmatory study's claims (none for an exploratory one)."""
     if protocol is None or not protocol.confirmatory or not len(metrics):
@@ -100,10 +106,6 @@ def section(metrics: pd.DataFrame, protocol, md) -> list[str]:
              "declared rows' (analysis/robustness.py).", ""]
     for claim in protocol.claims:
         # blind until every declared seed of the claim's arms is in (a look's numbers are the verdict's alone)
-        t = table(declared, protocol, claim)
-        done = {(c.task, m) for c in protocol.family(claim) for m in (c.a, c.b)}
-        whole = all(declared[(declared["env.name"] == task) & (declared["method.name"] == m)]["seed"].nunique()
-                    == len(protocol.seeds) for task, m in done)
-        lines += [f"### Claim {claim}", "", md(t) if len(t) and whole else
-                  "_Shown once every declared seed of the claim's runs is in._", ""]
+        t = table(declared, protocol, claim) if complete(declared, protocol) else pd.DataFrame()
+        lines += [f"### Claim {claim}", "", md(t) if len(t) else "_Shown once every declared run is in._", ""]
     return lines

@@ -111,3 +111,11 @@ def test_a_resumed_run_is_judged_only_if_every_piece_passes(tmp_path):
     begun_dirty = json.dumps([dict(clean, git_dirty=True), dict(clean, from_generation=40)])
     runs.loc[runs["run_dir"] == "es/100", "run_pieces"] = begun_dirty  # begun dirty, resumed clean
     assert "with uncommitted changes" in _verdict(path, runs)
+
+
+def test_an_interim_confirmatory_row_prints_no_numbers(tmp_path):
+    path, _, declared, when = _study(tmp_path)
+    runs = _runs(declared, when + 60)
+    row = judged.family(runs[runs["seed"] < 105], protocol.load(path), "2a").iloc[0]  # 5 of the 8 declared seeds
+    assert row["verdict"] == "interim (5 of 8 seeds)" and row["flags"] == ""
+    assert all(pd.isna(row[c]) for c in judged.BLINDED)
