@@ -42,7 +42,7 @@ def emit(out: Path, record: dict) -> None:
 
 def versions(out: Path) -> None:
     """Versions, the device, and one world stepped once through a jitted MJX call."""
-    from nsbench.results import versions as installed
+    from nsbench.provenance import versions as installed
 
     record = {"step": "versions", **installed(PACKAGES)}
     try:
