@@ -32,6 +32,7 @@ nav:
   - Claims reports:
       - quick budget: REPORT_quick.md
       - long budget: REPORT_long.md
+      - paper budget (confirmatory, in progress): REPORT_paper.md
   - Architecture: ARCHITECTURE.md
 
 markdown_extensions:

@@ -9,7 +9,7 @@ from nsbench.analysis import publish
 from tests.helpers import ROOT
 
 DOCS = ROOT / "docs"
-BUDGETS = ["quick", "long"]  # one bundle each (make pack BUDGET=...)
+BUDGETS = ["quick", "long", "paper"]  # one bundle each (make pack BUDGET=...); paper: the confirmatory study, as its runs arrive
 
 
 @pytest.fixture(scope="module", params=BUDGETS)
