@@ -86,7 +86,7 @@ def run_fields(info: dict | None) -> dict:
     info = info or {}
     return {"run_kernels": kernel_label(info.get("kernels")), "evaluation_return": evaluation_return(info),
             "run_git_commit": info.get("git_commit"), "run_git_dirty": info.get("git_dirty"),
-            "run_started": info.get("started"), "run_pieces": json.dumps(provenance.pieces(info))}
+            "run_started": info.get("started"), "run_pieces": json.dumps(provenance.pieces(info), sort_keys=True)}
 
 
 def read_run_json(run_dir: Path) -> dict | None:
