@@ -12,9 +12,21 @@ DOCS = ROOT / "docs"
 BUDGETS = ["quick", "long", "paper"]  # one bundle each (make pack BUDGET=...); paper: the confirmatory study, as its runs arrive
 
 
+def _shallow() -> bool:
+    import subprocess
+
+    out = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--is-shallow-repository"], capture_output=True, text=True)
+    return out.stdout.strip() == "true"
+
+
 @pytest.fixture(scope="module", params=BUDGETS)
 def regenerated(request, tmp_path_factory):
     budget = request.param
+    from nsbench.analysis import protocol
+
+    declared = protocol.for_budget(budget)
+    if declared is not None and declared.confirmatory and _shallow():  # .ci/run deepens the clone where it can
+        pytest.skip(f"{budget}: a shallow clone lacks the runs' commits its audit trail reads (analysis/audit.py)")
     out = tmp_path_factory.mktemp(f"docs_{budget}")
     return budget, out, publish.publish(DOCS / "results" / f"{budget}.parquet", out, budget)
 
