@@ -34,7 +34,7 @@ METRICS = (
     Metric("generation_seconds", "seconds for the whole generation"),
 )
 COLUMNS = tuple(m.name for m in METRICS)
-TIMING = ("wall_time", "eval_seconds", "generation_seconds")  # the only columns that differ between reruns
+TIMING = ("wall_time", "eval_seconds", "generation_seconds")  # the only metrics columns that differ between reruns
 PANELS = {p: tuple(m.name for m in METRICS if m.panel == p) for p in ("returns", "novelty", "pressure")}
 LABELS = {m.name: m.label or m.name for m in METRICS}
 

@@ -80,6 +80,9 @@ def evaluation_return(info: dict | None) -> float:
     return float(ev["mean"]) if "mean" in ev else math.nan
 
 
+WHEN = ("run_started", "run_pieces")  # when and from which stretches a run ran: differ between reruns of one config
+
+
 def run_fields(info: dict | None) -> dict:
     """The run.json fields every tidy row carries beside the config: the kernels it computed with, its
     evaluation episodes' mean, and what the audit of a confirmatory study reads (analysis/audit.py)."""

@@ -20,7 +20,7 @@ def sweep(tmp_path, launcher):
     d = tmp_path / launcher
     run_cli("-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,nsr_knn", "seed=0,1",
             f"launcher={launcher}", f"hydra.sweep.dir={d}")
-    df = results.load(d).drop(columns=list(TIMING))
+    df = results.load(d).drop(columns=[*TIMING, *results.WHEN])
     df["point"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
     return df.drop(columns=["run_dir"]).sort_values(["point", "generation"]).reset_index(drop=True)
 
@@ -61,7 +61,7 @@ def test_fleet_sweep_killed_then_relaunched_resumes_every_run_and_matches_basic(
     assert len(list(d.glob("*/checkpoint.pt"))) == 2, "no checkpoints before the kill; make the runs longer"
     again = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
     assert again.stdout.count("resuming") + again.stderr.count("resuming") == 2
-    a, b = (results.load(p).drop(columns=list(TIMING) + ["hydra.launcher"], errors="ignore") for p in (tmp_path / "basic", d))
+    a, b = (results.load(p).drop(columns=[*TIMING, *results.WHEN, "hydra.launcher"], errors="ignore") for p in (tmp_path / "basic", d))
     for df in (a, b):
         df["run_dir"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
     assert b["status"].eq("complete").all() and len(b) == 2 * 10
