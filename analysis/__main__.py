@@ -20,6 +20,7 @@ import argparse
 import importlib
 import inspect
 import sys
+import warnings
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -27,6 +28,8 @@ from nsbench.analysis import (conjectures, data, equal_tuning, fig_aggregate, no
                               robustness, walker2d)
 
 from nsbench import bundle, packing, unpacking
+from nsbench.atomic import atomic_write_text
+from nsbench.integrity import DamagedRun
 
 FIGURES = ["fig1", "fig2", "fig3", "fig4", "fig5", "fig_aggregate", "validate", "fig_maze", "fig_conjectures",
            "fig_tuning"]
@@ -109,8 +112,20 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
                          walker2d=(walker2d.authors_table(), walker2d.nsbench_table(parts["methods"], final)),
                          conjectures=_conjectures(source, budget, variant, final, scale),
                          tuning=_tuning(source, budget, variant, final, parts["methods"]))
-    more = robustness.section(parts["methods"], declared, report._md)  # a confirmatory study's (none else)
+    more = robustness.section(parts["methods"], declared, report._md) + damaged_section(source)
     return text + "\n".join(more) + ("\n" if more else "")
+
+
+def damaged_section(source: data.Results) -> list[str]:
+    """The runs the report read around: complete runs whose files are not what they wrote."""
+    if not source.left_out:
+        return []
+    return ["## Runs left out as damaged", "",
+            f"{len(source.left_out)} complete run(s) under {source.where()} have files that are not what the run wrote "
+            "(nsbench/integrity.py), so no number above uses them and their sweeps count as partial in the coverage "
+            "table. Relaunching the sweep computes them again and keeps the damaged files beside the new ones "
+            "(`*.damaged-<time>`); `--strict` fails instead.", "",
+            *[f"- `{d}`: {why}" for d, why in sorted(source.left_out.items())], ""]
 
 
 def _tuning(source: data.Results, budget: str, variant: str, final: str, methods) -> tuple | None:
@@ -199,6 +214,7 @@ def bundle_main(argv) -> None:
 
 def main(argv=None) -> None:
     argv = sys.argv[1:] if argv is None else list(argv)
+    warnings.formatwarning = lambda message, *_, **__: f"analysis: warning: {message}\n"  # one line each
     if argv and argv[0] in BUNDLE_COMMANDS:
         return bundle_main(argv)
     if argv and argv[0] in STUDY_COMMANDS:  # a study's power before its runs, and its runs
@@ -217,31 +233,36 @@ def main(argv=None) -> None:
                     help="whose behaviour: the paper's text (default) or the authors' code (variant=authors runs)")
     ap.add_argument("--final", default="paper", choices=["paper", "authors"],
                     help="final performance: the suite's definition (default) or the authors' box-plot value")
+    ap.add_argument("--strict", action="store_true", help="fail on a damaged run folder instead of leaving it out")
     args = ap.parse_args(argv)
     if args.bundle and not bundle.is_bundle(args.bundle):
         _error(f"--from {args.bundle}: a results bundle's name ends in {bundle.SUFFIX}")
     if args.bundle and not Path(args.bundle).exists():
         _error(f"--from {args.bundle}: no such file")
     root = Path(args.root)
-    source = data.Results(root, args.bundle)
+    source = data.Results(root, args.bundle, strict=args.strict)
     out = Path(args.out) if args.out else root / "figures"
     try:
         if args.what in FIGURES:
             mod = importlib.import_module(f"nsbench.analysis.{args.what}")
             behaviors = args.what == "fig_maze"
             if args.results:
-                metrics, where = data.results.load(*args.results, behaviors=behaviors), ", ".join(args.results)
+                metrics = data.results.load(*args.results, behaviors=behaviors, strict=args.strict)
+                where = ", ".join(args.results)
             else:
                 metrics, where = load_metrics(source, mod.SWEEPS, args.budget, behaviors), source.where()
             draw(args.what, metrics, out, args.variant, args.final, where, equal_tuning.studies(source, args.budget)
                  if getattr(mod, "WANTS_STUDIES", False) else None)
             return
         text = write_report(source, args.budget, args.variant, args.final)
-    except bundle.BundleError as exc:
+    except (bundle.BundleError, DamagedRun) as exc:
         _error(str(exc))
-    root.mkdir(parents=True, exist_ok=True)
     path = root / ("REPORT.md" if args.variant == "paper" else f"REPORT_{args.variant}.md")
-    path.write_text(text)
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, text)  # a full disk leaves the old report whole, never half of the new one
+    except OSError as exc:
+        _error(f"{path}: the report could not be written ({exc.strerror or exc}); the old one, if any, is unchanged")
     print(f"report: {path}")
 
 

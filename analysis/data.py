@@ -82,10 +82,13 @@ class Results:
     same recorded sweep grids and the same bench timings, so every figure and report is drawn
     alike from either."""
 
-    def __init__(self, root="results", bundle_path=None):
+    def __init__(self, root="results", bundle_path=None, strict: bool = False):
+        """strict: a damaged run folder (nsbench.integrity) fails the reader instead of being left out."""
         self.root = Path(root)
         self.bundle = Path(bundle_path) if bundle_path else None
         self._rows = None
+        self.strict = strict
+        self.left_out: dict[str, str] = {}  # run folder -> why it was left out as damaged
 
     def _bundle_rows(self) -> pd.DataFrame:
         """The bundle's table as stored (read once)."""
@@ -112,7 +115,8 @@ class Results:
         if self.bundle:
             return bundle.tidy_rows(self._bundle_rows(), "generation", behaviors, under=self.folder(sweep, budget))
         d = self.root / self.folder(sweep, budget)
-        return results.load(d, per="generation", behaviors=behaviors) if d.exists() else pd.DataFrame()
+        return results.load(d, per="generation", behaviors=behaviors, strict=self.strict, left_out=self.left_out) \
+            if d.exists() else pd.DataFrame()
 
     def grid(self, sweep: str, budget: str) -> tuple[list[str], list[str]] | None:
         """The grid points every recorded launch of a sweep folder asked for (their union), and
@@ -132,8 +136,8 @@ class Results:
         from nsbench.sweep_summary import count_with_status
 
         d = self.root / folder
-        return {p.name for p in d.iterdir() if p.is_dir() and count_with_status(d, [p.name], ("complete",))} \
-            if d.exists() else set()
+        return {p.name for p in d.iterdir() if p.is_dir() and count_with_status(d, [p.name], ("complete",))
+                and not results.damage(p)} if d.exists() else set()
 
     def study_folders(self, budget: str) -> list[str]:
         """The tuning studies' folders at a budget (sweeps/tune/<budget>/<env>/<method>)."""

@@ -51,7 +51,7 @@ def read_table(path) -> tuple[pd.DataFrame, dict]:
     if not path.exists():
         raise BundleError(f"{path}: no such bundle")
     try:
-        table = pq.read_table(path)
+        table = pq.read_table(path, page_checksum_verification=True)  # a damaged page: an error, never a number
     except Exception as exc:  # noqa: BLE001 -- pyarrow raises several kinds for a damaged file
         raise BundleError(f"{path}: unreadable bundle ({type(exc).__name__}: {exc})") from exc
     raw = (table.schema.metadata or {}).get(META_KEY)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import fnmatch
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ import pandas as pd
 from nsbench import results
 from nsbench.behavior_log import BEHAVIORS_FILE
 from nsbench.bundle import BENCH_FILES, FORMAT, META_KEY, BundleError, is_bundle, read_table
+from nsbench.integrity import DamagedRun
 from nsbench.kernels import ARITHMETIC
 from nsbench.metrics import COLUMNS, TIMING
 
@@ -218,7 +220,8 @@ def _write(frames: list[pd.DataFrame], meta: dict, out: Path) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
     try:
-        pq.write_table(table, tmp, compression="zstd", use_dictionary=True, write_statistics=False)
+        pq.write_table(table, tmp, compression="zstd", use_dictionary=True, write_statistics=False,
+                       write_page_checksum=True)  # CRC32 per page: read_table verifies every page
         tmp.replace(out)  # never a half-written bundle under the real name
     finally:
         tmp.unlink(missing_ok=True)
@@ -235,9 +238,12 @@ def _from_folder(root: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]]
         raise BundleError(f"{root}: no such results folder")
     runs = []
     for d in results.run_dirs(root):
-        info = results.read_run_json(d)
-        if (info or {}).get("status") == "complete" and _included(d.relative_to(root).as_posix(), include):
-            runs.append((str(root), _run_rows(root, d)))
+        try:
+            info = results.read_run_json(d)
+            if (info or {}).get("status") == "complete" and _included(d.relative_to(root).as_posix(), include):
+                runs.append((str(root), _run_rows(root, d)))
+        except DamagedRun as exc:  # never published: named, left out, the rest packed
+            warnings.warn(f"left out, damaged: {exc}", stacklevel=2)
     bench = {}
     for name, rel in BENCH_FILES.items():
         if (root / rel).exists():

@@ -16,12 +16,14 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import yaml
 
-from nsbench import provenance
+from nsbench import integrity, provenance
 from nsbench.atomic import atomic_write_text
+from nsbench.final import (FINAL_DEFINITION, FINAL_DEFINITIONS, FINAL_FRACTION,  # noqa: F401 -- the results API
+                           TRAILING_WINDOW, final_performance, trailing_mean, updates_done)
+from nsbench.integrity import DamagedRun
 from nsbench.kernels import kernels
 from nsbench.kernels import label as kernel_label
 from nsbench.metrics import COLUMNS
@@ -30,48 +32,6 @@ RUN_FILE = "run.json"
 METRICS_FILE = "metrics.csv"
 CONFIG_FILE = ".hydra/config.yaml"
 OVERRIDES_FILE = ".hydra/overrides.yaml"  # the run's command-line overrides, as Hydra recorded them
-FINAL_FRACTION = 0.1
-FINAL_DEFINITION = "mean centre-policy return over the last 10% of generations"
-FINAL_DEFINITIONS = {
-    "paper": FINAL_DEFINITION,
-    # analysis option --final authors: what the authors' box plots computed (their plotting script
-    # at 612a1c7): np.mean(data[:-100]) of the 50-iteration trailing mean, i.e. every value but
-    # the last 100 (a defect: they meant the last 100)
-    "authors": "the authors' box-plot value: mean of the 50-generation trailing mean without its last 100 values",
-}
-TRAILING_WINDOW = 50  # the authors logged a 50-iteration trailing mean
-def trailing_mean(x, window: int = TRAILING_WINDOW) -> np.ndarray:
-    """Value g: the mean of x[g-window+1 .. g], the front padded with x[0]: the authors' logged
-    score at iteration g (core_components/utility.py rolling_mean at 612a1c7 over the returns
-    after updates 1, 2, ...: their value at iteration k is the mean after updates k-49..k; a
-    generation's iteration is `updates_done`)."""
-    x = np.asarray(x, dtype=np.float64)
-    if x.size == 0:
-        return x
-    padded = np.r_[np.full(window, x[0]), x]
-    return np.convolve(padded, np.ones(window) / window, "valid")[1 : x.size + 1]
-
-
-def updates_done(generation, centre_eval: str | None = "with_population"):
-    """How many ES updates the centre logged at `generation` has had: the authors' iteration
-    index it lines up with (their iteration k: returns after updates k-49..k, reference README).
-    es.centre_eval=with_population logs theta_g (g updates); after_update logs theta_{g+1}."""
-    return generation + (1 if centre_eval == "after_update" else 0)
-
-
-def final_performance(centre_returns, definition: str = "paper") -> float:
-    """The one definition of 'final performance' used everywhere (FINAL_DEFINITIONS; "paper"
-    unless an analysis is asked for the authors' box-plot value)."""
-    x = np.asarray(centre_returns, dtype=np.float64)
-    if definition not in FINAL_DEFINITIONS:
-        raise ValueError(f"final={definition!r}: allowed are {', '.join(FINAL_DEFINITIONS)}")
-    if x.size == 0:
-        return float("nan")
-    if definition == "authors":  # their series starts after the first update: one value fewer
-        kept = trailing_mean(x)[:-101]
-        return float(kept.mean()) if kept.size else float("nan")
-    k = max(1, math.ceil(FINAL_FRACTION * x.size))
-    return float(x[-k:].mean())
 
 
 def evaluation_return(info: dict | None) -> float:
@@ -97,9 +57,12 @@ def read_run_json(run_dir: Path) -> dict | None:
     if not p.exists():
         return None
     try:
-        return json.loads(p.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ValueError(f"{p}: corrupted run file ({exc})") from exc
+        info = json.loads(p.read_bytes())
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise DamagedRun(f"{p}: corrupted run file ({type(exc).__name__}: {exc})") from exc
+    if not isinstance(info, dict) or "status" not in info:
+        raise DamagedRun(f"{p}: corrupted run file (not a run's record)")
+    return info
 
 
 class RunWriter:
@@ -152,6 +115,7 @@ class RunWriter:
         """evaluation: the final centre's K evaluation episodes (RunSession.evaluation), where asked for."""
         self._file.close()
         centre = [h["centre_return"] for h in history]
+        self.info[integrity.SEAL] = integrity.seal(self.dir / METRICS_FILE)  # fsynced before "complete" is said
         if evaluation is not None:
             self.info["evaluation"] = evaluation
         self.info.update(status="complete", finished=time.time(), generations_done=len(history),
@@ -201,8 +165,8 @@ def read_config(run_dir: Path) -> dict:
     p = Path(run_dir) / CONFIG_FILE
     try:
         return yaml.safe_load(p.read_text()) or {}
-    except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(f"{p}: unreadable config ({exc})") from exc
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise DamagedRun(f"{p}: unreadable config ({type(exc).__name__}: {str(exc).splitlines()[0]})") from exc
 
 
 def sweep_of(run_dir: Path) -> str | None:
@@ -225,16 +189,19 @@ def sweep_in(overrides) -> str | None:
 
 
 def check_metrics(run_dir: Path, info: dict) -> pd.DataFrame:
-    """A complete run's metrics.csv, or ValueError naming it when truncated or damaged."""
-    p = Path(run_dir) / METRICS_FILE
+    """A complete run's metrics.csv, or DamagedRun naming it when truncated or damaged (nsbench.integrity)."""
+    return integrity.verify(Path(run_dir) / METRICS_FILE, info)
+
+
+def damage(run_dir: Path) -> str | None:
+    """Why a complete run folder's results are damaged (nsbench.integrity), or None if they are whole."""
     try:
-        df = pd.read_csv(p)
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
-        raise ValueError(f"{p}: unreadable metrics ({exc})") from exc
-    want = int(info.get("generations_done", info.get("generations", len(df))))
-    if len(df) != want or "centre_return" not in df or df["generation"].tolist() != list(range(want)):
-        raise ValueError(f"{p}: truncated or corrupted metrics ({len(df)} rows, run.json says {want})")
-    return df
+        info = read_run_json(run_dir)
+        if info and info.get("status") == "complete":
+            check_metrics(run_dir, info)
+    except DamagedRun as exc:
+        return str(exc)
+    return None
 
 
 RUN_SUMMARY = ("final_performance", "best_return", "env_steps", "wall_seconds", "generations_done", "error")
@@ -258,7 +225,8 @@ def _with_end_points(df: pd.DataFrame, run_dir: Path) -> pd.DataFrame:
     return df.assign(**{END_POINTS: points})
 
 
-def load(*paths, include_incomplete: bool = False, per: str = "generation", behaviors: bool = False) -> pd.DataFrame:
+def load(*paths, include_incomplete: bool = False, per: str = "generation", behaviors: bool = False,
+         strict: bool = False, left_out: dict | None = None) -> pd.DataFrame:
     """A tidy DataFrame over every run under `paths` (folders, or results bundles `*.parquet`:
     nsbench.bundle), config values as dotted columns.
 
@@ -266,8 +234,9 @@ def load(*paths, include_incomplete: bool = False, per: str = "generation", beha
     run with its summary (final_performance, best_return, ...). Every row also names its run's
     `sweep` (None for a lone run) and `config_hash` (equal hashes: the same computation). Runs that are not complete are
     skipped with a warning naming them, unless include_incomplete=True (then `status` tells).
-    A complete run whose files are damaged raises ValueError naming the file. behaviors=True
-    adds `end_points`: each generation's (members + centre, d) BC end points where the run kept
+    A run whose files are damaged (nsbench.integrity) is left out with a warning naming its folder and
+    why, and added to `left_out` (run folder -> reason) where given; strict=True raises DamagedRun instead.
+    behaviors=True adds `end_points`: each generation's (members + centre, d) BC end points where the run kept
     them (behaviors.npz), else None. A bundle's run_dir is the folder relative to its packed root.
     """
     from nsbench import bundle
@@ -276,20 +245,34 @@ def load(*paths, include_incomplete: bool = False, per: str = "generation", beha
         raise ValueError(f"per={per!r}: allowed are 'generation', 'run'")
     frames = [bundle.tidy(p, per=per, behaviors=behaviors) for p in paths if bundle.is_bundle(p)]
     for d in run_dirs(*[p for p in paths if not bundle.is_bundle(p)]):
-        info = read_run_json(d)
-        status = info.get("status")
-        if status != "complete" and not include_incomplete:
-            warnings.warn(f"skipping {status} run {d}", stacklevel=2)
+        try:
+            frame = _run_frame(d, per, behaviors, include_incomplete)
+        except DamagedRun as exc:
+            if strict:
+                raise
+            warnings.warn(f"left out, damaged: {exc}", stacklevel=2)
+            if left_out is not None:
+                left_out[str(d)] = str(exc)
             continue
-        cfg = flatten(read_config(d))
-        meta = {"run_dir": str(d), "status": status, "sweep": sweep_of(d), "config_hash": info.get("config_hash"),
-                **run_fields(info), **cfg}
-        if per == "run":
-            frames.append(pd.DataFrame([{**meta, **{k: info.get(k) for k in RUN_SUMMARY}}]))
-        else:
-            df = check_metrics(d, info) if status == "complete" else pd.read_csv(d / METRICS_FILE)
-            frames.append(_with_end_points(df.assign(**meta), d) if behaviors else df.assign(**meta))
+        if frame is not None:
+            frames.append(frame)
     frames = [f for f in frames if len(f)]
     if not frames:
         return pd.DataFrame()
     return pd.concat(frames, ignore_index=True)
+
+
+def _run_frame(d: Path, per: str, behaviors: bool, include_incomplete: bool) -> pd.DataFrame | None:
+    """One run folder's tidy rows (None: not complete, and not asked for), or DamagedRun."""
+    info = read_run_json(d)
+    status = info.get("status")
+    if status != "complete" and not include_incomplete:
+        warnings.warn(f"skipping {status} run {d}", stacklevel=3)
+        return None
+    cfg = flatten(read_config(d))
+    meta = {"run_dir": str(d), "status": status, "sweep": sweep_of(d), "config_hash": info.get("config_hash"),
+            **run_fields(info), **cfg}
+    df = check_metrics(d, info) if status == "complete" else pd.read_csv(d / METRICS_FILE)
+    if per == "run":
+        return pd.DataFrame([{**meta, **{k: info.get(k) for k in RUN_SUMMARY}}])
+    return _with_end_points(df.assign(**meta), d) if behaviors else df.assign(**meta)

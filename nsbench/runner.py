@@ -7,12 +7,14 @@ Plain dicts in, run.json out: the Hydra adapter (cli.py), the bench and tests al
 from __future__ import annotations
 
 import logging
+import time
 from pathlib import Path
 
 from nsbench import build, kernels, provenance, results, seeding
 from nsbench.behavior_log import BehaviorLog
 from nsbench.checkpoint import CheckpointWriter, kept_hash
 from nsbench.config import ConfigError, config_hash, upgrade, validate
+from nsbench.integrity import DamagedRun
 from nsbench.lock import RunLock
 from nsbench.progress import ProgressLine
 from nsbench.stopping import Interrupted, StopOnSignal
@@ -87,10 +89,15 @@ def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
     if kept is not None and kept != digest:
         raise OtherConfigRun(f"{run_dir} holds a run of another config (config_hash {kept}, this one {digest}): "
                              "it is kept, nothing was run; relaunch with the config it ran, or into another folder")
-    info = results.read_run_json(run_dir)
-    if info and info.get("status") == "complete" and info.get("config_hash") == digest:
-        log.info(f"{label}already complete: {run_dir}")
-        return info
+    try:
+        info = results.read_run_json(run_dir)
+        if info and info.get("status") == "complete" and info.get("config_hash") == digest:
+            results.check_metrics(run_dir, info)
+            log.info(f"{label}already complete: {run_dir}")
+            return info
+    except DamagedRun as exc:
+        set_aside(run_dir, exc, label, int(cfg["generations"]))
+        return None
     if kept == digest and kept_policy(info) != kernels.verify():
         before, now = kept_policy(info), kernels.policy()
         where = (f"resume it on an x86-64 machine with AVX2 and FMA (here: {kernels.unpinned()})"
@@ -99,6 +106,16 @@ def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
                               f"kernels={now}: resumed, it would not give the unbroken run's numbers; it is kept, "
                               f"nothing was run; {where}, or delete the folder to run it again under kernels={now}")
     return None
+
+
+def set_aside(run_dir: Path, damage: DamagedRun, label: str, generations: int) -> None:
+    """A run whose results are damaged is computed again from scratch; its files stay beside the new
+    ones under a `.damaged-<time>` suffix (read by no loader), so nothing it wrote is lost."""
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    for name in (results.RUN_FILE, results.METRICS_FILE):
+        if (run_dir / name).exists():
+            (run_dir / name).replace(run_dir / f"{name}.damaged-{stamp}")
+    log.warning(f"{label}{damage}: set aside as *.damaged-{stamp}; computing the run again ({generations} generations)")
 
 
 class RunSession:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nsbench import results
+from nsbench import integrity, results
 from nsbench.behavior_log import BEHAVIORS_FILE
 from nsbench.bundle import BENCH_FILES, BundleError, read_table
 from nsbench.metrics import COLUMNS
@@ -47,7 +47,10 @@ def unpack(path, root) -> int:
                       "returns": np.stack([np.asarray(r, np.float32) for r in kept["end_returns"]])}
             with open(d / BEHAVIORS_FILE, "wb") as f:
                 np.savez(f, **arrays)
-        atomic_write_text(d / results.RUN_FILE, g["run_json"].iloc[0])  # last: the folder is complete only now
+        info = json.loads(g["run_json"].iloc[0])
+        if integrity.SEAL in info:  # the bundle's checksums vouched for the rows; the seal is now this file's
+            info[integrity.SEAL] = integrity.seal(d / results.METRICS_FILE)
+        atomic_write_text(d / results.RUN_FILE, json.dumps(info, sort_keys=True))  # last: only now is the folder complete
         written += 1
     from nsbench.sweep_grid import LAUNCHES_FILE
 

@@ -12,7 +12,7 @@ from tests.helpers import ROOT
 FLOORS = [
     ["nsbench", "nsbench.seeding", "nsbench.records", "nsbench.atomic", "nsbench.metrics", "nsbench.optim",
      "nsbench.shaping", "nsbench.normalizer", "nsbench.pressure", "nsbench.policy", "nsbench.viz", "nsbench.lock",
-     "nsbench.stopping", "nsbench.run_paths", "nsbench.provenance"],
+     "nsbench.stopping", "nsbench.run_paths", "nsbench.provenance", "nsbench.final", "nsbench.integrity"],
     ["nsbench.es", "nsbench.novelty", "nsbench.envs.behaviors", "nsbench.envs.tasks"],
     ["nsbench.envs"],  # the backends and the evaluators
     ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.behavior_log", "nsbench.progress",

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from nsbench import bundle, packing, results, unpacking
+from nsbench import bundle, integrity, packing, results, unpacking
 from tests.helpers import ROOT, run_cli
 
 SWEEP = ("-m", "+sweep=methods", "budget=smoke", "rerun=off", "quiet=true", "budget.sweep_envs=inverted_pendulum")
@@ -108,11 +108,18 @@ def test_merging_two_bundles_equals_packing_both_folders_at_once(roots, tmp_path
 
 
 def _copy_with_metrics(root: Path, to: Path, change) -> Path:
-    """A copy of a results root whose ES seed-0 run's metrics.csv is change(df)."""
+    """A copy of a results root whose ES seed-0 run wrote change(df) as its metrics.csv (and sealed it)."""
     shutil.copytree(root, to)
     metrics = to / "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
-    change(pd.read_csv(metrics)).to_csv(metrics, index=False)
+    _written(metrics, change(pd.read_csv(metrics)))
     return to
+
+
+def _written(metrics: Path, df: pd.DataFrame) -> None:
+    """df as the metrics.csv a run wrote and sealed (another computation's rows, not a damaged file)."""
+    df.to_csv(metrics, index=False)
+    info = json.loads((metrics.parent / "run.json").read_text())
+    (metrics.parent / "run.json").write_text(json.dumps({**info, integrity.SEAL: integrity.seal(metrics)}))
 
 
 def test_an_identical_rerun_is_kept_once(roots, tmp_path):
@@ -247,7 +254,7 @@ def test_one_configuration_in_two_sweeps_keeps_both_folders(roots, tmp_path):
     metrics = root / "sweeps/other/smoke/env=inverted_pendulum,method=es,seed=0/metrics.csv"
     df = pd.read_csv(metrics)
     df.loc[0, "centre_return"] += 1.0
-    df.to_csv(metrics, index=False)
+    _written(metrics, df)
     with pytest.raises(bundle.BundleError, match="two different results"):
         packing.pack([root], tmp_path / "bad.parquet")
 
@@ -308,7 +315,7 @@ def test_replay_agrees_with_runs_made_here_and_names_where_one_differs(roots, tm
     changed = copy / "sweeps/methods/smoke/env=inverted_pendulum,method=ns_ae,seed=0/metrics.csv"
     metrics = pd.read_csv(changed)
     metrics.loc[1, "novelty_mean"] = np.nextafter(metrics.loc[1, "novelty_mean"], np.inf)  # one last bit
-    metrics.to_csv(changed, index=False)
+    _written(changed, metrics)
     table = replay.replay(packing.pack([copy], tmp_path / "b.parquet"), generations=2, log=lambda line: None)
     by_run = table.set_index("run_dir")
     assert by_run["agrees"].to_dict() == {"sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0": True,

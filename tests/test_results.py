@@ -13,15 +13,15 @@ def test_truncated_metrics_of_a_complete_run_is_detected_naming_the_file(tmp_pat
     run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={tmp_path}")
     lines = (tmp_path / "metrics.csv").read_text().splitlines()
     (tmp_path / "metrics.csv").write_text("\n".join(lines[:-1]) + "\n")
-    with pytest.raises(ValueError, match=r"metrics.csv: truncated or corrupted"):
-        results.load(tmp_path)
+    with pytest.raises(ValueError, match=r"metrics.csv: not the file the run wrote"):
+        results.load(tmp_path, strict=True)
 
 
 def test_corrupted_run_json_is_detected(tmp_path):
     run_cli("budget=smoke", "rerun=off", f"hydra.run.dir={tmp_path}")
     (tmp_path / "run.json").write_text('{"status": "compl')
     with pytest.raises(ValueError, match="run.json: corrupted"):
-        results.load(tmp_path)
+        results.load(tmp_path, strict=True)
 
 
 def test_configs_are_read_as_data_never_constructed(tmp_path):

@@ -1,0 +1,152 @@
+"""Damaged run folders are caught, named and left out: a finished run's metrics.csv is sealed
+(row count and SHA-256 in run.json), runs written before seals are checked against their summary,
+and no damaged file changes a number a reader computes."""
+
+import hashlib
+import io
+import json
+import shutil
+import warnings
+
+import pandas as pd
+import pytest
+import yaml
+
+from nsbench import integrity, packing, results, runner
+from nsbench.metrics import TIMING
+from tests.helpers import smoke_config
+
+
+@pytest.fixture(scope="module")
+def made(tmp_path_factory):
+    """Two complete smoke runs, made once; each test damages copies of them."""
+    root = tmp_path_factory.mktemp("made")
+    for seed in (0, 1):
+        cfg = smoke_config(env="inverted_pendulum", method="es", seed=seed)
+        d = root / f"seed={seed}"
+        runner.run(cfg, d)
+        (d / ".hydra").mkdir(exist_ok=True)
+        (d / ".hydra" / "config.yaml").write_text(yaml.safe_dump(cfg))
+    return root
+
+
+@pytest.fixture
+def runs(made, tmp_path):
+    shutil.copytree(made, tmp_path / "runs")
+    return tmp_path / "runs"
+
+
+def _load(root, **kw):
+    left = {}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        df = results.load(root, per="run", left_out=left, **kw)
+    return df, left, [str(w.message) for w in caught]
+
+
+def _legacy(run_dir):
+    """The run.json a run written before seals has: no metrics_seal."""
+    info = json.loads((run_dir / "run.json").read_text())
+    info.pop(integrity.SEAL)
+    (run_dir / "run.json").write_text(json.dumps(info))
+
+
+def test_a_finished_run_records_its_metrics_row_count_and_sha256(runs):
+    info = json.loads((runs / "seed=0" / "run.json").read_text())
+    raw = (runs / "seed=0" / "metrics.csv").read_bytes()
+    assert info[integrity.SEAL] == {"rows": info["generations_done"], "sha256": hashlib.sha256(raw).hexdigest()}
+    df, left, said = _load(runs)
+    assert len(df) == 2 and not left and not said
+
+
+@pytest.mark.parametrize("legacy", [False, True], ids=["sealed", "before seals"])
+def test_a_cut_last_line_is_left_out_naming_the_run_and_strict_fails(runs, legacy):
+    bad = runs / "seed=1"
+    if legacy:
+        _legacy(bad)
+    raw = (bad / "metrics.csv").read_bytes()
+    (bad / "metrics.csv").write_bytes(raw[: len(raw) - 20])  # a partial copy: the end of the last line lost
+    df, left, said = _load(runs)
+    assert df["run_dir"].tolist() == [str(runs / "seed=0")]
+    assert list(left) == [str(bad)] and ("line is cut" if legacy else "SHA-256") in left[str(bad)]
+    assert len(said) == 1 and str(bad / "metrics.csv") in said[0] and "\n" not in said[0]
+    with pytest.raises(integrity.DamagedRun, match="seed=1/metrics.csv"):
+        results.load(runs, strict=True)
+
+
+def test_a_changed_value_in_a_run_written_before_seals_is_caught_by_its_summary(runs):
+    bad = runs / "seed=1"
+    _legacy(bad)
+    lines = (bad / "metrics.csv").read_text().splitlines(keepends=True)
+    header, last = lines[0].strip().split(","), lines[-1].split(",")
+    col = header.index("centre_return")
+    last[col] = str(float(last[col]) + 1.5)  # a flipped digit: the line is whole, the number is not
+    (bad / "metrics.csv").write_text("".join(lines[:-1]) + ",".join(last))
+    _, left, _ = _load(runs)
+    assert "rows give final_performance" in left[str(bad)]
+
+
+def test_nan_in_a_required_column_is_damage(runs):
+    bad = runs / "seed=1"
+    _legacy(bad)
+    lines = (bad / "metrics.csv").read_text().splitlines(keepends=True)
+    header = lines[0].strip().split(",")
+    row = lines[2].split(",")
+    row[header.index("env_steps")] = ""
+    lines[2] = ",".join(row)
+    (bad / "metrics.csv").write_text("".join(lines))
+    _, left, _ = _load(runs)
+    assert "required column 'env_steps'" in left[str(bad)]
+
+
+@pytest.mark.parametrize("name,damage", [
+    ("metrics.csv", b"\xff\xfe\x00garbage\x80\n"), ("metrics.csv", b""), ("run.json", b"\xff\xfe\x00\x80"),
+    ("run.json", b""), ("run.json", b"[1, 2]"), (".hydra/config.yaml", b"\xff\xfe\x00\x80"),
+])
+def test_one_unreadable_file_leaves_out_its_run_only(runs, name, damage):
+    (runs / "seed=1" / name).write_bytes(damage)
+    df, left, said = _load(runs)
+    assert df["run_dir"].tolist() == [str(runs / "seed=0")]
+    assert list(left) == [str(runs / "seed=1")] and name.split("/")[-1] in left[str(runs / "seed=1")]
+    assert len(said) == 1 and "\n" not in said[0]
+
+
+def test_pack_leaves_a_damaged_run_out_of_the_bundle_and_names_it(runs, tmp_path):
+    raw = (runs / "seed=1" / "metrics.csv").read_bytes()
+    (runs / "seed=1" / "metrics.csv").write_bytes(raw[:-5])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = packing.pack([runs], tmp_path / "b.parquet")
+    packed = results.load(out, per="run")
+    assert packed["run_dir"].tolist() == ["seed=0"]
+    assert any("seed=1/metrics.csv" in str(w.message) for w in caught)
+
+
+def test_a_relaunch_computes_a_damaged_run_again_and_keeps_the_damaged_files(runs):
+    bad = runs / "seed=1"
+    whole = (bad / "metrics.csv").read_bytes()
+    (bad / "metrics.csv").write_bytes(whole[:-7])
+    info = runner.run(smoke_config(env="inverted_pendulum", method="es", seed=1), bad)
+    assert info["status"] == "complete"
+    again = pd.read_csv(bad / "metrics.csv").drop(columns=list(TIMING))
+    pd.testing.assert_frame_equal(again, pd.read_csv(io.BytesIO(whole)).drop(columns=list(TIMING)))
+    (kept,) = bad.glob("metrics.csv.damaged-*")
+    assert kept.read_bytes() == whole[:-7] and len(list(bad.glob("run.json.damaged-*"))) == 1
+    assert list(_load(runs)[1]) == []
+
+
+def test_flipped_bytes_inside_a_bundles_data_are_an_error_never_a_number(runs, tmp_path):
+    import pyarrow.parquet as pq
+
+    from nsbench import bundle
+
+    path = packing.pack([runs], tmp_path / "b.parquet")
+    meta = pq.ParquetFile(path).metadata
+    chunks = [meta.row_group(0).column(i) for i in range(meta.num_columns)]
+    big = max(chunks, key=lambda c: c.total_compressed_size)  # its page data lies past the page header
+    at = big.data_page_offset + big.total_compressed_size // 2
+    raw = bytearray(path.read_bytes())
+    raw[at : at + 8] = bytes(b ^ 0xFF for b in raw[at : at + 8])
+    path.write_bytes(bytes(raw))
+    with pytest.raises(bundle.BundleError, match="b.parquet: unreadable bundle"):
+        results.load(path)
