@@ -141,6 +141,8 @@ class Trainer:
         novelty, loss = scored or self.novelty_step(out)
         w = self.pressure.w
         scores, bad = combine_ranks(pop.returns, novelty, w, self.ranks)  # s_i = w rank(F_i) + (1-w) rank(N_i)
+        if bad.all():  # every member tied at the worst rank: an update would step on nothing but noise
+            raise NumericalError(f"generation {g}: every one of the {bad.size} members' returns or novelty is NaN/Inf")
         self.es.tell(eps, scores)                                   # theta += alpha/(n sigma) sum s_i eps_i
         self.normalizer.update(out)
         self.env_steps += int(out.steps.sum())

@@ -2,6 +2,8 @@
 composition taken from the schema."""
 
 import dataclasses
+import math
+import re
 
 import pytest
 
@@ -165,6 +167,17 @@ def test_every_key_is_validated_and_named(method, key, value):
     with pytest.raises(ConfigError) as err:
         validate(cfg)
     assert str(err.value).startswith(f"{key}=") and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("key,value", [("es.sigma", math.inf), ("es.lr", math.nan), ("pressure.initial", -math.inf),
+                                       ("env.early_stop_return", math.inf), ("novelty.sparsity", math.nan),
+                                       ("es.weight_decay", math.inf)], ids=str)
+def test_a_non_finite_number_is_refused_before_any_work(key, value):
+    """es.sigma=inf once ran to 'complete' with every member non-finite."""
+    cfg = smoke_config(method="nsr_ae")
+    _set(cfg, key, value)
+    with pytest.raises(ConfigError, match=rf"^{re.escape(key)}={value!r}: must be a finite number"):
+        validate(cfg)
 
 
 def test_variant_authors_switches_every_option_and_the_per_task_settings():

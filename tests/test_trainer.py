@@ -43,6 +43,16 @@ def test_nan_centre_return_stops_the_run_naming_generation_and_quantity():
         t.run()
 
 
+def test_a_generation_whose_every_member_is_nonfinite_stops_the_run_before_its_update():
+    es = ES(np.zeros(3), seed=0, population=4)
+    before = es.theta.copy()
+    t = Trainer(es=es, evaluate=_fake_eval(lambda m: np.r_[np.full(m - 1, np.inf), 0.0]), pressure=RewardPressure(),
+                generations=3, seed=0)
+    with pytest.raises(NumericalError, match="generation 0: every one of the 4 members' returns or novelty is NaN/Inf"):
+        t.run()
+    assert np.array_equal(es.theta, before)
+
+
 def _behaviour_eval(params, reset_seeds, noise_seeds=None, obs_norm=None, track_obs=False, generation=None):
     """Return = -|theta|^2; behaviour = theta's first two coordinates (a known, smooth task)."""
     m = len(params)

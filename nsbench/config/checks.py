@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -38,9 +39,12 @@ class Num:
     def __call__(self, key, v):
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             fail(key, v, "must be a number")
+        if not math.isfinite(v):  # inf or nan would train on nothing and still end "complete"
+            fail(key, v, "must be a finite number" + (f" in [{self.lo}, {self.hi}]" if self.hi is not None else
+                                                     "" if self.lo is None else f" {'>' if self.lo_open else '>='} {self.lo}"))
         bad_lo = self.lo is not None and (v <= self.lo if self.lo_open else v < self.lo)
         bad_hi = self.hi is not None and v > self.hi
-        if bad_lo or bad_hi or v != v:
+        if bad_lo or bad_hi:
             left = "(" if self.lo_open else "["
             fail(key, v, f"must be in {left}{self.lo}, {self.hi}]" if self.hi is not None else
                  f"must be {'>' if self.lo_open else '>='} {self.lo}")
