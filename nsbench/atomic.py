@@ -14,8 +14,10 @@ from pathlib import Path
 from typing import Callable
 
 
-def atomic_write(path: Path, write: Callable[[str], None]) -> None:
-    """`write(tmp_path)` fills a temp file next to `path`, which then replaces `path` whole."""
+def atomic_write(path: Path, write: Callable[[str], None], keep_previous: Path | None = None) -> None:
+    """`write(tmp_path)` fills a temp file next to `path`, which then replaces `path` whole;
+    keep_previous: where the file it replaces goes (the new one is already on disk by then, so a
+    crash between the two renames leaves the old one there)."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
@@ -24,6 +26,8 @@ def atomic_write(path: Path, write: Callable[[str], None]) -> None:
         write(tmp)
         with open(tmp, "rb") as f:
             os.fsync(f.fileno())
+        if keep_previous is not None and path.exists():
+            os.replace(path, keep_previous)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

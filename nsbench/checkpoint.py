@@ -1,10 +1,15 @@
-"""Checkpoints: the trainer's full state, written atomically, loaded without unpickling code.
+"""Checkpoints: the trainer's full state, written atomically, verified and loaded without unpickling code.
 
-numpy arrays are stored as torch tensors so `torch.load(weights_only=True)` can read the file.
+numpy arrays are stored as torch tensors so `torch.load(weights_only=True)` can read the file. A
+torch checkpoint is a zip archive whose entries carry CRC-32s: every load checks them first (so
+flipped bytes in tensor data are an error, not a resumed run on other numbers), and the checkpoint
+before the last is kept (checkpoint.prev.pt) to fall back on when the last one is damaged.
 """
 
 from __future__ import annotations
 
+import logging
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +18,12 @@ import torch
 from nsbench.atomic import atomic_write
 
 CHECKPOINT_FILE = "checkpoint.pt"
+PREVIOUS_FILE = "checkpoint.prev.pt"  # the one before: what a damaged checkpoint.pt falls back on
+log = logging.getLogger("nsbench")
+
+
+class DamagedCheckpoint(ValueError):
+    """No checkpoint of the run loads; the message says what to delete and what that recomputes."""
 
 
 def _to_torch(x):
@@ -26,13 +37,23 @@ def _to_torch(x):
 
 
 def save(path: Path, state: dict) -> None:
-    atomic_write(path, lambda tmp: torch.save(_to_torch(state), tmp))
+    """The new checkpoint replaces the last, which is kept as checkpoint.prev.pt."""
+    path = Path(path)
+    atomic_write(path, lambda tmp: torch.save(_to_torch(state), tmp), keep_previous=path.with_name(PREVIOUS_FILE))
 
 
 def load(path: Path) -> dict:
+    path = Path(path)
     try:
-        return torch.load(Path(path), weights_only=True)
-    except Exception as exc:  # truncated zip, bad pickle opcode, forbidden global
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()
+    except (OSError, zipfile.BadZipFile, EOFError) as exc:
+        raise ValueError(f"{path}: corrupted checkpoint ({type(exc).__name__}: {exc})") from exc
+    if bad is not None:
+        raise ValueError(f"{path}: corrupted checkpoint (the CRC-32 of its entry {bad} does not match its bytes)")
+    try:
+        return torch.load(path, weights_only=True)
+    except Exception as exc:  # bad pickle opcode, forbidden global
         raise ValueError(f"{path}: corrupted checkpoint ({type(exc).__name__}: {exc})") from exc
 
 
@@ -52,18 +73,42 @@ class CheckpointWriter:
         save(self.path, {"config_hash": self.config_hash, **self.trainer.state_dict()})
 
     def resume(self) -> bool:
-        """Load the trainer's state from this run's checkpoint if there is one of this config."""
-        if not self.path.exists():
-            return False
-        state = load(self.path)
-        if state.get("config_hash") != self.config_hash:
-            return False
-        self.trainer.load_state_dict(state)
-        return True
+        """Load the trainer's state from this run's checkpoint if there is one of this config; a damaged
+        one falls back on the one before it (named, with a warning); DamagedCheckpoint if none loads."""
+        tried = [p for p in (self.path, self.path.with_name(PREVIOUS_FILE)) if p.exists()]
+        damage = []
+        for p in tried:
+            try:
+                state = load(p)
+            except ValueError as exc:
+                damage.append(str(exc))
+                continue
+            if damage:
+                log.warning(f"{damage[0]}; resuming from {p.name}, the checkpoint before it")
+            if state.get("config_hash") != self.config_hash:
+                return False
+            self.trainer.load_state_dict(state)
+            return True
+        if damage:
+            names = " and ".join(p.name for p in tried)
+            raise DamagedCheckpoint(f"{damage[-1]}; no checkpoint of {self.path.parent} loads: delete {names} to "
+                                    f"compute the run again from generation 0 ({self.generations_lost()} generations "
+                                    "it had computed)")
+        return False
+
+    def generations_lost(self) -> int:
+        """The generations metrics.csv holds: what a run that cannot resume computes again."""
+        from nsbench.results import METRICS_FILE
+
+        try:
+            return max(sum(1 for _ in open(self.path.parent / METRICS_FILE, "rb")) - 1, 0)
+        except OSError:
+            return 0
 
     def discard(self) -> None:
-        """The results are whole; the checkpoint has served."""
+        """The results are whole; the checkpoints have served."""
         self.path.unlink(missing_ok=True)
+        self.path.with_name(PREVIOUS_FILE).unlink(missing_ok=True)
 
 
 def kept_hash(run_dir: Path) -> str | None:
@@ -75,6 +120,7 @@ def kept_hash(run_dir: Path) -> str | None:
         info = read_run_json(run_dir)
     except ValueError:
         return None
-    if not info or not (info.get("status") == "complete" or (Path(run_dir) / CHECKPOINT_FILE).exists()):
+    resumable = any((Path(run_dir) / name).exists() for name in (CHECKPOINT_FILE, PREVIOUS_FILE))
+    if not info or not (info.get("status") == "complete" or resumable):
         return None
     return info.get("config_hash")

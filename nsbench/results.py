@@ -65,6 +65,13 @@ def read_run_json(run_dir: Path) -> dict | None:
     return info
 
 
+def mark(run_dir: Path, **fields) -> None:
+    """Add fields to an existing run.json (e.g. a run that cannot resume: status failed and why)."""
+    info = read_run_json(run_dir) or {}
+    info.update(fields, finished=time.time())
+    atomic_write_text(Path(run_dir) / RUN_FILE, json.dumps(info, indent=2, allow_nan=True))
+
+
 class RunWriter:
     """The trainer's callback that writes a run folder (metrics.csv columns: nsbench.metrics)."""
 

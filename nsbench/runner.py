@@ -12,7 +12,7 @@ from pathlib import Path
 
 from nsbench import build, kernels, provenance, results, seeding
 from nsbench.behavior_log import BehaviorLog
-from nsbench.checkpoint import CheckpointWriter, kept_hash
+from nsbench.checkpoint import CheckpointWriter, DamagedCheckpoint, kept_hash
 from nsbench.config import ConfigError, config_hash, upgrade, validate
 from nsbench.integrity import DamagedRun
 from nsbench.lock import RunLock
@@ -131,7 +131,11 @@ class RunSession:
         info = results.read_run_json(run_dir)
         self.trainer = trainer = build.make_trainer(cfg, evaluator)
         self.checkpoints = CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]), digest)
-        resumed = bool(info and info.get("config_hash") == digest) and self.checkpoints.resume()
+        try:
+            resumed = bool(info and info.get("config_hash") == digest) and self.checkpoints.resume()
+        except DamagedCheckpoint as exc:  # run.json says so, not "running", until someone deletes them
+            results.mark(run_dir, status="failed", error=str(exc))
+            raise
         if resumed:
             log.info(f"{label}resuming {run_dir} at generation {len(trainer.history)}")
         self.writer = results.RunWriter(run_dir, trainer.generations, digest)

@@ -157,3 +157,92 @@ def test_a_checkpoint_is_written_every_k_generations_and_never_with_zero(tmp_pat
                 writer.path.unlink()  # so the next write is seen
     assert written == [(3, 2), (3, 5)]  # after generations 3 and 6; every=0: never
     assert not CheckpointWriter(_Trainer([0.0]), tmp_path, every=2, config_hash="aaaa").resume()
+
+
+def _flip_tensor_bytes(path):
+    """8 flipped bytes inside the data of the checkpoint's largest tensor (a bad sector, a bad copy)."""
+    import zipfile
+
+    with zipfile.ZipFile(path) as z:
+        entry = max((i for i in z.infolist() if "/data/" in i.filename), key=lambda i: i.file_size)
+    raw = bytearray(path.read_bytes())
+    name_len, extra_len = int.from_bytes(raw[entry.header_offset + 26:][:2], "little"), \
+        int.from_bytes(raw[entry.header_offset + 28:][:2], "little")
+    at = entry.header_offset + 30 + name_len + extra_len + entry.file_size // 2
+    raw[at:at + 8] = bytes(b ^ 0xFF for b in raw[at:at + 8])
+    path.write_bytes(bytes(raw))
+
+
+def test_flipped_bytes_in_tensor_data_are_caught_before_anything_loads(tmp_path):
+    """torch.load alone reads them silently (a resumed run would end on other numbers)."""
+    p = tmp_path / "checkpoint.pt"
+    checkpoint.save(p, {"x": np.arange(5000.0)})
+    _flip_tensor_bytes(p)
+    assert not np.array_equal(torch.load(p, weights_only=True)["x"].numpy(), np.arange(5000.0))
+    with pytest.raises(ValueError, match=r"checkpoint.pt: corrupted checkpoint \(the CRC-32 of its entry .*/data/"):
+        checkpoint.load(p)
+
+
+def test_a_damaged_checkpoint_falls_back_on_the_one_before_naming_both(tmp_path, caplog):
+    writer = CheckpointWriter(_Trainer([1.0] * 4000), tmp_path, every=1, config_hash="aaaa")
+    writer.save_now()
+    writer.trainer.x = [2.0] * 4000
+    writer.save_now()
+    assert checkpoint.load(tmp_path / checkpoint.PREVIOUS_FILE)["x"][0] == 1.0  # the one before is kept
+    _flip_tensor_bytes(tmp_path / "checkpoint.pt")
+    back = _Trainer([0.0])
+    with caplog.at_level("WARNING", logger="nsbench"):
+        assert CheckpointWriter(back, tmp_path, every=1, config_hash="aaaa").resume()
+    assert back.x == [1.0] * 4000
+    (said,) = [r.getMessage() for r in caplog.records]
+    assert "checkpoint.pt: corrupted checkpoint" in said and "resuming from checkpoint.prev.pt" in said
+    writer.discard()
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_run_none_of_whose_checkpoints_loads_is_marked_failed_saying_what_to_delete(tmp_path):
+    import json
+
+    from nsbench import runner
+    from tests.helpers import smoke_config
+
+    class Crash:
+        def on_generation(self, record):
+            if record.generation == 2:
+                raise RuntimeError("the machine went away")
+
+    cfg = smoke_config(env="inverted_pendulum", method="es", generations=5, checkpoint_every=1)
+    with pytest.raises(RuntimeError, match="went away"):
+        runner.run(cfg, tmp_path, extra_callbacks=[Crash()])
+    for name in ("checkpoint.pt", checkpoint.PREVIOUS_FILE):
+        (tmp_path / name).write_bytes((tmp_path / name).read_bytes()[:100])  # both cut short
+    with pytest.raises(checkpoint.DamagedCheckpoint) as err:
+        runner.run(cfg, tmp_path)
+    assert "\n" not in str(err.value)
+    assert "delete checkpoint.pt and checkpoint.prev.pt to compute the run again from generation 0 (3 generations" \
+        in str(err.value)
+    info = json.loads((tmp_path / "run.json").read_text())
+    assert info["status"] == "failed" and info["error"] == str(err.value)
+
+
+def test_a_run_whose_last_checkpoint_is_damaged_resumes_from_the_one_before_and_ends_as_an_unbroken_run(tmp_path):
+    import pandas as pd
+
+    from nsbench import runner
+    from nsbench.metrics import TIMING
+    from tests.helpers import smoke_config
+
+    class Crash:
+        def on_generation(self, record):
+            if record.generation == 3:
+                raise RuntimeError("the machine went away")
+
+    cfg = smoke_config(env="inverted_pendulum", method="nsr_knn", generations=6, checkpoint_every=1)
+    runner.run(cfg, tmp_path / "whole")
+    with pytest.raises(RuntimeError):
+        runner.run(cfg, tmp_path / "broken", extra_callbacks=[Crash()])
+    _flip_tensor_bytes(tmp_path / "broken" / "checkpoint.pt")
+    assert runner.run(cfg, tmp_path / "broken")["status"] == "complete"
+    a, b = (pd.read_csv(tmp_path / d / "metrics.csv").drop(columns=list(TIMING)) for d in ("whole", "broken"))
+    pd.testing.assert_frame_equal(a, b)
+    assert not list((tmp_path / "broken").glob("checkpoint*"))
