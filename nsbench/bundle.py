@@ -57,10 +57,32 @@ def read_table(path) -> tuple[pd.DataFrame, dict]:
     raw = (table.schema.metadata or {}).get(META_KEY)
     if raw is None:
         raise BundleError(f"{path}: a Parquet file, but not an nsbench bundle (no '{META_KEY.decode()}' metadata)")
-    meta = json.loads(raw)
-    if meta.get("format") != FORMAT:
-        raise BundleError(f"{path}: bundle format {meta.get('format')}, this nsbench reads format {FORMAT}")
-    return table.to_pandas(), meta
+    return table.to_pandas(), _checked(path, raw)
+
+
+def _checked(path, raw: bytes) -> dict:
+    """The bundle's metadata, or one line saying what is wrong with it: a bundle is data, and every
+    folder it names must lie inside the root it is unpacked into."""
+    try:
+        meta = json.loads(raw)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise BundleError(f"{path}: malformed bundle metadata ({type(exc).__name__}: {exc})") from exc
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        found = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+        raise BundleError(f"{path}: bundle format {found}, this nsbench reads format {FORMAT}")
+    for key in ("grids", "bench"):
+        if not isinstance(meta.get(key), dict):
+            raise BundleError(f"{path}: malformed bundle metadata ('{key}' is not a mapping)")
+    for folder in [*meta["grids"], *meta.get("studies", {})]:
+        inside(path, folder)
+    return meta
+
+
+def inside(path, folder: str) -> str:
+    """folder, if it is a relative path that stays inside the root it is unpacked into; else BundleError."""
+    if not isinstance(folder, str) or not folder or Path(folder).is_absolute() or ".." in Path(folder).parts:
+        raise BundleError(f"{path}: folder {folder!r} is outside the root; refusing to read the bundle")
+    return folder
 
 
 def metadata(path) -> dict:
@@ -72,7 +94,7 @@ def metadata(path) -> dict:
         raise BundleError(f"{path}: unreadable bundle ({type(exc).__name__}: {exc})") from exc
     if raw is None:
         raise BundleError(f"{path}: a Parquet file, but not an nsbench bundle (no '{META_KEY.decode()}' metadata)")
-    return json.loads(raw)
+    return _checked(path, raw)
 
 
 def tidy(path, per: str = "generation", behaviors: bool = False, under: str | None = None) -> pd.DataFrame:

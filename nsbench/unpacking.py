@@ -10,7 +10,7 @@ import numpy as np
 
 from nsbench import integrity, results
 from nsbench.behavior_log import BEHAVIORS_FILE
-from nsbench.bundle import BENCH_FILES, BundleError, read_table
+from nsbench.bundle import BENCH_FILES, inside, read_table
 from nsbench.metrics import COLUMNS
 
 
@@ -26,9 +26,7 @@ def unpack(path, root) -> int:
     root = Path(root)
     written = 0
     for run_dir, g in df.groupby("run_dir", sort=True):
-        if Path(run_dir).is_absolute() or ".." in Path(run_dir).parts:
-            raise BundleError(f"{path}: run folder {run_dir!r} is outside the root; refusing to unpack it")
-        d = root / run_dir
+        d = root / inside(path, run_dir)
         if (d / results.RUN_FILE).exists():
             continue
         (d / ".hydra").mkdir(parents=True, exist_ok=True)

@@ -150,3 +150,45 @@ def test_flipped_bytes_inside_a_bundles_data_are_an_error_never_a_number(runs, t
     path.write_bytes(bytes(raw))
     with pytest.raises(bundle.BundleError, match="b.parquet: unreadable bundle"):
         results.load(path)
+
+
+def _rewritten(path, meta=None, run_dir=None):
+    """The bundle at `path` with its metadata or its rows' run_dir replaced (as a hostile or broken file would)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from nsbench import bundle
+
+    table = pq.read_table(path)
+    if run_dir is not None:
+        table = table.set_column(table.schema.get_field_index("run_dir"), "run_dir",
+                                 pa.array([run_dir] * table.num_rows))
+    raw = table.schema.metadata[bundle.META_KEY]
+    table = table.replace_schema_metadata({bundle.META_KEY: raw if meta is None else meta})
+    pq.write_table(table, path)
+    return path
+
+
+@pytest.mark.parametrize("what", ["grid folder", "absolute grid folder", "run folder", "not json", "no grids"])
+def test_unpack_writes_only_inside_its_root_and_malformed_metadata_is_one_line(runs, tmp_path, what):
+    from nsbench import bundle, unpacking
+
+    path = packing.pack([runs], tmp_path / "b.parquet")
+    meta = bundle.metadata(path)
+    if what == "grid folder":
+        _rewritten(path, json.dumps({**meta, "grids": {"../../escaped": {"points": [], "overrides": []}}}).encode())
+    elif what == "absolute grid folder":
+        _rewritten(path, json.dumps({**meta, "grids": {str(tmp_path / "escaped"): {"points": [], "overrides": []}}}
+                                    ).encode())
+    elif what == "run folder":
+        _rewritten(path, run_dir="../../escaped")
+    elif what == "not json":
+        _rewritten(path, b"{not json")
+    else:
+        _rewritten(path, json.dumps({k: v for k, v in meta.items() if k != "grids"}).encode())
+    root = tmp_path / "deep" / "er" / "root"
+    with pytest.raises(bundle.BundleError) as err:
+        unpacking.unpack(path, root)
+    assert str(err.value).startswith(f"{path}: ") and "\n" not in str(err.value)
+    assert not (tmp_path / "escaped").exists() and not (tmp_path / "deep" / "escaped").exists()
+    assert not root.exists() or not list(root.rglob("run.json"))
