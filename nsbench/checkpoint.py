@@ -8,7 +8,9 @@ before the last is kept (checkpoint.prev.pt) to fall back on when the last one i
 
 from __future__ import annotations
 
+import errno
 import logging
+import os
 import zipfile
 from pathlib import Path
 
@@ -39,7 +41,16 @@ def _to_torch(x):
 def save(path: Path, state: dict) -> None:
     """The new checkpoint replaces the last, which is kept as checkpoint.prev.pt."""
     path = Path(path)
-    atomic_write(path, lambda tmp: torch.save(_to_torch(state), tmp), keep_previous=path.with_name(PREVIOUS_FILE))
+
+    def write(tmp):
+        try:
+            torch.save(_to_torch(state), tmp)
+        except RuntimeError as exc:  # torch's writer says "file write failed" where the OS said why
+            full = os.statvfs(tmp).f_bavail == 0
+            raise OSError(errno.ENOSPC if full else errno.EIO, os.strerror(errno.ENOSPC) if full else
+                          f"the checkpoint could not be written ({str(exc).splitlines()[0]})", str(path)) from exc
+
+    atomic_write(path, write, keep_previous=path.with_name(PREVIOUS_FILE))
 
 
 def load(path: Path) -> dict:

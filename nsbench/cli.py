@@ -19,7 +19,7 @@ from nsbench.config import ConfigError
 from nsbench.config.store import CONF_DIR
 from nsbench.envs.parallel import WorkerLost
 from nsbench.lock import RunLocked
-from nsbench.runner import OtherConfigRun, run
+from nsbench.runner import ERROR_FILE, OtherConfigRun, run
 from nsbench.stopping import Interrupted
 
 # launcher=fleet and hydra/sweeper=nsbench_optuna: registered here because Hydra's plugin scan does not see packages of an
@@ -77,16 +77,36 @@ def main(cfg: DictConfig):
               file=sys.stderr)
         sys.exit(130)
     except WorkerLost as exc:
-        (run_dir / "error.txt").write_text(traceback.format_exc())
+        _write_error(run_dir)
         print(f"nsbench: error: {exc}; resume from the last checkpoint with: python -m nsbench "
               f"{' '.join(sys.argv[1:])}", file=sys.stderr)
         if multirun:
             return None
         sys.exit(1)
     except Exception as exc:
-        (run_dir / "error.txt").write_text(traceback.format_exc())
+        where = _write_error(run_dir)
+        what = _storage(exc, run_dir) if isinstance(exc, OSError) else f"{type(exc).__name__}: {exc}"
         if multirun:  # one failing grid point must not stop the sweep; run.json says failed
-            log.error(f"{label}FAILED {run_dir}: {type(exc).__name__}: {exc}")
+            log.error(f"{label}FAILED {run_dir}: {what}")
             return None
-        print(f"nsbench: error: {type(exc).__name__}: {exc} (traceback in {run_dir / 'error.txt'})", file=sys.stderr)
+        print(f"nsbench: error: {what} ({where})", file=sys.stderr)
         sys.exit(1)
+
+
+def _write_error(run_dir: Path) -> str:
+    """The traceback into error.txt, best effort (a full disk refuses it too): where it went."""
+    try:
+        (run_dir / ERROR_FILE).write_text(traceback.format_exc())
+        return f"traceback in {run_dir / ERROR_FILE}"
+    except OSError as exc:
+        return f"no traceback kept: {ERROR_FILE} could not be written ({exc.strerror})"
+
+
+def _storage(exc: OSError, run_dir: Path) -> str:
+    """A full disk, a quota, a read-only or failing disk: the file, what is intact, what to do."""
+    from nsbench.checkpoint import CHECKPOINT_FILE, PREVIOUS_FILE
+
+    kept = [n for n in (CHECKPOINT_FILE, PREVIOUS_FILE) if (run_dir / n).exists()]
+    resume = (f"the last intact checkpoint is {run_dir / kept[0]}: free space (or fix the disk) and run the same "
+              "command to resume from it") if kept else "no checkpoint was written yet: free space and run it again"
+    return f"{exc.strerror or type(exc).__name__}: {exc.filename or run_dir}; {resume}"

@@ -20,6 +20,7 @@ from nsbench.progress import ProgressLine
 from nsbench.stopping import Interrupted, StopOnSignal
 
 log = logging.getLogger("nsbench")
+ERROR_FILE = "error.txt"  # the traceback of a run's last failure (cli.py), removed once it completes
 
 
 def run(cfg: dict, run_dir: Path, label: str = "", extra_callbacks=()) -> dict:
@@ -186,27 +187,40 @@ class RunSession:
         return len(self.trainer.history) >= self.trainer.generations
 
     def _close(self) -> None:
-        if self.behaviors is not None:
-            self.behaviors.save()
-        if self.recorder is not None:
-            self.recorder.close()
-        if self.owns_evaluator:
-            self.evaluator.close()
+        """Close the writers around the trainer; the recording's failure is noted, not raised."""
+        try:
+            if self.behaviors is not None:
+                self.behaviors.save()
+        finally:
+            problem = self.recorder.close() if self.recorder is not None else None
+            if problem:
+                log.warning(f"{self.label}the recording {self.recorder.path} is incomplete ({problem}); "
+                            "the run's results are kept")
+                self.writer.info["recording"] = f"incomplete ({problem})"
+            if self.owns_evaluator:
+                self.evaluator.close()
 
     def abort(self, exc: BaseException) -> None:
-        """run.json says why the run stopped (interrupted runs resume from their checkpoint)."""
-        try:
-            if isinstance(exc, Interrupted):
-                self.writer.fail(str(exc), status="interrupted")
-            elif isinstance(exc, KeyboardInterrupt):
-                self.writer.fail("stopped at once (a second Ctrl-C); the same command resumes from the last "
-                                 "checkpoint", status="interrupted")
-            else:
-                self.writer.fail(f"{type(exc).__name__}: {exc}")
-        finally:
-            self._close()
-            if self.trackers is not None:
-                self.trackers.finish("interrupted" if isinstance(exc, (Interrupted, KeyboardInterrupt)) else "failed")
+        """run.json says why the run stopped (interrupted runs resume from their checkpoint). Best
+        effort: a full disk may refuse these writes too, and `exc` stays the error reported."""
+        steps = [lambda: self._record_failure(exc), self._close]
+        if self.trackers is not None:
+            steps.append(lambda: self.trackers.finish(
+                "interrupted" if isinstance(exc, (Interrupted, KeyboardInterrupt)) else "failed"))
+        for step in steps:
+            try:
+                step()
+            except Exception as later:  # noqa: BLE001 -- the first error is the one to report
+                log.warning(f"{self.label}while stopping after {type(exc).__name__}: {type(later).__name__}: {later}")
+
+    def _record_failure(self, exc: BaseException) -> None:
+        if isinstance(exc, Interrupted):
+            self.writer.fail(str(exc), status="interrupted")
+        elif isinstance(exc, KeyboardInterrupt):
+            self.writer.fail("stopped at once (a second Ctrl-C); the same command resumes from the last "
+                             "checkpoint", status="interrupted")
+        else:
+            self.writer.fail(f"{type(exc).__name__}: {exc}")
 
     def evaluation(self) -> dict | None:
         """The final centre on the config's K evaluation episodes (evaluation.episodes), for run.json;
@@ -225,6 +239,7 @@ class RunSession:
         cfg, run_dir = self.cfg, self.run_dir
         info = self.writer.finish(self.trainer.history, evaluation)
         self.checkpoints.discard()
+        (run_dir / ERROR_FILE).unlink(missing_ok=True)  # an earlier piece's failure, now resolved
         if cfg.get("plot", True):
             from nsbench.viz.curve import plot_run
 

@@ -246,3 +246,17 @@ def test_a_run_whose_last_checkpoint_is_damaged_resumes_from_the_one_before_and_
     a, b = (pd.read_csv(tmp_path / d / "metrics.csv").drop(columns=list(TIMING)) for d in ("whole", "broken"))
     pd.testing.assert_frame_equal(a, b)
     assert not list((tmp_path / "broken").glob("checkpoint*"))
+
+
+def test_a_checkpoint_torch_cannot_write_is_an_os_error_naming_the_file(tmp_path, monkeypatch):
+    """torch.save on a full disk raises RuntimeError('... file write failed'); the run's one-line
+    message (cli.py) needs the OS error and the file."""
+    def failing(obj, f):
+        raise RuntimeError("[enforce fail at inline_container.cc:664] . PytorchStreamWriter failed writing file data/0")
+
+    checkpoint.save(tmp_path / "checkpoint.pt", {"x": np.zeros(2)})
+    monkeypatch.setattr(torch, "save", failing)
+    with pytest.raises(OSError) as err:
+        checkpoint.save(tmp_path / "checkpoint.pt", {"x": np.ones(2)})
+    assert err.value.filename == str(tmp_path / "checkpoint.pt") and "PytorchStreamWriter" in err.value.strerror
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.pt"]  # the last one intact, no temp file

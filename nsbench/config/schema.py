@@ -137,6 +137,9 @@ class Rerun:  # groups rerun=off | save | spawn | connect | serve
     bodies: int = key(8, Int(0), "generations whose centre and best member are replayed in 3-D, spread over the "
                       "run, first and last included (0: none)", added="0.3")
     bodies_stride: int = key(2, Int(1), "control steps between the 3-D poses of a replayed episode", added="0.3")
+    flush_seconds: float = key(60.0, Num(0, lo_open=True), "the longest a finished run waits for its recording to "
+                               "reach the disk; past it (a full disk) the recording is marked incomplete in run.json "
+                               "and the run's results are kept", added="0.9")
 
 
 @dataclass

@@ -21,6 +21,7 @@ import shutil
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -70,6 +71,13 @@ def blueprint(plots=(), eye=None) -> rrb.Blueprint:
         collapse_panels=True)
 
 
+def _collect(step, failed: list) -> None:
+    try:
+        step()
+    except Exception as exc:  # noqa: BLE001 -- whatever the sink raised is the reason the recording is incomplete
+        failed.append(f"{type(exc).__name__}: {exc}")
+
+
 def replay_generations(generations: int | None, count: int) -> list[int]:
     """`count` generations spread evenly over the run, the first and the last included."""
     if not count or not generations:
@@ -106,11 +114,12 @@ class RerunRecorder:
                  behavior_length: int, every: int | str = 1, max_paths: int = 30, archive_points: int = 100,
                  address: str | None = None, web_port: int = 9090, grpc_port: int = 9876, bind: str = "127.0.0.1",
                  bodies: int = 8, bodies_stride: int = 2, scene=None, generations: int | None = None,
-                 sample_times=None, bc_labels=None, trace_labels=None):
+                 sample_times=None, bc_labels=None, trace_labels=None, flush_seconds: float = 60.0):
         if every == "auto":  # about LOGGED_GENERATIONS generations drawn, whatever the run's length
             every = max(1, -(-int(generations or 1) // LOGGED_GENERATIONS))
         self.mode, self.every, self.max_paths, self.archive_points = mode, int(every), max_paths, archive_points
         self.bc_dim, self.length = bc_dim, behavior_length
+        self.flush_seconds = float(flush_seconds)  # rerun.flush_seconds: close() waits no longer
         self.path = Path(run_dir) / RECORDING_FILE
         self.server = None
         # rows of ~2 s go into one chunk: a chunk per row per generation would be mostly overhead
@@ -210,6 +219,21 @@ class RerunRecorder:
                                 f"gen {g}: {centre.returns[0]:.0f} (best {pop.returns[best]:.0f})")
         self.bodies.log_episode(g, "best", pop.qpos[best], int(pop.steps[best]))
 
-    def close(self) -> None:
-        self.rec.flush()
-        self.rec.disconnect()
+    def close(self) -> str | None:
+        """Flush and close the recording, waiting rerun.flush_seconds at most (a full disk once left the
+        flush waiting forever). A failure is the recording's, not the run's: returns why the
+        recording is incomplete, or None."""
+        problem = None
+        try:
+            self.rec.flush(timeout_sec=self.flush_seconds)
+        except Exception as exc:  # noqa: BLE001 -- rerun raises RuntimeError and others for a failed sink
+            problem = f"{type(exc).__name__}: {exc}"
+        failed = []
+        # after a failed write the file sink's disconnect can wait forever: it gets a thread and a time limit
+        closing = threading.Thread(target=lambda: _collect(self.rec.disconnect, failed), daemon=True)
+        closing.start()
+        closing.join(self.flush_seconds)
+        if closing.is_alive():
+            rr.unregister_shutdown()  # rerun's exit handler would wait on the same sink
+            return problem or f"closing its file did not finish in {self.flush_seconds:g} s"
+        return problem or (failed[0] if failed else None)
