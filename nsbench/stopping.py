@@ -4,9 +4,13 @@ and the same command resumes it. A second Ctrl-C stops at once (the last checkpo
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
 import signal
 import threading
+import time
+from pathlib import Path
 
 log = logging.getLogger("nsbench")
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -48,3 +52,48 @@ class StopOnSignal:
         if self.signum is not None:
             self.checkpoint()
             raise Interrupted(self.signum, record.generation)
+
+
+def forward_to_workers() -> None:
+    """In a launching process whose launcher runs each job in a worker process of its own on this
+    machine (launcher=local: joblib's loky workers; submitit_local), SIGTERM (`kill <pid>`) is passed
+    on to those workers, each of which stops as above; the launcher exits 143 once they are gone.
+    Without it, `kill` of the launcher left the workers running and said nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def forward(signum, frame):
+        workers = child_pids(os.getpid())
+        log.warning(f"{signal.Signals(signum).name}: passed on to the sweep's {len(workers)} worker processes; each "
+                    "stops after the generation in progress with its checkpoint written; the same command resumes")
+        # again every second: a worker in a run asked once stops after its generation (repeats change
+        # nothing), and one back in the pool (or that never began a run) ends on it
+        while workers := [pid for pid in workers if _running(pid)]:
+            for pid in workers:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signum)
+            time.sleep(1.0)
+        logging.shutdown()
+        os._exit(128 + signum)  # Hydra's launcher would turn the workers' exits into tracebacks
+
+    signal.signal(signal.SIGTERM, forward)
+
+
+def child_pids(parent: int) -> list[int]:
+    """The worker processes whose parent is `parent` (Linux's /proc; none elsewhere), without the
+    resource trackers multiprocessing starts beside them (they ignore SIGTERM and end with the parent)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError, ValueError, IndexError):
+            if int(stat.read_text().rsplit(")", 1)[1].split()[1]) == parent and \
+                    b"resource_tracker" not in (stat.parent / "cmdline").read_bytes():
+                found.append(int(stat.parent.name))
+    return found
+
+
+def _running(pid: int) -> bool:
+    try:
+        done, _ = os.waitpid(pid, os.WNOHANG)
+    except ChildProcessError:  # reaped already (by the launcher's own pool)
+        return False
+    return done == 0

@@ -103,6 +103,7 @@ class SweepSummary(Callback):
 
 
 PROGRESS_FILE = ".progress.json"
+LOCAL_WORKER_LAUNCHERS = ("JoblibLauncher", "LocalLauncher")  # a worker process per job on this machine (local, submitit_local)
 FINISHED = ("complete", "failed")
 
 
@@ -128,6 +129,10 @@ class SweepProgress(Callback):
         from nsbench.relaunch import hydra_config
         from nsbench.sweep_grid import is_tuning
 
+        if any(name in str(config.hydra.launcher.get("_target_", "")) for name in LOCAL_WORKER_LAUNCHERS):
+            from nsbench.stopping import forward_to_workers
+
+            forward_to_workers()  # kill <pid> of this process stops its workers cleanly
         if is_tuning(config):  # no grid to count down: the sweeper logs its trials
             return
         sweep_dir = Path(config.hydra.sweep.dir)

@@ -11,7 +11,7 @@ import time
 import pandas as pd
 import pytest
 
-from nsbench import results
+from nsbench import results, stopping
 from nsbench.metrics import TIMING
 from tests.helpers import ROOT, run_cli
 
@@ -90,6 +90,34 @@ def test_fleet_sweep_stopped_by_sigterm_checkpoints_every_run_and_resumes(tmp_pa
     again = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
     assert (again.stdout + again.stderr).count("resuming") == 2
     assert results.load(d)["status"].eq("complete").all()
+
+
+@pytest.mark.parametrize("launcher,module", [("local", "hydra_plugins.hydra_joblib_launcher"),
+                                             ("submitit_local", "hydra_plugins.hydra_submitit_launcher")])
+def test_kill_of_a_sweep_whose_jobs_run_in_worker_processes_stops_every_worker_cleanly(tmp_path, launcher, module):
+    """`kill <pid>` of the launching process only (not its group): its workers once ran on unseen.
+    Now each run stops after the generation in progress, checkpointed and 'interrupted', no worker
+    is left, exit 143; the same command resumes both."""
+    if importlib.util.find_spec(module.split(".")[0]) is None or importlib.util.find_spec(module) is None:
+        pytest.skip(f"{module} not installed")
+    d = tmp_path / launcher
+    args = [sys.executable, "-m", "nsbench", *FLEET, f"launcher={launcher}", f"hydra.sweep.dir={d}"]
+    proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 180
+    while time.time() < deadline and len(list(d.glob("*/checkpoint.pt"))) < 2:
+        time.sleep(0.05)
+    workers = stopping.child_pids(proc.pid)
+    assert workers, "no worker processes to stop"
+    os.kill(proc.pid, signal.SIGTERM)
+    said, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 143, said[-2000:]
+    assert "SIGTERM: passed on to the sweep's" in said
+    assert not [pid for pid in workers if os.path.exists(f"/proc/{pid}")], "a worker outlived the kill"
+    infos = [json.loads(p.read_text()) for p in d.glob("*/run.json")]
+    assert [i["status"] for i in infos] == ["interrupted", "interrupted"], infos
+    run_cli(*FLEET, f"launcher={launcher}", f"hydra.sweep.dir={d}")
+    infos = [json.loads(p.read_text()) for p in d.glob("*/run.json")]
+    assert [(i["status"], len(i["pieces"]) > 1) for i in infos] == [("complete", True)] * 2  # resumed, not begun again
 
 
 def test_a_bad_fleet_thread_count_is_one_line_and_makes_no_run_folder(tmp_path):
