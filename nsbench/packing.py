@@ -39,7 +39,7 @@ def recorded_grid(sweep_dir: Path) -> dict | None:
     launches' overrides; None if nothing was ever launched there."""
     from omegaconf import OmegaConf
 
-    from nsbench.sweep_grid import LAUNCHES_FILE, point_names
+    from nsbench.sweep_grid import LAUNCHES_FILE, point_names, typed_overrides
 
     sweep_dir = Path(sweep_dir)
     points, overrides, found = set(), set(), False
@@ -56,7 +56,7 @@ def recorded_grid(sweep_dir: Path) -> dict | None:
         try:
             config = OmegaConf.load(p)
             points.update(point_names(config))
-            overrides.add(" ".join(_launch_overrides(config.hydra.overrides.task)))
+            overrides.add(" ".join(_launch_overrides(typed_overrides(config))))
             found = True
         except Exception as exc:  # noqa: BLE001 -- any unreadable record is named, not guessed at
             raise BundleError(f"{p}: unreadable sweep record ({type(exc).__name__}: {exc})") from exc

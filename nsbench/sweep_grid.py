@@ -44,11 +44,17 @@ def grid_points(config: DictConfig) -> list[list[str]]:
     """Each grid point's overrides, `key=value` strings, in the sweeper's order."""
     params = [f"{k}={v}" for k, v in (config.hydra.sweeper.get("params") or {}).items()]
     choices = {}
-    for o in _parser().parse_overrides(params + list(config.hydra.overrides.task)):
+    for o in _parser().parse_overrides(params + typed_overrides(config)):
         key = o.get_key_element()
         values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
         choices[key] = [f"{key}={v}" for v in values]
     return [list(point) for point in itertools.product(*choices.values())]
+
+
+def typed_overrides(config: DictConfig) -> list[str]:
+    """The launch's task overrides as typed, interpolations unresolved: what Hydra names folders by,
+    and what a published bundle may keep (a resolved ${oc.env:...} is the launching user's setting)."""
+    return [str(o) for o in OmegaConf.to_container(config.hydra.overrides.task, resolve=False)]
 
 
 def dirname(point: list[str], exclude_keys, item_sep: str = ",", kv_sep: str = "=") -> str:

@@ -22,7 +22,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from nsbench import results
 from nsbench.lock import is_held
-from nsbench.sweep_grid import LAUNCHES_FILE, PAPER_SWEEPS, dirname, grid_points, is_tuning, point_names  # noqa: F401 (re-exported)
+from nsbench.sweep_grid import (LAUNCHES_FILE, PAPER_SWEEPS, dirname, grid_points, is_tuning,  # noqa: F401 (re-exported)
+                                point_names, typed_overrides)
 
 log = logging.getLogger("nsbench")
 
@@ -148,7 +149,7 @@ class SweepProgress(Callback):
         except Exception as exc:  # noqa: BLE001 -- an estimate must never stop a sweep
             log.warning(f"sweep: no cost estimate ({type(exc).__name__}: {exc})")
         (sweep_dir / PROGRESS_FILE).write_text(json.dumps(state))
-        launch = {"points": names, "overrides": list(config.hydra.overrides.task), "started": state["started"]}
+        launch = {"points": names, "overrides": typed_overrides(config), "started": state["started"]}
         with open(sweep_dir / LAUNCHES_FILE, "a") as f:  # multirun.yaml keeps only the last launch
             f.write(json.dumps(launch) + "\n")
 

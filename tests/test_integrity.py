@@ -192,3 +192,22 @@ def test_unpack_writes_only_inside_its_root_and_malformed_metadata_is_one_line(r
     assert str(err.value).startswith(f"{path}: ") and "\n" not in str(err.value)
     assert not (tmp_path / "escaped").exists() and not (tmp_path / "deep" / "escaped").exists()
     assert not root.exists() or not list(root.rglob("run.json"))
+
+
+def test_a_sweeps_interpolated_override_is_kept_as_typed_never_resolved_into_a_bundle(tmp_path, monkeypatch):
+    """`es.optimizer=${oc.env:...}` on the command line: Hydra names the folder by what was typed; the
+    bundle keeps that, not the packing user's environment (and packs where the variable is unset)."""
+    from tests.helpers import run_cli
+
+    monkeypatch.setenv("NSBENCH_TEST_OPT", "sgd")
+    sweep = tmp_path / "sweeps" / "methods" / "smoke"
+    run_cli("-m", "+sweep=methods", "budget=smoke", "rerun=off", "quiet=true", "budget.sweep_envs=inverted_pendulum",
+            "method=es", "es.optimizer=${oc.env:NSBENCH_TEST_OPT}", f"hydra.sweep.dir={sweep}")
+    monkeypatch.delenv("NSBENCH_TEST_OPT")
+    path = packing.pack([tmp_path], tmp_path / "b.parquet")
+    from nsbench import bundle
+
+    (grid,) = bundle.metadata(path)["grids"].values()
+    assert any("es.optimizer=${oc.env:NSBENCH_TEST_OPT}" in o for o in grid["overrides"]), grid
+    assert "sgd" not in " ".join(grid["overrides"])
+    assert results.load(path, per="run")["config_hash"].tolist() == results.load(tmp_path, per="run")["config_hash"].tolist()
