@@ -18,12 +18,13 @@ the writer's version, and pandas' string type decides a column's Parquet type).
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from nsbench import results
+from nsbench import integrity, results
 from nsbench.metrics import COLUMNS
 
 FORMAT = 1
@@ -73,7 +74,15 @@ def _checked(path, raw: bytes) -> dict:
     for key in ("grids", "bench"):
         if not isinstance(meta.get(key), dict):
             raise BundleError(f"{path}: malformed bundle metadata ('{key}' is not a mapping)")
-    for folder in [*meta["grids"], *meta.get("studies", {})]:
+    for folder, grid in meta["grids"].items():
+        inside(path, folder)
+        if not isinstance(grid, dict) or not all(isinstance(grid.get(k), list) and all(isinstance(x, str) for x in
+                                                                                        grid[k]) for k in ("points", "overrides")):
+            raise BundleError(f"{path}: malformed bundle metadata (the grid of {folder!r} is not lists of points and "
+                              "overrides)")
+    if not isinstance(meta.get("studies", {}), dict):
+        raise BundleError(f"{path}: malformed bundle metadata ('studies' is not a mapping)")
+    for folder in meta.get("studies", {}):
         inside(path, folder)
     return meta
 
@@ -123,6 +132,11 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
             continue
         rows = pd.DataFrame({c: g[c].to_numpy() for c in COLUMNS if c in g}).reset_index(drop=True)
         rows = pd.read_csv(_csv_roundtrip(rows))  # the dtypes a metrics.csv gives
+        try:
+            integrity.check_rows(f"run {run_dir} of the bundle", rows, info)
+        except integrity.DamagedRun as exc:  # named and left out, as a damaged run folder is
+            warnings.warn(f"left out, damaged: {exc}", stacklevel=3)
+            continue
         rows = rows.assign(**meta)
         if behaviors:
             rows[END_POINTS] = _end_points(g)

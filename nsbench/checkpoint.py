@@ -94,8 +94,10 @@ class CheckpointWriter:
             except ValueError as exc:
                 damage.append(str(exc))
                 continue
-            if damage:
-                log.warning(f"{damage[0]}; resuming from {p.name}, the checkpoint before it")
+            if damage:  # set aside, so the next save keeps this good one as the one before
+                self.path.replace(self.path.with_name(f"{CHECKPOINT_FILE}.damaged"))
+                log.warning(f"{damage[0]}; resuming from {p.name}, the checkpoint before it (the damaged one is kept "
+                            f"as {CHECKPOINT_FILE}.damaged)")
             if state.get("config_hash") != self.config_hash:
                 return False
             self.trainer.load_state_dict(state)

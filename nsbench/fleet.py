@@ -16,6 +16,7 @@ different times. `launcher=fleet` (hydra_plugins/nsbench_fleet_launcher) calls r
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import time
@@ -256,7 +257,8 @@ def _fail(job: FleetJob, exc: Exception, on_done) -> None:
     if job.session is not None:
         job.session.abort(exc)
     else:  # as a lone run's: the traceback beside whatever the folder already holds
-        Path(job.run_dir, "error.txt").write_text("".join(traceback.format_exception(exc)))
+        with contextlib.suppress(OSError):  # best effort: a full disk refuses it too
+            Path(job.run_dir, "error.txt").write_text("".join(traceback.format_exception(exc)))
     job.result = exc
     _release(job, on_done)
 

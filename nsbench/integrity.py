@@ -57,18 +57,29 @@ def verify(path: Path, info: dict) -> pd.DataFrame:
         df = pd.read_csv(io.BytesIO(raw))
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
         raise DamagedRun(f"{path}: unreadable metrics ({type(exc).__name__}: {str(exc).splitlines()[0]})") from exc
-    want = int(info.get("generations_done", info.get("generations", len(df))))
-    if len(df) != want or "generation" not in df or df["generation"].tolist() != list(range(want)):
-        raise DamagedRun(f"{path}: truncated or corrupted metrics ({len(df)} rows, run.json says {want})")
-    missing = [c for c in REQUIRED if c not in df or df[c].isna().any()]
-    if missing:
-        raise DamagedRun(f"{path}: NaN or missing in required column {missing[0]!r}")
-    if not sealed:
-        _check_summary(path, df, info)
+    check_rows(path, df, info)
     return df
 
 
-def _check_summary(path: Path, df: pd.DataFrame, info: dict) -> None:
+def check_rows(where, df: pd.DataFrame, info: dict) -> None:
+    """What a run's rows must agree with whatever file held them (a folder's metrics.csv, a bundle's
+    rows): run.json's row count and summary, the generations in order, no NaN in a required column,
+    env steps rising, best_return the running maximum of centre_return. DamagedRun names `where`."""
+    want = int(info.get("generations_done", info.get("generations", len(df))))
+    if len(df) != want or "generation" not in df or df["generation"].tolist() != list(range(want)):
+        raise DamagedRun(f"{where}: truncated or corrupted metrics ({len(df)} rows, run.json says {want})")
+    missing = [c for c in REQUIRED if c not in df or df[c].isna().any()]
+    if missing:
+        raise DamagedRun(f"{where}: NaN or missing in required column {missing[0]!r}")
+    centre = df["centre_return"].to_numpy(np.float64)
+    if not np.array_equal(df["best_return"].to_numpy(np.float64), np.maximum.accumulate(centre)):
+        raise DamagedRun(f"{where}: best_return is not the running maximum of centre_return in every row")
+    if (np.diff(df["env_steps"].to_numpy()) <= 0).any():
+        raise DamagedRun(f"{where}: env_steps does not rise from one generation to the next")
+    _check_summary(where, df, info)
+
+
+def _check_summary(path, df: pd.DataFrame, info: dict) -> None:
     centre = df["centre_return"].to_numpy(np.float64)
     found = {"final_performance": final_performance(centre), "best_return": float(centre.max()),
              "env_steps": float(df["env_steps"].iloc[-1])}

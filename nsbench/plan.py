@@ -154,7 +154,7 @@ def this_sweep(sweep_dir: Path, points: list[Point]) -> tuple[pd.DataFrame, dict
             info = results.read_run_json(d)
         except ValueError:
             info = None
-        if (info or {}).get("status") == "complete":
+        if (info or {}).get("status") == "complete" and not results.damage(d):
             state[p.name] = "complete"
             if info.get("wall_seconds"):
                 rows.append({"name": p.name, "task": p.task, "env_steps": info["env_steps"],

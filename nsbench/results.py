@@ -14,6 +14,7 @@ import math
 import platform
 import time
 import warnings
+import zipfile
 from pathlib import Path
 
 import pandas as pd
@@ -179,10 +180,14 @@ def read_config(run_dir: Path) -> dict:
 def sweep_of(run_dir: Path) -> str | None:
     """The sweep a run was launched by (its `+sweep=NAME` override), or None for a lone run."""
     p = Path(run_dir) / OVERRIDES_FILE
+    if not p.exists():
+        return None
     try:
         overrides = yaml.safe_load(p.read_text()) or []
-    except (OSError, yaml.YAMLError):
-        return None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise DamagedRun(f"{p}: unreadable overrides ({type(exc).__name__})") from exc
+    if not isinstance(overrides, list):
+        raise DamagedRun(f"{p}: unreadable overrides (not a list)")
     return sweep_in(overrides)
 
 
@@ -215,9 +220,12 @@ RUN_SUMMARY = ("final_performance", "best_return", "env_steps", "wall_seconds", 
 
 
 def read_behaviors(run_dir: Path) -> dict:
-    from nsbench.behavior_log import read
+    from nsbench.behavior_log import BEHAVIORS_FILE, read
 
-    return read(run_dir)
+    try:
+        return read(run_dir)
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        raise DamagedRun(f"{Path(run_dir) / BEHAVIORS_FILE}: unreadable behaviours ({type(exc).__name__})") from exc
 
 
 def _with_end_points(df: pd.DataFrame, run_dir: Path) -> pd.DataFrame:

@@ -116,7 +116,8 @@ def set_aside(run_dir: Path, damage: DamagedRun, label: str, generations: int) -
     for name in (results.RUN_FILE, results.METRICS_FILE):
         if (run_dir / name).exists():
             (run_dir / name).replace(run_dir / f"{name}.damaged-{stamp}")
-    log.warning(f"{label}{damage}: set aside as *.damaged-{stamp}; computing the run again ({generations} generations)")
+    log.warning(f"{label}{damage}: set aside as *.damaged-{stamp}; computing the run again (from its checkpoint "
+                f"where one of this config loads, else all {generations} generations)")
 
 
 class RunSession:
@@ -133,7 +134,8 @@ class RunSession:
         self.trainer = trainer = build.make_trainer(cfg, evaluator)
         self.checkpoints = CheckpointWriter(trainer, run_dir, int(cfg["checkpoint_every"]), digest)
         try:
-            resumed = bool(info and info.get("config_hash") == digest) and self.checkpoints.resume()
+            # run.json gone (set aside as damaged): the checkpoint's own config hash decides
+            resumed = bool(info is None or info.get("config_hash") == digest) and self.checkpoints.resume()
         except DamagedCheckpoint as exc:  # run.json says so, not "running", until someone deletes them
             results.mark(run_dir, status="failed", error=str(exc))
             raise
@@ -142,9 +144,10 @@ class RunSession:
         self.writer = results.RunWriter(run_dir, trainer.generations, digest)
         if resumed:
             self.writer.rewrite(trainer.history)
-            self._note_other_kernels(info, len(trainer.history))
-            # every piece's commit kept, the first's on top: a resume never hides where a run began
-            earlier = provenance.pieces(info)
+            self._note_other_kernels(info or {}, len(trainer.history))
+            # every piece's commit kept, the first's on top: a resume never hides where a run began (a
+            # run.json set aside as damaged: one earlier piece of unknown commit, so the run reads dirty)
+            earlier = provenance.pieces(info or {})
             now = dict(self.writer.info["pieces"][-1], from_generation=len(trainer.history))
             self.writer.record(pieces=earlier + [now], git_commit=earlier[0]["git_commit"],
                                git_dirty=any(p["git_dirty"] is not False for p in earlier + [now]))
@@ -203,7 +206,7 @@ class RunSession:
     def abort(self, exc: BaseException) -> None:
         """run.json says why the run stopped (interrupted runs resume from their checkpoint). Best
         effort: a full disk may refuse these writes too, and `exc` stays the error reported."""
-        steps = [lambda: self._record_failure(exc), self._close]
+        steps = [self._close, lambda: self._record_failure(exc)]  # closed first: run.json notes the recording
         if self.trackers is not None:
             steps.append(lambda: self.trackers.finish(
                 "interrupted" if isinstance(exc, (Interrupted, KeyboardInterrupt)) else "failed"))

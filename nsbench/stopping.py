@@ -44,6 +44,8 @@ class StopOnSignal:
     def _asked(self, signum, frame):
         if self.signum is not None and signum == signal.SIGINT:
             raise KeyboardInterrupt  # the second Ctrl-C: now
+        if self.signum is not None:
+            return  # asked again (a sweep's launcher repeats SIGTERM until its workers are gone)
         self.signum = signum
         log.warning(f"{self.label}{signal.Signals(signum).name}: stopping after the generation in progress "
                     "(Ctrl-C again to stop at once)")

@@ -80,6 +80,8 @@ def summarize(config: DictConfig) -> pd.DataFrame:
         except ValueError as exc:
             info = {"status": "failed", "error": str(exc)}
         status = "missing" if info is None else info["status"]
+        if status == "complete" and results.damage(run_dir):
+            status = "damaged"  # its relaunch computes it again (runner.set_aside)
         if status == "running" or (status != "complete" and is_held(run_dir)):
             status = "running" if is_held(run_dir) else "incomplete"  # running now, or left by a dead run
         rows.append({"grid_point": name, "status": status, "run_dir": str(run_dir),

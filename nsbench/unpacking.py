@@ -3,10 +3,13 @@ a fresh machine skips the runs the bundle holds (make unpack)."""
 
 from __future__ import annotations
 
+import io
 import json
+import warnings
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from nsbench import integrity, results
 from nsbench.behavior_log import BEHAVIORS_FILE
@@ -29,6 +32,13 @@ def unpack(path, root) -> int:
         d = root / inside(path, run_dir)
         if (d / results.RUN_FILE).exists():
             continue
+        info = json.loads(g["run_json"].iloc[0])
+        rows = g[[c for c in COLUMNS if c in g]].reset_index(drop=True)
+        try:  # the bundle's rows must agree with its run.json before a new seal vouches for them
+            integrity.check_rows(f"{path}: run {run_dir}", pd.read_csv(io.StringIO(rows.to_csv(index=False))), info)
+        except integrity.DamagedRun as exc:
+            warnings.warn(f"not unpacked, damaged: {exc}", stacklevel=2)
+            continue
         (d / ".hydra").mkdir(parents=True, exist_ok=True)
         cfg = json.loads(g["config_json"].iloc[0])
         (d / results.CONFIG_FILE).write_text(yaml.safe_dump(cfg, sort_keys=False))
@@ -36,7 +46,7 @@ def unpack(path, root) -> int:
         sweep = g["sweep"].iloc[0]
         (d / results.OVERRIDES_FILE).write_text(recorded if isinstance(recorded, str) else
                                                 yaml.safe_dump([f"+sweep={sweep}"] if sweep else []))
-        g[[c for c in COLUMNS if c in g]].to_csv(d / results.METRICS_FILE, index=False)
+        rows.to_csv(d / results.METRICS_FILE, index=False)
         if "end_points" in g and g["end_points"].notna().any():
             kept = g[g["end_points"].notna()]
             dim = int(kept["end_dim"].iloc[0])
@@ -45,7 +55,6 @@ def unpack(path, root) -> int:
                       "returns": np.stack([np.asarray(r, np.float32) for r in kept["end_returns"]])}
             with open(d / BEHAVIORS_FILE, "wb") as f:
                 np.savez(f, **arrays)
-        info = json.loads(g["run_json"].iloc[0])
         if integrity.SEAL in info:  # the bundle's checksums vouched for the rows; the seal is now this file's
             info[integrity.SEAL] = integrity.seal(d / results.METRICS_FILE)
         atomic_write_text(d / results.RUN_FILE, json.dumps(info, sort_keys=True))  # last: only now is the folder complete

@@ -196,8 +196,12 @@ def test_a_damaged_checkpoint_falls_back_on_the_one_before_naming_both(tmp_path,
     assert back.x == [1.0] * 4000
     (said,) = [r.getMessage() for r in caplog.records]
     assert "checkpoint.pt: corrupted checkpoint" in said and "resuming from checkpoint.prev.pt" in said
-    writer.discard()
-    assert sorted(p.name for p in tmp_path.iterdir()) == []
+    again = CheckpointWriter(back, tmp_path, every=1, config_hash="aaaa")
+    back.x = [3.0] * 4000
+    again.save_now()  # the good one it resumed from stays the one before, never the damaged one
+    assert checkpoint.load(tmp_path / checkpoint.PREVIOUS_FILE)["x"][0] == 1.0
+    again.discard()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.pt.damaged"]  # kept, loaded by nothing
 
 
 def test_a_run_none_of_whose_checkpoints_loads_is_marked_failed_saying_what_to_delete(tmp_path):
@@ -245,7 +249,7 @@ def test_a_run_whose_last_checkpoint_is_damaged_resumes_from_the_one_before_and_
     assert runner.run(cfg, tmp_path / "broken")["status"] == "complete"
     a, b = (pd.read_csv(tmp_path / d / "metrics.csv").drop(columns=list(TIMING)) for d in ("whole", "broken"))
     pd.testing.assert_frame_equal(a, b)
-    assert not list((tmp_path / "broken").glob("checkpoint*"))
+    assert [p.name for p in (tmp_path / "broken").glob("checkpoint*")] == ["checkpoint.pt.damaged"]
 
 
 def test_a_checkpoint_torch_cannot_write_is_an_os_error_naming_the_file(tmp_path, monkeypatch):

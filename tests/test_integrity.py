@@ -102,6 +102,7 @@ def test_nan_in_a_required_column_is_damage(runs):
 @pytest.mark.parametrize("name,damage", [
     ("metrics.csv", b"\xff\xfe\x00garbage\x80\n"), ("metrics.csv", b""), ("run.json", b"\xff\xfe\x00\x80"),
     ("run.json", b""), ("run.json", b"[1, 2]"), (".hydra/config.yaml", b"\xff\xfe\x00\x80"),
+    (".hydra/overrides.yaml", b"\xff\xfe\x00\x80"), (".hydra/overrides.yaml", b"{a: 1}"),
 ])
 def test_one_unreadable_file_leaves_out_its_run_only(runs, name, damage):
     (runs / "seed=1" / name).write_bytes(damage)
@@ -136,6 +137,8 @@ def test_a_relaunch_computes_a_damaged_run_again_and_keeps_the_damaged_files(run
 
 
 def test_flipped_bytes_inside_a_bundles_data_are_an_error_never_a_number(runs, tmp_path):
+    """In the middle of a column's pages (written without page checksums, such bytes were read as
+    other numbers without a word: the bundle's CRC-32 per page is what catches them)."""
     import pyarrow.parquet as pq
 
     from nsbench import bundle
@@ -143,12 +146,13 @@ def test_flipped_bytes_inside_a_bundles_data_are_an_error_never_a_number(runs, t
     path = packing.pack([runs], tmp_path / "b.parquet")
     meta = pq.ParquetFile(path).metadata
     chunks = [meta.row_group(0).column(i) for i in range(meta.num_columns)]
-    big = max(chunks, key=lambda c: c.total_compressed_size)  # its page data lies past the page header
-    at = big.data_page_offset + big.total_compressed_size // 2
+    big = max(chunks, key=lambda c: c.total_compressed_size)
+    start = big.dictionary_page_offset if big.has_dictionary_page else big.data_page_offset
+    at = start + big.total_compressed_size // 2
     raw = bytearray(path.read_bytes())
     raw[at : at + 8] = bytes(b ^ 0xFF for b in raw[at : at + 8])
     path.write_bytes(bytes(raw))
-    with pytest.raises(bundle.BundleError, match="b.parquet: unreadable bundle"):
+    with pytest.raises(bundle.BundleError, match="b.parquet: unreadable bundle .*CRC checksum verification failed"):
         results.load(path)
 
 
@@ -169,7 +173,8 @@ def _rewritten(path, meta=None, run_dir=None):
     return path
 
 
-@pytest.mark.parametrize("what", ["grid folder", "absolute grid folder", "run folder", "not json", "no grids"])
+@pytest.mark.parametrize("what", ["grid folder", "absolute grid folder", "run folder", "not json", "no grids",
+                                  "grid not lists"])
 def test_unpack_writes_only_inside_its_root_and_malformed_metadata_is_one_line(runs, tmp_path, what):
     from nsbench import bundle, unpacking
 
@@ -184,6 +189,8 @@ def test_unpack_writes_only_inside_its_root_and_malformed_metadata_is_one_line(r
         _rewritten(path, run_dir="../../escaped")
     elif what == "not json":
         _rewritten(path, b"{not json")
+    elif what == "grid not lists":
+        _rewritten(path, json.dumps({**meta, "grids": {"a": 5}}).encode())
     else:
         _rewritten(path, json.dumps({k: v for k, v in meta.items() if k != "grids"}).encode())
     root = tmp_path / "deep" / "er" / "root"
@@ -211,3 +218,47 @@ def test_a_sweeps_interpolated_override_is_kept_as_typed_never_resolved_into_a_b
     assert any("es.optimizer=${oc.env:NSBENCH_TEST_OPT}" in o for o in grid["overrides"]), grid
     assert "sgd" not in " ".join(grid["overrides"])
     assert results.load(path, per="run")["config_hash"].tolist() == results.load(tmp_path, per="run")["config_hash"].tolist()
+
+
+def test_a_mid_run_value_changed_in_a_run_written_before_seals_is_caught_where_it_breaks_the_running_best(runs):
+    bad = runs / "seed=1"
+    _legacy(bad)
+    df = pd.read_csv(bad / "metrics.csv")
+    df.loc[0, "centre_return"] += 1000.0  # a new best no later row's best_return knows of
+    df.to_csv(bad / "metrics.csv", index=False)
+    _, left, _ = _load(runs)
+    assert "best_return is not the running maximum" in left[str(bad)]
+
+
+def test_a_bundle_run_whose_rows_disagree_with_its_run_json_is_left_out_and_never_unpacked(runs, tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from nsbench import unpacking
+
+    path = packing.pack([runs], tmp_path / "b.parquet")
+    table = pq.read_table(path)
+    df = table.to_pandas()
+    df.loc[(df["run_dir"] == "seed=1") & (df["generation"] == 0), "centre_return"] += 1000.0
+    pq.write_table(pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(table.schema.metadata), path)
+    with pytest.warns(UserWarning, match="run seed=1 of the bundle: best_return is not the running maximum"):
+        assert results.load(path, per="generation")["run_dir"].unique().tolist() == ["seed=0"]
+    with pytest.warns(UserWarning, match="not unpacked, damaged: .*run seed=1"):
+        assert unpacking.unpack(path, tmp_path / "root") == 1
+    assert not (tmp_path / "root" / "seed=1").exists()
+
+
+def test_a_damaged_run_json_of_an_interrupted_run_still_resumes_from_its_checkpoint(tmp_path):
+    class Crash:
+        def on_generation(self, record):
+            if record.generation == 2:
+                raise RuntimeError("the machine went away")
+
+    cfg = smoke_config(env="inverted_pendulum", method="es", generations=5, checkpoint_every=1)
+    whole = runner.run(cfg, tmp_path / "whole")
+    with pytest.raises(RuntimeError):
+        runner.run(cfg, tmp_path / "broken", extra_callbacks=[Crash()])
+    (tmp_path / "broken" / "run.json").write_bytes(b"\x00\xff")
+    info = runner.run(cfg, tmp_path / "broken")
+    assert info["status"] == "complete" and info["final_performance"] == whole["final_performance"]
+    assert info["pieces"][-1]["from_generation"] == 3 and info["git_dirty"] is True  # resumed; first piece unknown
