@@ -116,10 +116,14 @@ def _copy_with_metrics(root: Path, to: Path, change) -> Path:
 
 
 def _written(metrics: Path, df: pd.DataFrame) -> None:
-    """df as the metrics.csv a run wrote and sealed (another computation's rows, not a damaged file)."""
+    """df as a run that computed these centre returns would have written and sealed it, its running
+    best and run.json's summary with them (another computation's rows, not a damaged file)."""
+    df = df.assign(best_return=df["centre_return"].cummax())
     df.to_csv(metrics, index=False)
     info = json.loads((metrics.parent / "run.json").read_text())
-    (metrics.parent / "run.json").write_text(json.dumps({**info, integrity.SEAL: integrity.seal(metrics)}))
+    summary = {"final_performance": results.final_performance(df["centre_return"].to_numpy()),
+               "best_return": float(df["centre_return"].max())}
+    (metrics.parent / "run.json").write_text(json.dumps({**info, **summary, integrity.SEAL: integrity.seal(metrics)}))
 
 
 def test_an_identical_rerun_is_kept_once(roots, tmp_path):

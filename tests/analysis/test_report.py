@@ -72,7 +72,11 @@ def test_a_report_from_unfinished_sweeps_says_which_and_is_marked_partial(tmp_pa
     def done(sweep, names):
         for name in names:
             (tmp_path / "sweeps" / sweep / "smoke" / name).mkdir(parents=True)
-            (tmp_path / "sweeps" / sweep / "smoke" / name / "run.json").write_text(json.dumps({"status": "complete"}))
+            run = tmp_path / "sweeps" / sweep / "smoke" / name
+            (run / "metrics.csv").write_text("generation,env_steps,centre_return,centre_steps,w,nonfinite_members,"
+                                             "best_return\n0,10,1.0,10,1.0,0,1.0\n")  # a whole one-generation run
+            (run / "run.json").write_text(json.dumps({"status": "complete", "generations_done": 1,
+                                                      "final_performance": 1.0, "best_return": 1.0, "env_steps": 10}))
 
     done("archive_size", expected_points("archive_size", "smoke"))
     done("seq_length", seq[:5])
