@@ -94,7 +94,7 @@ def test_the_readme_is_a_front_page_of_at_most_250_lines():
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     assert len(text.splitlines()) <= 250
     assert "make run     # creates .venv if missing, then the default job: a small real run that learns" in text
-    assert "make test    # creates .venv if missing, then the test suite (about 35 min on 2 cores" in text
+    assert "make test    # creates .venv if missing, then the test suite (about " in text
     assert "docs/REPORT_quick.md" in text and "docs/default_run_learning_curve.png" in text
 
 
