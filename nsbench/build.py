@@ -130,7 +130,7 @@ def make_trainer(cfg: dict, evaluator=None, callbacks=()) -> Trainer:
                    ranks=make_ranks(cfg), centre_eval=es_cfg["centre_eval"], callbacks=list(callbacks))
 
 
-def make_recorder(cfg: dict, run_dir: Path, evaluator):
+def make_recorder(cfg: dict, run_dir: Path, evaluator, resumed_at: int = 0):
     """The Rerun recorder (None for rerun=off, which never imports rerun), with the task's scene for
     the 3-D replay and the labels of its plots. Application id from
     the sweep (or 'runs'), recording id from the run folder's name, so recordings of one sweep
@@ -149,4 +149,4 @@ def make_recorder(cfg: dict, run_dir: Path, evaluator):
                          behavior_length=evaluator.length, **opts,
                          scene=evaluator.scene(), generations=int(cfg["generations"]),
                          sample_times=evaluator.sample_times, bc_labels=evaluator.bc_labels,
-                         trace_labels=evaluator.trace_labels)
+                         trace_labels=evaluator.trace_labels, resumed_at=resumed_at)

@@ -151,7 +151,7 @@ class RunSession:
             now = dict(self.writer.info["pieces"][-1], from_generation=len(trainer.history))
             self.writer.record(pieces=earlier + [now], git_commit=earlier[0]["git_commit"],
                                git_dirty=any(p["git_dirty"] is not False for p in earlier + [now]))
-        self.recorder = build.make_recorder(cfg, run_dir, evaluator)
+        self.recorder = build.make_recorder(cfg, run_dir, evaluator, len(trainer.history) if resumed else 0)
         callbacks = [self.writer, self.checkpoints] + ([self.recorder] if self.recorder else [])
         self.trackers = None
         if cfg.get("tracker"):  # after the writer: they log the row it wrote

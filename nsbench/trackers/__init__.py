@@ -129,6 +129,7 @@ class Trackers:
     def finish(self, status: str) -> None:
         """status: complete (artifacts logged where the sink keeps them), interrupted or failed."""
         artifacts = [p for p in (self.run_dir / "learning_curve.png", self.run_dir / "metrics.csv",
-                                 self.run_dir / "recording.rrd") if p.exists()] if status == "complete" else []
+                                 *sorted(self.run_dir.glob("recording*.rrd"))) if p.exists()] \
+            if status == "complete" else []  # every segment of a resumed run's recording
         for name, sink in list(self.sinks.items()):
             self._guard(name, lambda: sink.finish(status, artifacts))

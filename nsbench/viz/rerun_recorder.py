@@ -71,6 +71,13 @@ def blueprint(plots=(), eye=None) -> rrb.Blueprint:
         collapse_panels=True)
 
 
+def segment_name(resumed_at: int = 0) -> str:
+    """recording.rrd, or for a run resumed at generation g, recording.from-g.rrd: the generations from
+    g on, under the same recording id, so `make browse` (every *.rrd of a folder) shows the whole run
+    and a resume never overwrites what the earlier pieces recorded."""
+    return RECORDING_FILE if not resumed_at else RECORDING_FILE.replace(".rrd", f".from-{resumed_at}.rrd")
+
+
 def _collect(step, failed: list) -> None:
     try:
         step()
@@ -114,13 +121,14 @@ class RerunRecorder:
                  behavior_length: int, every: int | str = 1, max_paths: int = 30, archive_points: int = 100,
                  address: str | None = None, web_port: int = 9090, grpc_port: int = 9876, bind: str = "127.0.0.1",
                  bodies: int = 8, bodies_stride: int = 2, scene=None, generations: int | None = None,
-                 sample_times=None, bc_labels=None, trace_labels=None, flush_seconds: float = 60.0):
+                 sample_times=None, bc_labels=None, trace_labels=None, flush_seconds: float = 60.0,
+                 resumed_at: int = 0):
         if every == "auto":  # about LOGGED_GENERATIONS generations drawn, whatever the run's length
             every = max(1, -(-int(generations or 1) // LOGGED_GENERATIONS))
         self.mode, self.every, self.max_paths, self.archive_points = mode, int(every), max_paths, archive_points
         self.bc_dim, self.length = bc_dim, behavior_length
         self.flush_seconds = float(flush_seconds)  # rerun.flush_seconds: close() waits no longer
-        self.path = Path(run_dir) / RECORDING_FILE
+        self.path = Path(run_dir) / segment_name(resumed_at)
         self.server = None
         # rows of ~2 s go into one chunk: a chunk per row per generation would be mostly overhead
         self.rec = rr.RecordingStream(application_id, recording_id=recording_id, batcher_config=rr.ChunkBatcherConfig(

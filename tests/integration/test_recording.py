@@ -39,3 +39,28 @@ def test_spawn_without_display_says_so_and_run_goes_on(tmp_path):
     warn = [ln for ln in proc.stdout.splitlines() if "rerun=spawn" in ln]
     assert len(warn) == 1 and "rerun=save" in warn[0] and "rerun=serve" in warn[0]
     assert (d / "recording.rrd").stat().st_size > 0
+
+
+def test_a_resumed_run_keeps_its_earlier_recording_and_adds_a_segment_of_the_same_recording(tmp_path):
+    """A resume once replaced recording.rrd, losing the generations before it."""
+    import pytest
+
+    from nsbench import runner
+    from tests.helpers import entity_rows, smoke_config
+
+    class Crash:
+        def on_generation(self, record):
+            if record.generation == 3:
+                raise RuntimeError("the machine went away")
+
+    cfg = smoke_config(env="inverted_pendulum", method="es", generations=8, checkpoint_every=1)
+    cfg["rerun"] = {**cfg["rerun"], "mode": "save", "every": 1}
+    with pytest.raises(RuntimeError):
+        runner.run(cfg, tmp_path, extra_callbacks=[Crash()])
+    first = (tmp_path / "recording.rrd").read_bytes()
+    assert runner.run(cfg, tmp_path)["status"] == "complete"
+    assert (tmp_path / "recording.rrd").read_bytes() == first  # the earlier piece's recording, untouched
+    later = tmp_path / "recording.from-4.rrd"  # checkpointed after generation 3: resumed at 4
+    before, after = entity_rows(tmp_path / "recording.rrd"), entity_rows(later)
+    centre = "/metrics/returns/centre_return"
+    assert (before[centre], after[centre]) == (4, 8 - 4)  # generations 0-3, then 4-7: the whole run between them
