@@ -113,7 +113,8 @@ class Results:
     def runs(self, sweep: str, budget: str, behaviors: bool = False) -> pd.DataFrame:
         """Every complete run of a sweep's folder at a budget, one row per generation."""
         if self.bundle:
-            return bundle.tidy_rows(self._bundle_rows(), "generation", behaviors, under=self.folder(sweep, budget))
+            return bundle.tidy_rows(self._bundle_rows(), "generation", behaviors, under=self.folder(sweep, budget),
+                                    strict=self.strict, left_out=self.left_out)
         d = self.root / self.folder(sweep, budget)
         return results.load(d, per="generation", behaviors=behaviors, strict=self.strict, left_out=self.left_out) \
             if d.exists() else pd.DataFrame()
@@ -132,7 +133,7 @@ class Results:
         if self.bundle:
             rows = self._bundle_rows()
             names = rows.loc[rows["run_dir"].str.startswith(folder + "/"), "run_dir"] if len(rows) else []
-            return {n[len(folder) + 1:] for n in names}
+            return {n[len(folder) + 1:] for n in names if n not in self.left_out}  # left out as damaged: missing
         from nsbench.sweep_summary import count_with_status
 
         d = self.root / folder

@@ -76,15 +76,21 @@ def _checked(path, raw: bytes) -> dict:
             raise BundleError(f"{path}: malformed bundle metadata ('{key}' is not a mapping)")
     for folder, grid in meta["grids"].items():
         inside(path, folder)
-        if not isinstance(grid, dict) or not all(isinstance(grid.get(k), list) and all(isinstance(x, str) for x in
-                                                                                        grid[k]) for k in ("points", "overrides")):
+        if not isinstance(grid, dict) or not all(_strings(grid.get(k)) for k in ("points", "overrides")):
             raise BundleError(f"{path}: malformed bundle metadata (the grid of {folder!r} is not lists of points and "
                               "overrides)")
-    if not isinstance(meta.get("studies", {}), dict):
-        raise BundleError(f"{path}: malformed bundle metadata ('studies' is not a mapping)")
+    studies = meta.get("studies", {})
+    if not isinstance(studies, dict) or not all(isinstance(v, list) for v in studies.values()):
+        raise BundleError(f"{path}: malformed bundle metadata ('studies' is not a mapping of trial lists)")
+    if not all(isinstance(v, str) for v in meta["bench"].values()):
+        raise BundleError(f"{path}: malformed bundle metadata (a 'bench' result is not text)")
     for folder in meta.get("studies", {}):
         inside(path, folder)
     return meta
+
+
+def _strings(value) -> bool:
+    return isinstance(value, list) and all(isinstance(x, str) for x in value)
 
 
 def inside(path, folder: str) -> str:
@@ -106,15 +112,19 @@ def metadata(path) -> dict:
     return _checked(path, raw)
 
 
-def tidy(path, per: str = "generation", behaviors: bool = False, under: str | None = None) -> pd.DataFrame:
+def tidy(path, per: str = "generation", behaviors: bool = False, under: str | None = None, strict: bool = False,
+         left_out: dict | None = None) -> pd.DataFrame:
     """What `results.load` returns for the same runs in folders (run_dir relative to the packed
     root); under: only the runs of that folder (e.g. "sweeps/fig5/quick"), typed as loading that
     folder alone types them (no columns of other sweeps' configs)."""
-    return tidy_rows(read_table(path)[0], per, behaviors, under)
+    return tidy_rows(read_table(path)[0], per, behaviors, under, strict, left_out)
 
 
-def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False, under: str | None = None):
-    """tidy() over a bundle's table as read_table gives it."""
+def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False, under: str | None = None,
+              strict: bool = False, left_out: dict | None = None):
+    """tidy() over a bundle's table as read_table gives it. A run whose rows disagree with its run.json
+    (nsbench.integrity.check_rows) is left out with a warning and added to `left_out` (run_dir ->
+    why), as a damaged run folder is; strict=True raises DamagedRun instead."""
     if under is not None:
         df = df[df["run_dir"].str.startswith(under.rstrip("/") + "/")]
     frames = []
@@ -124,18 +134,22 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
         meta = {"run_dir": run_dir, "status": info.get("status"), "sweep": g["sweep"].iloc[0],
                 "config_hash": info.get("config_hash"), **results.run_fields(info),
                 **results.flatten(cfg)}
-        if per == "run":
-            summary = {k: info.get(k) for k in results.RUN_SUMMARY}
-            if "wall_time" in g and g["wall_time"].isna().any():
-                summary["wall_seconds"] = float("nan")  # resumed before wall_time was checkpointed: the last piece's only
-            frames.append(pd.DataFrame([{**meta, **summary}]))
-            continue
         rows = pd.DataFrame({c: g[c].to_numpy() for c in COLUMNS if c in g}).reset_index(drop=True)
         rows = pd.read_csv(_csv_roundtrip(rows))  # the dtypes a metrics.csv gives
         try:
             integrity.check_rows(f"run {run_dir} of the bundle", rows, info)
         except integrity.DamagedRun as exc:  # named and left out, as a damaged run folder is
+            if strict:
+                raise
             warnings.warn(f"left out, damaged: {exc}", stacklevel=3)
+            if left_out is not None:
+                left_out[run_dir] = str(exc)
+            continue
+        if per == "run":
+            summary = {k: info.get(k) for k in results.RUN_SUMMARY}
+            if "wall_time" in g and g["wall_time"].isna().any():
+                summary["wall_seconds"] = float("nan")  # resumed before wall_time was checkpointed: the last piece's only
+            frames.append(pd.DataFrame([{**meta, **summary}]))
             continue
         rows = rows.assign(**meta)
         if behaviors:

@@ -253,8 +253,14 @@ def _from_folder(root: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]]
 
 
 def _from_bundle(path: Path) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
+    """A bundle's runs; one whose rows disagree with its run.json is named and left out, never repacked
+    under fresh page checksums."""
+    from nsbench.bundle import tidy_rows
+
     df, meta = read_table(path)
-    return [(str(path), g.reset_index(drop=True)) for _, g in df.groupby("run_dir", sort=True)], meta
+    whole = set(tidy_rows(df, per="run")["run_dir"]) if len(df) else set()
+    runs = [(str(path), g.reset_index(drop=True)) for name, g in df.groupby("run_dir", sort=True) if name in whole]
+    return runs, meta
 
 
 def _gather(sources, include=()) -> tuple[list, list]:

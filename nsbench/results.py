@@ -223,9 +223,12 @@ def read_behaviors(run_dir: Path) -> dict:
     from nsbench.behavior_log import BEHAVIORS_FILE, read
 
     try:
-        return read(run_dir)
+        kept = read(run_dir)
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
         raise DamagedRun(f"{Path(run_dir) / BEHAVIORS_FILE}: unreadable behaviours ({type(exc).__name__})") from exc
+    if not {"generation", "final", "returns"} <= set(kept):
+        raise DamagedRun(f"{Path(run_dir) / BEHAVIORS_FILE}: unreadable behaviours (arrays missing)")
+    return kept
 
 
 def _with_end_points(df: pd.DataFrame, run_dir: Path) -> pd.DataFrame:
@@ -258,7 +261,8 @@ def load(*paths, include_incomplete: bool = False, per: str = "generation", beha
 
     if per not in ("generation", "run"):
         raise ValueError(f"per={per!r}: allowed are 'generation', 'run'")
-    frames = [bundle.tidy(p, per=per, behaviors=behaviors) for p in paths if bundle.is_bundle(p)]
+    frames = [bundle.tidy(p, per=per, behaviors=behaviors, strict=strict, left_out=left_out)
+              for p in paths if bundle.is_bundle(p)]
     for d in run_dirs(*[p for p in paths if not bundle.is_bundle(p)]):
         try:
             frame = _run_frame(d, per, behaviors, include_incomplete)

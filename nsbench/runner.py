@@ -206,7 +206,8 @@ class RunSession:
     def abort(self, exc: BaseException) -> None:
         """run.json says why the run stopped (interrupted runs resume from their checkpoint). Best
         effort: a full disk may refuse these writes too, and `exc` stays the error reported."""
-        steps = [self._close, lambda: self._record_failure(exc)]  # closed first: run.json notes the recording
+        steps = [lambda: self._record_failure(exc), self._close,
+                 lambda: self.writer.record() if "recording" in self.writer.info else None]  # the recording's note
         if self.trackers is not None:
             steps.append(lambda: self.trackers.finish(
                 "interrupted" if isinstance(exc, (Interrupted, KeyboardInterrupt)) else "failed"))

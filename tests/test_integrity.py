@@ -262,3 +262,23 @@ def test_a_damaged_run_json_of_an_interrupted_run_still_resumes_from_its_checkpo
     info = runner.run(cfg, tmp_path / "broken")
     assert info["status"] == "complete" and info["final_performance"] == whole["final_performance"]
     assert info["pieces"][-1]["from_generation"] == 3 and info["git_dirty"] is True  # resumed; first piece unknown
+
+
+def test_a_damaged_bundle_run_is_named_in_left_out_fails_strict_and_is_never_repacked(runs, tmp_path):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = packing.pack([runs], tmp_path / "b.parquet")
+    table = pq.read_table(path)
+    df = table.to_pandas()
+    df.loc[(df["run_dir"] == "seed=1") & (df["generation"] == 1), "env_steps"] = 1  # no longer rising
+    pq.write_table(pa.Table.from_pandas(df, preserve_index=False).replace_schema_metadata(table.schema.metadata), path)
+    left = {}
+    with pytest.warns(UserWarning, match="env_steps does not rise"):
+        assert results.load(path, per="run", left_out=left)["run_dir"].tolist() == ["seed=0"]
+    assert list(left) == ["seed=1"]
+    with pytest.raises(integrity.DamagedRun, match="run seed=1 of the bundle"):
+        results.load(path, strict=True)
+    with pytest.warns(UserWarning, match="left out, damaged"):
+        again = packing.merge([path], tmp_path / "again.parquet")
+    assert results.load(again, per="run")["run_dir"].tolist() == ["seed=0"]
