@@ -89,3 +89,15 @@ def kill_after_checkpoint(overrides, run_dir: Path, rows: int, timeout: float = 
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     return len(pd.read_csv(metrics))
+
+
+class CrashAt:
+    """A trainer callback that raises after generation `g` was written and checkpointed (the
+    machine going away mid-run), for runner.run(..., extra_callbacks=[CrashAt(g)])."""
+
+    def __init__(self, generation: int):
+        self.generation = generation
+
+    def on_generation(self, record) -> None:
+        if record.generation == self.generation:
+            raise RuntimeError("the machine went away")

@@ -208,16 +208,11 @@ def test_a_run_none_of_whose_checkpoints_loads_is_marked_failed_saying_what_to_d
     import json
 
     from nsbench import runner
-    from tests.helpers import smoke_config
-
-    class Crash:
-        def on_generation(self, record):
-            if record.generation == 2:
-                raise RuntimeError("the machine went away")
+    from tests.helpers import CrashAt, smoke_config
 
     cfg = smoke_config(env="inverted_pendulum", method="es", generations=5, checkpoint_every=1)
     with pytest.raises(RuntimeError, match="went away"):
-        runner.run(cfg, tmp_path, extra_callbacks=[Crash()])
+        runner.run(cfg, tmp_path, extra_callbacks=[CrashAt(2)])
     for name in ("checkpoint.pt", checkpoint.PREVIOUS_FILE):
         (tmp_path / name).write_bytes((tmp_path / name).read_bytes()[:100])  # both cut short
     with pytest.raises(checkpoint.DamagedCheckpoint) as err:
@@ -234,17 +229,12 @@ def test_a_run_whose_last_checkpoint_is_damaged_resumes_from_the_one_before_and_
 
     from nsbench import runner
     from nsbench.metrics import TIMING
-    from tests.helpers import smoke_config
-
-    class Crash:
-        def on_generation(self, record):
-            if record.generation == 3:
-                raise RuntimeError("the machine went away")
+    from tests.helpers import CrashAt, smoke_config
 
     cfg = smoke_config(env="inverted_pendulum", method="nsr_knn", generations=6, checkpoint_every=1)
     runner.run(cfg, tmp_path / "whole")
     with pytest.raises(RuntimeError):
-        runner.run(cfg, tmp_path / "broken", extra_callbacks=[Crash()])
+        runner.run(cfg, tmp_path / "broken", extra_callbacks=[CrashAt(3)])
     _flip_tensor_bytes(tmp_path / "broken" / "checkpoint.pt")
     assert runner.run(cfg, tmp_path / "broken")["status"] == "complete"
     a, b = (pd.read_csv(tmp_path / d / "metrics.csv").drop(columns=list(TIMING)) for d in ("whole", "broken"))

@@ -14,7 +14,7 @@ import yaml
 
 from nsbench import integrity, packing, results, runner
 from nsbench.metrics import TIMING
-from tests.helpers import smoke_config
+from tests.helpers import CrashAt, smoke_config
 
 
 @pytest.fixture(scope="module")
@@ -249,15 +249,10 @@ def test_a_bundle_run_whose_rows_disagree_with_its_run_json_is_left_out_and_neve
 
 
 def test_a_damaged_run_json_of_an_interrupted_run_still_resumes_from_its_checkpoint(tmp_path):
-    class Crash:
-        def on_generation(self, record):
-            if record.generation == 2:
-                raise RuntimeError("the machine went away")
-
     cfg = smoke_config(env="inverted_pendulum", method="es", generations=5, checkpoint_every=1)
     whole = runner.run(cfg, tmp_path / "whole")
     with pytest.raises(RuntimeError):
-        runner.run(cfg, tmp_path / "broken", extra_callbacks=[Crash()])
+        runner.run(cfg, tmp_path / "broken", extra_callbacks=[CrashAt(2)])
     (tmp_path / "broken" / "run.json").write_bytes(b"\x00\xff")
     info = runner.run(cfg, tmp_path / "broken")
     assert info["status"] == "complete" and info["final_performance"] == whole["final_performance"]

@@ -46,17 +46,12 @@ def test_a_resumed_run_keeps_its_earlier_recording_and_adds_a_segment_of_the_sam
     import pytest
 
     from nsbench import runner
-    from tests.helpers import entity_rows, smoke_config
-
-    class Crash:
-        def on_generation(self, record):
-            if record.generation == 3:
-                raise RuntimeError("the machine went away")
+    from tests.helpers import CrashAt, entity_rows, smoke_config
 
     cfg = smoke_config(env="inverted_pendulum", method="es", generations=8, checkpoint_every=1)
     cfg["rerun"] = {**cfg["rerun"], "mode": "save", "every": 1}
     with pytest.raises(RuntimeError):
-        runner.run(cfg, tmp_path, extra_callbacks=[Crash()])
+        runner.run(cfg, tmp_path, extra_callbacks=[CrashAt(3)])
     first = (tmp_path / "recording.rrd").read_bytes()
     assert runner.run(cfg, tmp_path)["status"] == "complete"
     assert (tmp_path / "recording.rrd").read_bytes() == first  # the earlier piece's recording, untouched
