@@ -135,7 +135,7 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
                 "config_hash": info.get("config_hash"), **results.run_fields(info),
                 **results.flatten(cfg)}
         rows = pd.DataFrame({c: g[c].to_numpy() for c in COLUMNS if c in g}).reset_index(drop=True)
-        rows = pd.read_csv(_csv_roundtrip(rows))  # the dtypes a metrics.csv gives
+        rows = as_metrics_csv(rows)
         try:
             integrity.check_rows(f"run {run_dir} of the bundle", rows, info)
         except integrity.DamagedRun as exc:  # named and left out, as a damaged run folder is
@@ -158,13 +158,14 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
-def _csv_roundtrip(rows: pd.DataFrame):
+def as_metrics_csv(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows with the dtypes a metrics.csv of them gives (written and read back)."""
     import io
 
     buf = io.StringIO()
     rows.to_csv(buf, index=False)
     buf.seek(0)
-    return buf
+    return pd.read_csv(buf)
 
 
 def _end_points(g: pd.DataFrame) -> list:

@@ -3,17 +3,15 @@ a fresh machine skips the runs the bundle holds (make unpack)."""
 
 from __future__ import annotations
 
-import io
 import json
 import warnings
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from nsbench import integrity, results
 from nsbench.behavior_log import BEHAVIORS_FILE
-from nsbench.bundle import BENCH_FILES, inside, read_table
+from nsbench.bundle import BENCH_FILES, as_metrics_csv, inside, read_table
 from nsbench.metrics import COLUMNS
 
 
@@ -35,7 +33,7 @@ def unpack(path, root) -> int:
         info = json.loads(g["run_json"].iloc[0])
         rows = g[[c for c in COLUMNS if c in g]].reset_index(drop=True)
         try:  # the bundle's rows must agree with its run.json before a new seal vouches for them
-            integrity.check_rows(f"{path}: run {run_dir}", pd.read_csv(io.StringIO(rows.to_csv(index=False))), info)
+            integrity.check_rows(f"{path}: run {run_dir}", as_metrics_csv(rows), info)
         except integrity.DamagedRun as exc:
             warnings.warn(f"not unpacked, damaged: {exc}", stacklevel=2)
             continue
