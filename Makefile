@@ -10,9 +10,24 @@ ARGS    ?=
 
 .PHONY: run test test-slow mutation power study tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
-$(BIN)/.installed: pyproject.toml
+# .venv is (re)installed only when what pip reads changed (scripts/deps_id.py: dependencies, extras,
+# entry points, packages, the torch pin), not whenever pyproject.toml is touched; every target
+# depends on $(BIN)/.installed, which also refuses a .venv whose nsbench is another clone's.
+DEPS_ID := $(shell $(PY) scripts/deps_id.py "$(TORCH)" 2>/dev/null)
+
+$(BIN)/.installed: $(BIN)/.deps-$(DEPS_ID) | venv-tree
+	@touch $@
+
+# One .venv serves one clone: an editable install elsewhere would run the other clone's code, and
+# reinstalling here would re-point it (one line, exit 2).
+.PHONY: venv-tree
+venv-tree:
+	@if [ -x $(PYTHON) ]; then where=$$($(PYTHON) -c 'import importlib.util as u; s = u.find_spec("nsbench"); print(s.origin if s else "")' 2>/dev/null); \
+	  case "$$where" in ""|$(CURDIR)/*) ;; *) echo "make: $(VENV) runs nsbench from $${where%/nsbench/__init__.py}, not this clone ($(CURDIR)): a .venv serves one clone (VENV= names this one's own; rm -rf a copied one)" >&2; exit 2;; esac; fi
+
 # One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
 # The CPU build of torch first, so the unpinned range in pyproject does not pull CUDA.
+$(BIN)/.deps-$(DEPS_ID): | venv-tree
 	@step() { what=$$1; shift; echo "install: $$what"; log=$$(mktemp); \
 	  if "$$@" >"$$log" 2>&1; then rm -f "$$log"; else status=$$?; cat "$$log" >&2; rm -f "$$log"; \
 	    echo "install: $$what failed (exit $$status): $$*" >&2; exit $$status; fi; }; \
@@ -20,7 +35,7 @@ $(BIN)/.installed: pyproject.toml
 	step "pip (upgrade)" $(PYTHON) -m pip install -q --upgrade pip; \
 	step "$(TORCH) (CPU build)" $(PYTHON) -m pip install -q "$(TORCH)"; \
 	step 'nsbench, editable, with extras test, local, slurm, gpu, tracking, tune' $(PYTHON) -m pip install -q -e ".[test,local,slurm,gpu,tracking,tune]"
-	@touch $@
+	@rm -f $(BIN)/.deps-* && touch $@
 
 run: $(BIN)/.installed          ## the default job: a small real run that learns
 	$(PYTHON) -m nsbench $(ARGS)

@@ -35,6 +35,11 @@ def _kernels_from_command_line(argv) -> None:
 
 
 def _entry() -> None:
+    if set(sys.argv[1:]) & {"--help", "-h"}:  # the groups listed in a fraction of Hydra's time
+        from nsbench import usage
+
+        if usage.print_help():
+            return
     _kernels_from_command_line(sys.argv[1:])
     if "--plan" in sys.argv[1:]:  # what a launch would cost, before it runs (nsbench/plan.py)
         from nsbench import plan

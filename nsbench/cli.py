@@ -17,10 +17,6 @@ from omegaconf import DictConfig, OmegaConf
 
 from nsbench.config import ConfigError
 from nsbench.config.store import CONF_DIR
-from nsbench.envs.parallel import WorkerLost
-from nsbench.lock import RunLocked
-from nsbench.runner import ERROR_FILE, OtherConfigRun, run
-from nsbench.stopping import Interrupted
 
 # launcher=fleet and hydra/sweeper=nsbench_optuna: registered here because Hydra's plugin scan does not see packages of an
 # editable install under the hydra_plugins namespace (a wheel's it sees; registering twice is a no-op)
@@ -44,6 +40,13 @@ def _discard_empty_run_dir(run_dir: Path) -> None:
 
 @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
 def main(cfg: DictConfig):
+    # the run's modules (torch, MuJoCo, pandas behind them) load only once there is a run:
+    # `--help`, `--cfg` and a composition error never pay for them
+    from nsbench.envs.parallel import WorkerLost
+    from nsbench.lock import RunLocked
+    from nsbench.runner import OtherConfigRun, run
+    from nsbench.stopping import Interrupted
+
     global TASK_STARTED
     TASK_STARTED = True
     hc = HydraConfig.get()
@@ -95,6 +98,8 @@ def main(cfg: DictConfig):
 
 def _write_error(run_dir: Path) -> str:
     """The traceback into error.txt, best effort (a full disk refuses it too): where it went."""
+    from nsbench.runner import ERROR_FILE
+
     try:
         (run_dir / ERROR_FILE).write_text(traceback.format_exc())
         return f"traceback in {run_dir / ERROR_FILE}"

@@ -3,7 +3,23 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.stats import rankdata
+
+
+def average_ranks(x: np.ndarray) -> np.ndarray:
+    """Ranks from 1, ties sharing their average rank, NaN anywhere giving all NaN: exactly
+    scipy.stats.rankdata's default (tests/test_shaping.py compares them), without the 0.9 s that
+    importing scipy.stats adds to every run's start-up."""
+    x = np.asarray(x).ravel()
+    if np.isnan(x).any():
+        return np.full(x.shape, np.nan)
+    order = np.argsort(x, kind="mergesort")
+    inverse = np.empty(x.size, dtype=np.intp)
+    inverse[order] = np.arange(x.size)
+    ordered = x[order]
+    starts = np.r_[True, ordered[1:] != ordered[:-1]]
+    group = np.cumsum(starts)[inverse]  # 1-based tie group of each member
+    bounds = np.r_[np.nonzero(starts)[0], x.size]  # where each group starts, then n
+    return 0.5 * (bounds[group] + bounds[group - 1] + 1)
 
 
 def centred_ranks(x: np.ndarray) -> np.ndarray:
@@ -12,7 +28,7 @@ def centred_ranks(x: np.ndarray) -> np.ndarray:
     x = np.asarray(x)
     if x.size < 2:
         return np.zeros(x.shape)
-    return (rankdata(x) - 1.0) / (x.size - 1) - 0.5  # rankdata's default: ties share their average rank
+    return (average_ranks(x) - 1.0) / (x.size - 1) - 0.5
 
 
 def mirrored_order(n: int) -> np.ndarray:

@@ -5,8 +5,10 @@ Hydra here, so the analysis can read a study (optuna is imported only when one i
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import pandas as pd
+if TYPE_CHECKING:  # pandas loads only for a table: the optuna sweeper imports this module at every launch
+    import pandas as pd
 
 STUDY_FILE = "optuna.db"  # in the sweep folder: sweeps/tune/<budget>/<env>/<method>/optuna.db
 
@@ -37,6 +39,8 @@ def study_record(sweep_dir: Path) -> list[dict]:
 
 def trials_table(record: list[dict]) -> pd.DataFrame:
     """A study record as trials(): one row per finished trial in order, with the best so far."""
+    import pandas as pd
+
     df = pd.DataFrame([{"trial": i + 1, "number": r["number"], "value": r["value"],
                         **{f"param {k}": v for k, v in r["params"].items()}} for i, r in enumerate(record)])
     if len(df):

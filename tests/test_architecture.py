@@ -21,7 +21,7 @@ FLOORS = [
      "nsbench.packing", "nsbench.unpacking", "nsbench.studies", "nsbench.sweep_grid"],
     ["nsbench.build", "nsbench.trackers"],  # trackers: sinks the runner adds as callbacks
     ["nsbench.runner", "nsbench.fleet"],  # one run in one folder; many runs of one task stepped together
-    ["nsbench.cli", "nsbench.__main__", "nsbench.sweep_summary", "nsbench.plan", "nsbench.folders", "nsbench.bench",
+    ["nsbench.cli", "nsbench.__main__", "nsbench.usage", "nsbench.sweep_summary", "nsbench.plan", "nsbench.folders", "nsbench.bench",
      "nsbench.tuning", "nsbench.relaunch", "nsbench.replay"],
     ["nsbench.analysis"],
 ]

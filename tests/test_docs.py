@@ -184,6 +184,13 @@ def test_help_lists_the_config_groups_and_points_to_the_manual():
     for group, options in groups.items():
         assert f"{group}: {', '.join(options)}" in lines, (group, proc.stdout)
     assert "docs/manual/config.md" in proc.stdout and "docs/" in proc.stdout
+    # nsbench renders --help itself (nsbench/usage.py: Hydra's listing takes seconds); Hydra's own
+    # rendering of the same template must be the same text
+    hydras = subprocess.run([sys.executable, "-c", "import sys; sys.argv = ['nsbench', '--help']\n"
+                             "from nsbench import cli; cli.main()"], cwd=ROOT, capture_output=True, text=True,
+                            timeout=120)
+    assert hydras.returncode == 0, hydras.stderr
+    assert proc.stdout == hydras.stdout
 
 
 def test_loading_half_cheetah_prints_no_settotalmass_notice_but_other_mujoco_warnings_show():

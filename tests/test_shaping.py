@@ -52,3 +52,19 @@ def test_authors_ranks_give_ties_the_rank_of_their_last_occurrence():
     assert authors_centred_ranks([2, 1]).tolist() == [0.5, -0.5]  # two members; integers too
     x = np.random.default_rng(0).normal(size=8)  # no ties: the same as average ranks
     np.testing.assert_allclose(authors_centred_ranks(x), centred_ranks(x), atol=1e-6)
+
+
+def test_average_ranks_are_scipys_rankdata_exactly():
+    """centred_ranks ranks without scipy (its import is 0.9 s of every run's start-up): the ranks
+    must be scipy's, bit for bit, on ties, infinities and NaN."""
+    from scipy.stats import rankdata
+
+    from nsbench.shaping import average_ranks
+
+    rng = np.random.default_rng(0)
+    for i in range(500):
+        n = int(rng.integers(1, 40))
+        x = rng.integers(0, int(rng.integers(1, 8)), n).astype(float)
+        x[rng.integers(0, n)] = [-np.inf, np.inf, np.nan, 0.5][i % 4]
+        ours, theirs = average_ranks(x), rankdata(x)
+        assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs, equal_nan=True), x

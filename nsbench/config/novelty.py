@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from nsbench.config.checks import Bool, Choice, Int, Layers, Num, Optional
 from nsbench.config.fields import key
-from nsbench.novelty.autoencoder import MASKS
+from nsbench.novelty.base import MASKS
 from nsbench.novelty.knn import METRICS as KNN_METRICS
 
 

@@ -20,11 +20,8 @@ import torch
 from torch import nn
 
 from nsbench.novelty.archive import FIFOArchive, FirstArchive
-from nsbench.novelty.base import TrainedScorerState
+from nsbench.novelty.base import MASKS, TrainedScorerState
 from nsbench.shaping import mirrored_order
-
-
-MASKS = ("topk", "authors")
 
 
 def _stacked_state(params: list[torch.Tensor], optimizers: list[torch.optim.Adam]) -> dict:

@@ -6,6 +6,10 @@ from typing import Protocol
 
 import numpy as np
 
+# the k-sparse AE's masks (nsbench/novelty/autoencoder.py); here, so the config's schema can list
+# them without importing torch
+MASKS = ("topk", "authors")
+
 
 class NoveltyScorer(Protocol):
     """Plain arrays in and out. The scorer keeps its own archive of behaviours. steps: each

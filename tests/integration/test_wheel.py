@@ -58,6 +58,31 @@ def test_the_wheel_holds_configs_sweeps_and_reference_data_and_no_top_level_anal
     assert Path(out[2], "curves.csv.gz").exists() and out[3] == "True"
 
 
+def _clone_packages() -> set[str]:
+    """Every package of the clone, by its name in the wheel (analysis/ ships as nsbench.analysis)."""
+    found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "nsbench").rglob("__init__.py")}
+    found |= {"nsbench." + ".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "analysis").rglob("__init__.py")}
+    found |= {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "hydra_plugins").glob("*/__init__.py")}
+    return found
+
+
+def test_the_wheel_holds_and_imports_every_package_and_a_tracker_runs_from_it(installed):
+    """The packages are found, not listed (setup.py): a hand-written list once left nsbench.trackers
+    out, and tracker=... failed from the wheel."""
+    bin_, work, env = installed
+    code = ("import importlib, pkgutil, nsbench, hydra_plugins\n"
+            "names = ['nsbench'] + [m.name for m in pkgutil.walk_packages(nsbench.__path__, 'nsbench.') if m.ispkg]\n"
+            "names += [m.name for m in pkgutil.iter_modules(hydra_plugins.__path__, 'hydra_plugins.') if m.ispkg\n"
+            "          and m.name.startswith('hydra_plugins.nsbench')]\n"
+            "for n in names: assert 'site-packages' in importlib.import_module(n).__file__, n\n"
+            "print(' '.join(names))")
+    assert set(_sh(bin_ / "python", "-c", code, cwd=work, env=env).stdout.split()) == _clone_packages()
+    pytest.importorskip("tensorboard")
+    _sh(bin_ / "nsbench", "budget=smoke", "rerun=off", "quiet=true", "tracker=[tensorboard]", "hydra.run.dir=results/tb",
+        cwd=work, env=env)
+    assert list((work / "results/tb").rglob("events.out.tfevents.*"))
+
+
 def test_run_sweep_and_figure_from_an_empty_folder(installed):
     bin_, work, env = installed
     _sh(bin_ / "nsbench", "budget=smoke", "rerun=off", "hydra.run.dir=results/one", cwd=work, env=env)
