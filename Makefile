@@ -90,7 +90,7 @@ sweep-%: $(BIN)/.installed
 	$(SWEEP) +sweep=$* hydra.sweep.dir=$(RESULTS)/sweeps/$*/$(BUDGET)
 
 # --- equal tuning budgets (hydra/sweeper=nsbench_optuna): TRIALS Optuna trials per method on the tuning
-# seed 1000, then each method's best on the evaluation seeds 0-4 (nsbench/tuning.py)
+# seed 1000, then each method's best on the evaluation seeds 0-4 (nsbench/launch/tuning.py)
 TRIALS ?= 20
 TASK ?= hopper
 TUNED = es ns_knn ns_ae nsr_knn nsr_ae
@@ -98,7 +98,7 @@ tune: $(BIN)/.installed          ## every method tuned with the same TRIALS on T
 	@for m in $(TUNED); do $(SWEEP) +tune=$$m env=$(TASK) hydra.sweeper.trials=$(TRIALS) $(ARGS) \
 		hydra.sweep.dir=$(RESULTS)/sweeps/tune/$(BUDGET)/$(TASK)/$$m || exit $$?; done
 tuned: $(BIN)/.installed         ## each tuned method's best configuration on the evaluation seeds 0-4
-	$(PYTHON) -m nsbench.tuning tuned --root $(RESULTS) --budget $(BUDGET) --env $(TASK) -- \
+	$(PYTHON) -m nsbench.launch.tuning tuned --root $(RESULTS) --budget $(BUDGET) --env $(TASK) -- \
 		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true $(ARGS)
 
 fig1 fig2: $(call needs,sweep-methods)
@@ -120,7 +120,7 @@ $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 	$(PYTHON) -m nsbench.bench --parts novelty --out $(RESULTS)/bench
 # the report's sweeps are the budget's (budget.sweeps; budget=long: methods only), run one after another
 report: $(call needs,$(BIN)/.installed $(RESULTS)/bench/novelty.json)
-	$(if $(FROM),,sweeps=$$($(PYTHON) -m nsbench.sweep_summary $(BUDGET)) && $(MAKE) --no-print-directory $$sweeps)
+	$(if $(FROM),,sweeps=$$($(PYTHON) -m nsbench.launch.sweep_summary $(BUDGET)) && $(MAKE) --no-print-directory $$sweeps)
 	$(DRAW) report
 
 # --- declared studies (conf/protocol/<study>.yaml): the power before the runs, then the runs it declares ---
@@ -145,7 +145,7 @@ publish: $(BIN)/.installed      ## docs/'s figures and report regenerated from $
 	$(PYTHON) -m nsbench.analysis publish --from $(BUNDLE) --docs docs --budget $(BUDGET)
 # the figures of the budget's sweeps (budget=long: fig1, fig2, fig-aggregate), then its report
 figures: $(BIN)/.installed
-	figs=$$($(PYTHON) -m nsbench.sweep_summary $(BUDGET) --figures) && $(MAKE) --no-print-directory $$figs report
+	figs=$$($(PYTHON) -m nsbench.launch.sweep_summary $(BUDGET) --figures) && $(MAKE) --no-print-directory $$figs report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
 # (README). The smoke budget keeps its own 3 generations; VALIDATE_SEEDS=0 for a quick look.

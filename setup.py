@@ -1,4 +1,4 @@
-"""The wheel's packages, found rather than listed (a hand-written list once left nsbench.trackers
+"""The wheel's packages, found rather than listed (a hand-written list once left nsbench.run.trackers
 out of the wheel). The rest of the build is declared in pyproject.toml; the clone's top-level
 analysis/ and conf/ ship as nsbench.analysis and nsbench.conf ([tool.setuptools.package-dir])."""
 

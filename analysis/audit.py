@@ -4,7 +4,7 @@ the protocol was committed. A run that fails any of these is one whose design co
 with its results in view; the report then says which and why, and judges nothing from it.
 
 Read from git (the checkout the report runs in) and from each run's run.json (git_commit, git_dirty,
-started: nsbench/results.py). Where there is no git history to read, nothing can be checked, and
+started: nsbench/run/writer.py). Where there is no git history to read, nothing can be checked, and
 the report says so rather than trust the runs.
 """
 
@@ -14,6 +14,7 @@ import functools
 import json
 import subprocess
 from pathlib import Path
+
 
 def _git(repo, *args) -> subprocess.CompletedProcess | None:
     try:

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from nsbench import bundle, packing, results
+from nsbench.core.final import final_performance
+from nsbench.results import bundle, packing, tables
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
 TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]  # the paper's four
@@ -23,7 +24,7 @@ METHOD_COLOR.update(ns_seq_ae="tab:purple", nsr_seq_ae="tab:brown")
 
 def load_runs(*paths, per="run") -> pd.DataFrame:
     """Complete runs only; incomplete ones are skipped with a warning naming them."""
-    return results.load(*paths, per=per)
+    return tables.load(*paths, per=per)
 
 
 def reference_curves() -> pd.DataFrame:
@@ -49,13 +50,13 @@ def variant_of(metrics: pd.DataFrame) -> pd.Series:
 
 
 def final_per_run(metrics: pd.DataFrame, keys: list[str], final: str = "paper") -> pd.DataFrame:
-    """One row per run: the keys and its final performance (results.final_performance with
+    """One row per run: the keys and its final performance (final_performance with
     the named definition: "paper", or "authors" for their box plots' value)."""
     rows = []
     for run_dir, g in metrics.groupby("run_dir", sort=True):
         g = g.sort_values("generation")
         row = {k: g[k].iloc[0] for k in keys}
-        row.update(run_dir=run_dir, final=results.final_performance(g["centre_return"].to_numpy(), final))
+        row.update(run_dir=run_dir, final=final_performance(g["centre_return"].to_numpy(), final))
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -78,12 +79,12 @@ def paper_tasks_in(df: pd.DataFrame) -> list[str]:
 
 class Results:
     """Where an analysis reads runs: a results root of run folders (`results/`), or a results
-    bundle (`*.parquet`, nsbench.bundle) packed from one. Both give the same tidy frames, the
+    bundle (`*.parquet`, nsbench.results.bundle) packed from one. Both give the same tidy frames, the
     same recorded sweep grids and the same bench timings, so every figure and report is drawn
     alike from either."""
 
     def __init__(self, root="results", bundle_path=None, strict: bool = False):
-        """strict: a damaged run folder (nsbench.integrity) fails the reader instead of being left out."""
+        """strict: a damaged run folder (nsbench.results.integrity) fails the reader instead of being left out."""
         self.root = Path(root)
         self.bundle = Path(bundle_path) if bundle_path else None
         self._rows = None
@@ -116,7 +117,7 @@ class Results:
             return bundle.tidy_rows(self._bundle_rows(), "generation", behaviors, under=self.folder(sweep, budget),
                                     strict=self.strict, left_out=self.left_out)
         d = self.root / self.folder(sweep, budget)
-        return results.load(d, per="generation", behaviors=behaviors, strict=self.strict, left_out=self.left_out) \
+        return tables.load(d, per="generation", behaviors=behaviors, strict=self.strict, left_out=self.left_out) \
             if d.exists() else pd.DataFrame()
 
     def grid(self, sweep: str, budget: str) -> tuple[list[str], list[str]] | None:
@@ -134,26 +135,26 @@ class Results:
             rows = self._bundle_rows()
             names = rows.loc[rows["run_dir"].str.startswith(folder + "/"), "run_dir"] if len(rows) else []
             return {n[len(folder) + 1:] for n in names if n not in self.left_out}  # left out as damaged: missing
-        from nsbench.sweep_summary import count_with_status
+        from nsbench.results.run_folder import count_with_status
 
         d = self.root / folder
         return {p.name for p in d.iterdir() if p.is_dir() and count_with_status(d, [p.name], ("complete",))
-                and not results.damage(p)} if d.exists() else set()
+                and not tables.damage(p)} if d.exists() else set()
 
     def study_folders(self, budget: str) -> list[str]:
         """The tuning studies' folders at a budget (sweeps/tune/<budget>/<env>/<method>)."""
         under = f"sweeps/tune/{budget}/"
         if self.bundle:
             return sorted(f for f in bundle.metadata(self.bundle).get("studies", {}) if f.startswith(under))
-        from nsbench.studies import STUDY_FILE
+        from nsbench.results.studies import STUDY_FILE
 
         return sorted(db.parent.relative_to(self.root).as_posix() for db in (self.root / under).glob(f"*/*/{STUDY_FILE}"))
 
     def study(self, folder: str) -> list[dict] | None:
-        """A tuning study's finished trials in order (nsbench.tuning.study_record), or None."""
+        """A tuning study's finished trials in order (nsbench.launch.tuning.study_record), or None."""
         if self.bundle:
             return bundle.metadata(self.bundle).get("studies", {}).get(folder)
-        from nsbench.studies import STUDY_FILE, study_record
+        from nsbench.results.studies import STUDY_FILE, study_record
 
         return study_record(self.root / folder) if (self.root / folder / STUDY_FILE).exists() else None
 
@@ -174,7 +175,7 @@ def sweep_coverage(source: Results, budget: str, sweeps, variant: str = "paper")
     """Per sweep: the grid its launches recorded (so a launch with other seeds or a subset is
     reported as what it was; the config's own grid where it was never launched), how many of
     those points hold a complete result, and so whether a report drawn from it is whole."""
-    from nsbench.sweep_summary import expected_points
+    from nsbench.config.compose import expected_points
 
     rows = []
     for sweep in sweeps:
@@ -195,7 +196,7 @@ def sweep_coverage(source: Results, budget: str, sweeps, variant: str = "paper")
 
 def kernel_coverage(runs_by_sweep: dict) -> pd.DataFrame:
     """Per sweep, how many of the runs a report read were computed under each kernel policy and
-    kernel set (nsbench/kernels.py): pinned runs reproduce on every x86-64 machine with AVX2 and
+    kernel set (nsbench/core/kernels.py): pinned runs reproduce on every x86-64 machine with AVX2 and
     FMA, native ones only where the kernels match."""
     rows = []
     for sweep, runs in runs_by_sweep.items():

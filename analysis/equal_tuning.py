@@ -1,4 +1,4 @@
-"""Equal tuning budgets (make tune, make tuned; nsbench/tuning.py): every method tuned by Optuna
+"""Equal tuning budgets (make tune, make tuned; nsbench/launch/tuning.py): every method tuned by Optuna
 with the same number of trials on the tuning seed 1000, its best configuration then run on the
 evaluation seeds 0-4, which no trial saw. Here: the tuning curves (best so far against trials),
 each method's chosen configuration, and the paper's claims 1, 2a and 2b on the tuned task,
@@ -9,10 +9,10 @@ settings), with the report's statistics (verdicts.py: paired by seed, Holm withi
 from __future__ import annotations
 
 import pandas as pd
+
 from nsbench.analysis import verdicts
 from nsbench.analysis.data import METHOD_LABEL, PAPER_METHODS, final_per_run
-
-from nsbench.studies import trials_table
+from nsbench.results.studies import trials_table
 
 TUNE, TUNED = "tune", "tuned"  # sweeps/tune/<budget>/<env>/<method>: the studies; sweeps/tuned/...: the evaluations
 COMPARISONS = (("1", "ns_ae", "ns_knn"), ("2a", "nsr_knn", "es"), ("2a", "nsr_ae", "es"), ("2b", "nsr_ae", "nsr_knn"))
@@ -40,7 +40,7 @@ def chosen(found: dict) -> pd.DataFrame:
     """Per env and method: trials, the best trial's value and its configuration."""
     rows = []
     for (env, method), record in sorted(found.items()):
-        best = max(record, key=lambda t: t["value"])  # the first of equal values, as nsbench.tuning picks it
+        best = max(record, key=lambda t: t["value"])  # the first of equal values, as nsbench.launch.tuning picks it
         rows.append({"task": env, "method": METHOD_LABEL.get(method, method), "trials": len(record),
                      "best trial": best["number"], "objective (seed 1000)": best["value"],
                      "configuration": " ".join(f"{k}={_short(v)}" for k, v in best["params"].items())})

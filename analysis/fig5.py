@@ -9,7 +9,7 @@ SWEEPS = ["seq_length", "archive_size"]
 
 
 def make(metrics, reference=None, final="paper"):
-    """Runs are told apart by the sweep that launched them (results.load's `sweep` column)."""
+    """Runs are told apart by the sweep that launched them (tables.load's `sweep` column)."""
     keys = ["env.name", "method.name", "behavior.length", "novelty.archive_size", "novelty.kind", "seed", "sweep"]
     finals = final_per_run(metrics, keys, final)
     seq = finals[finals["sweep"] == "seq_length"]

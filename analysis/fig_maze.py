@@ -10,12 +10,12 @@ import numpy as np
 import pandas as pd
 from matplotlib.gridspec import GridSpec
 from matplotlib.patches import Circle, Rectangle
+
 from nsbench.analysis import plots  # noqa: F401  (the Agg backend)
 from nsbench.analysis.data import METHOD_COLOR as METHOD_COLORS
 from nsbench.analysis.data import METHOD_LABEL as METHOD_LABELS
-
-from nsbench.bundle import END_POINTS
 from nsbench.envs import point_maze
+from nsbench.results.bundle import END_POINTS
 
 SWEEPS = ["maze"]
 METHODS = ["es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae"]

@@ -6,11 +6,11 @@ evaluation seeds 0-4 beside its untuned one (the methods sweep). Verdicts: the r
 
 import matplotlib.pyplot as plt
 import pandas as pd
+
 from nsbench.analysis import plots
 from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, PAPER_METHODS, final_per_run, task_label
 from nsbench.analysis.equal_tuning import TUNED, curves, incomplete  # noqa: F401 (publish asks the figure whether it is whole)
-
-from nsbench.results import FINAL_DEFINITIONS
+from nsbench.core.final import FINAL_DEFINITIONS
 
 SWEEPS = ["tuned", "methods"]
 WANTS_STUDIES = True  # draw() passes the source's tuning studies

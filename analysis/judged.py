@@ -29,7 +29,7 @@ import pandas as pd
 
 from nsbench.analysis import audit, robustness, stats, verdicts
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL
-from nsbench.results import FINAL_DEFINITIONS, FINAL_FRACTION, final_performance
+from nsbench.core.final import FINAL_DEFINITIONS, FINAL_FRACTION, final_performance
 
 TERMINATING = ("inverted_pendulum", "inverted_double_pendulum", "hopper", "walker2d")  # episodes can end early
 COLUMNS = ["comparison", "seeds", "difference", "ci_low", "ci_high", "delta", "d/delta", "p_better", "p_worse",

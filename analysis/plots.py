@@ -9,10 +9,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+
 from nsbench.analysis import stats  # noqa: E402
 from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_ORDER, task_label  # noqa: E402
-
-from nsbench.results import FINAL_DEFINITIONS  # noqa: E402
+from nsbench.core.final import FINAL_DEFINITIONS  # noqa: E402
 
 SMOOTH = 10  # generations of trailing mean applied to our curves (the authors logged 50)
 

@@ -39,10 +39,9 @@ def incomplete(source: data.Results, figure: str, budget: str) -> list[str]:
 def publish(bundle_path: Path, docs: Path, budget: str = "quick") -> dict:
     """Every publishable figure and the report into `docs`; returns {figure: stem written, or the
     reason it was not}."""
-    from nsbench.analysis.__main__ import draw, load_metrics, write_report
-
-    from nsbench.sweep_grid import PAPER_SWEEPS
-    from nsbench.sweep_summary import budget_sweeps
+    from nsbench.analysis.outputs import draw, load_metrics, write_report
+    from nsbench.config.compose import budget_sweeps
+    from nsbench.config.sweep_grid import PAPER_SWEEPS
 
     source = data.Results(docs / "_unused_root", bundle_path)
     docs.mkdir(parents=True, exist_ok=True)

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+
 from nsbench.analysis import judged, novelty_cost, stats, verdicts
 from nsbench.analysis.bias import grid_selection, selection_bias  # noqa: F401 (the report's tables)
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, paper_tasks_in, task_label, tasks_in
 from nsbench.analysis.pressure import section as pressure_section
-
-from nsbench.results import FINAL_DEFINITIONS
-
+from nsbench.core.final import FINAL_DEFINITIONS
 
 # Equivalence margins, declared once: a claim of "no effect" is tested as |difference| < margin,
 # the margin a fraction of the task's normalised range (reference - random, aggregates.anchors).
@@ -230,7 +229,7 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
             lines += ["The floating-point kernels they were computed with (`run.json`'s `kernels`; "
                       "docs/manual/reliability.md, \"What is promised across machines\"): *pinned* runs give the same "
                       "numbers on every x86-64 machine with AVX2 and FMA; *native* ones only where the kernels "
-                      "match, and `python -m nsbench.replay` says which agree on yours.", "", _md(kernels), ""]
+                      "match, and `python -m nsbench.launch.replay` says which agree on yours.", "", _md(kernels), ""]
         short = coverage[coverage["status"] != "complete"]
         if len(short):
             lines += [f"**Partial report**: {', '.join(short['sweep'])} "
@@ -282,7 +281,8 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
         from nsbench.analysis.walker2d import section
 
         lines += section(*walker2d, _md)
-    from nsbench.analysis import conjectures as conj, equal_tuning  # beyond the paper's own comparisons
+    from nsbench.analysis import conjectures as conj  # beyond the paper's own comparisons
+    from nsbench.analysis import equal_tuning
 
     return "\n".join(lines + equal_tuning.section(tuning, _md) + conj.section(conjectures, _md))
 

@@ -18,6 +18,7 @@ import subprocess
 import sys
 
 import pandas as pd
+
 from nsbench.analysis import audit, data, power, protocol
 
 
@@ -57,7 +58,7 @@ def power_main(args) -> None:
     print(f"plan: looks at {' and '.join(map(str, looks))} seeds, each judged at {threshold:.4g} per direction "
           f"({'Pocock: one threshold for every look' if len(looks) > 1 else 'alpha/2'}); family-wise error of one "
           f"direction by simulation (alpha/2 = {p.alpha / 2:g}): {errors}")
-    from nsbench.plan import run_seconds
+    from nsbench.results.costs import run_seconds
 
     for i, n in enumerate(looks, 1):
         costs = run_seconds(p.launch(n))

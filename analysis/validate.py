@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+
 from nsbench.analysis import plots
 from nsbench.analysis.data import (
     METHOD_LABEL,
@@ -18,8 +19,7 @@ from nsbench.analysis.data import (
     validation_reference,
     variant_of,
 )
-
-from nsbench.results import trailing_mean, updates_done
+from nsbench.core.final import trailing_mean, updates_done
 
 SWEEPS = ["validate_pendulum", "validate_locomotion", "validate_double_pendulum"]
 CHECKPOINTS = {"inverted_pendulum": (100, 200, 300), "inverted_double_pendulum": (100, 250), "half_cheetah": (100, 250),

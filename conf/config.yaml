@@ -20,11 +20,11 @@ defaults:
 hydra:
   callbacks:
     folder_check:
-      _target_: nsbench.folders.FolderCheck
+      _target_: nsbench.launch.folders.FolderCheck
     sweep_summary:
-      _target_: nsbench.sweep_summary.SweepSummary
+      _target_: nsbench.launch.sweep_summary.SweepSummary
     sweep_progress:
-      _target_: nsbench.sweep_summary.SweepProgress
+      _target_: nsbench.launch.sweep_summary.SweepProgress
   run:
     dir: results/runs/${now:%Y-%m-%d_%H-%M-%S}_${env.name}_${method.name}_seed${seed}
   sweep:

@@ -23,9 +23,9 @@ def _missing_launcher(argv) -> str | None:
 
 
 def _kernels_from_command_line(argv) -> None:
-    """kernels=pinned|native takes effect only before numpy and torch load (nsbench/kernels.py),
+    """kernels=pinned|native takes effect only before numpy and torch load (nsbench/core/kernels.py),
     so it is read from the command line before Hydra composes the config (which checks it)."""
-    from nsbench import kernels
+    from nsbench.core import kernels
 
     for arg in argv:
         key, sep, value = arg.lstrip("+~").partition("=")
@@ -36,13 +36,13 @@ def _kernels_from_command_line(argv) -> None:
 
 def _entry() -> None:
     if set(sys.argv[1:]) & {"--help", "-h"}:  # the groups listed in a fraction of Hydra's time
-        from nsbench import usage
+        from nsbench.launch import usage
 
         if usage.print_help():
             return
     _kernels_from_command_line(sys.argv[1:])
-    if "--plan" in sys.argv[1:]:  # what a launch would cost, before it runs (nsbench/plan.py)
-        from nsbench import plan
+    if "--plan" in sys.argv[1:]:  # what a launch would cost, before it runs (nsbench/launch/plan.py)
+        from nsbench.launch import plan
 
         try:
             sys.exit(plan.main(sys.argv[1:]))
@@ -53,7 +53,7 @@ def _entry() -> None:
     if missing:
         print(f"nsbench: error: {missing}", file=sys.stderr)
         sys.exit(2)
-    from nsbench import cli
+    from nsbench.launch import cli
 
     try:
         cli.main()

@@ -1,5 +1,6 @@
-"""The house rules of docs/ARCHITECTURE.md, checked: rooms import only downward (or within their
-own floor), and no module grows past ~300 lines."""
+"""The house rules of docs/ARCHITECTURE.md, checked on every import (at a module's top or inside a
+function): packages in layers that import only downward, never a sibling of their layer, no
+import cycle, analysis apart from the run and launch machinery, and no module past ~300 lines."""
 
 import ast
 from pathlib import Path
@@ -8,106 +9,122 @@ import pytest
 
 from tests.helpers import ROOT
 
-# Floors, lowest first. A module may import modules of its own floor or below, never above.
-FLOORS = [
-    ["nsbench", "nsbench.seeding", "nsbench.records", "nsbench.atomic", "nsbench.metrics", "nsbench.optim",
-     "nsbench.shaping", "nsbench.normalizer", "nsbench.pressure", "nsbench.policy", "nsbench.viz", "nsbench.lock",
-     "nsbench.stopping", "nsbench.run_paths", "nsbench.provenance", "nsbench.final", "nsbench.integrity"],
-    ["nsbench.es", "nsbench.novelty", "nsbench.envs.behaviors", "nsbench.envs.tasks"],
-    ["nsbench.envs"],  # the backends and the evaluators
-    ["nsbench.trainer", "nsbench.results", "nsbench.checkpoint", "nsbench.behavior_log", "nsbench.progress",
-     "nsbench.viz.curve",
-     "nsbench.viz.rerun_recorder", "nsbench.viz.bodies", "nsbench.viz.plots", "nsbench.config", "nsbench.bundle",
-     "nsbench.packing", "nsbench.unpacking", "nsbench.studies", "nsbench.sweep_grid"],
-    ["nsbench.build", "nsbench.trackers"],  # trackers: sinks the runner adds as callbacks
-    ["nsbench.runner", "nsbench.fleet"],  # one run in one folder; many runs of one task stepped together
-    ["nsbench.cli", "nsbench.__main__", "nsbench.usage", "nsbench.sweep_summary", "nsbench.plan", "nsbench.folders", "nsbench.bench",
-     "nsbench.tuning", "nsbench.relaunch", "nsbench.replay"],
-    ["nsbench.analysis"],
+# Layers, lowest first. A package imports its own modules and the packages of lower layers only.
+LAYERS = [
+    ["nsbench.core"],                                      # numpy and the standard library
+    ["nsbench"],                                           # the package's __init__: the kernel policy, first
+    ["nsbench.envs", "nsbench.novelty", "nsbench.viz"],    # MuJoCo/JAX; torch for the AEs; rerun
+    ["nsbench.method"],                                    # the ES loop: never envs
+    ["nsbench.config"],                                    # Hydra starts here
+    ["nsbench.results"],                                   # pandas, Parquet
+    ["nsbench.run", "nsbench.analysis"],                   # torch for checkpoints; the figures and report
+    ["nsbench.bench"],
+    ["nsbench.launch"],
+    ["nsbench.__main__"],
 ]
+FLAT = {"nsbench", "nsbench.__main__"}  # the modules left in nsbench/ itself (at most three)
 
 
-def floor_of(module: str) -> int:
-    """The floor of the longest prefix that names the module."""
-    best, level = -1, None
-    for i, names in enumerate(FLOORS):
-        for name in names:
-            if (module == name or module.startswith(name + ".")) and len(name) > best:
-                best, level = len(name), i
-    assert level is not None, f"{module} is on no floor of tests/test_architecture.py"
-    return level
+def package_of(module: str) -> str:
+    """The package of the longest layer entry that names the module ("nsbench" itself: its __init__)."""
+    best = max((name for layer in LAYERS for name in layer
+                if module == name or (name != "nsbench" and module.startswith(name + "."))), key=len, default=None)
+    assert best is not None, f"{module} is in no layer of tests/test_architecture.py"
+    return best
 
 
-def modules():
-    """(module name, file): analysis/ is installed as nsbench.analysis (pyproject's package-dir)."""
+def layer_of(module: str) -> int:
+    package = package_of(module)
+    return next(i for i, layer in enumerate(LAYERS) if package in layer)
+
+
+def modules() -> dict[str, Path]:
+    """{module name: file}: analysis/ is installed as nsbench.analysis (pyproject's package-dir)."""
+    found = {}
     for folder, package in (("nsbench", "nsbench"), ("analysis", "nsbench.analysis")):
         for path in sorted((ROOT / folder).rglob("*.py")):
             parts = path.relative_to(ROOT / folder).with_suffix("").parts
             parts = parts[:-1] if parts[-1] == "__init__" else parts
-            yield ".".join((package, *parts)), path
+            found[".".join((package, *parts))] = path
+    return found
 
 
-def imports(path: Path, module: str):
-    """Every nsbench/analysis module a file imports, at its top or inside a function."""
+MODULES = modules()
+
+
+def imports(module: str, path: Path) -> set[str]:
+    """The nsbench modules a file imports, anywhere in it: `from a import b` counts as a.b where
+    that is a module, else as a (the package's own __init__)."""
     package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    out = set()
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
+            out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:
                 base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
-            names = [base]
-        else:
-            continue
-        yield from (n for n in names if n.split(".")[0] == "nsbench")
+            subs = {f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in MODULES}
+            out |= subs or {base}
+    return {n for n in out if n.split(".")[0] == "nsbench" and n != module}
 
 
-@pytest.mark.parametrize("module,path", list(modules()), ids=lambda x: str(x).rsplit("/", 1)[-1])
-def test_rooms_import_only_downward(module, path):
-    here = floor_of(module)
-    upward = [m for m in imports(path, module) if floor_of(m) > here]
-    assert not upward, f"{module} (floor {here}) imports from above: {upward}"
+GRAPH = {m: {n for n in imports(m, p) if n in MODULES} for m, p in MODULES.items()}
+IDS = dict(ids=lambda x: str(x).rsplit("/", 1)[-1])
 
 
-@pytest.mark.parametrize("module,path", list(modules()), ids=lambda x: str(x).rsplit("/", 1)[-1])
-def test_no_module_over_300_lines(module, path):
-    assert len(path.read_text().splitlines()) <= 300, module
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_packages_import_only_their_own_modules_and_lower_layers(module):
+    here, package = layer_of(module), package_of(module)
+    wrong = sorted(n for n in GRAPH[module] if package_of(n) != package and layer_of(n) >= here)
+    assert not wrong, f"{module} (layer {here + 1}, {package}) imports its own layer's or a higher one's: {wrong}"
 
 
-def top_level_imports(path: Path, module: str, known: set[str]):
-    """The nsbench modules a file imports when it is loaded (its body, not its functions);
-    `from x import y` counts as x.y where that is a module."""
-    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
-    for node in ast.parse(path.read_text()).body:
-        if isinstance(node, ast.Import):
-            yield from (a.name for a in node.names if a.name.split(".")[0] == "nsbench")
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
-            if base.split(".")[0] == "nsbench":
-                subs = [f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in known]
-                yield from subs or [base]
+def test_analysis_never_imports_the_run_launch_or_bench_packages():
+    """The figures and the report read results; they never run, launch or time anything."""
+    bad = sorted((m, n) for m in GRAPH if m.startswith("nsbench.analysis") for n in GRAPH[m]
+                 if package_of(n) in ("nsbench.run", "nsbench.launch", "nsbench.bench"))
+    assert not bad, bad
 
 
-def test_no_import_cycle_at_load_time():
-    """A cycle of top-level imports breaks on whichever module is imported first (envs/ once had
-    backends -> vec_mjx -> evaluator -> backends); imports inside functions are how to break one."""
-    found = dict(modules())
-    graph = {m: {n for n in top_level_imports(p, m, set(found)) if n in found and n != m} for m, p in found.items()}
+def test_no_import_cycle_even_through_imports_inside_functions():
+    """An import inside a function still means the two modules need each other: such a pair is one
+    module in two files, or a piece that belongs lower down (e.g. bundle <-> results once)."""
     state, cycles = {}, []
 
     def visit(m, stack):
         state[m] = "open"
-        for n in sorted(graph[m]):
+        for n in sorted(GRAPH[m]):
             if state.get(n) == "open":
                 cycles.append(stack[stack.index(n):] + [n])
             elif n not in state:
                 visit(n, stack + [n])
         state[m] = "done"
 
-    for m in sorted(graph):
+    for m in sorted(GRAPH):
         if m not in state:
             visit(m, [m])
     assert not cycles, " | ".join(" -> ".join(c) for c in cycles)
+
+
+def test_nsbench_itself_holds_packages_and_at_most_three_modules():
+    flat = {m for m, p in MODULES.items() if p.parent == ROOT / "nsbench"}
+    assert flat == FLAT and len(flat) <= 3, sorted(flat)
+    listed = {name for layer in LAYERS for name in layer}
+    packages = {f"nsbench.{p.parent.name}" for p in (ROOT / "nsbench").glob("*/__init__.py")} | {"nsbench.analysis"}
+    assert packages <= listed, sorted(packages - listed)  # a new package takes its place in a layer
+
+
+def test_tests_mirror_the_packages():
+    """tests/<package>/test_<module>.py: a package's tests sit in a folder named after it (besides
+    integration/, mutation/ and the whole-project checks at the top)."""
+    folders = {p.name for p in (ROOT / "tests").iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    packages = {name.split(".")[1] for layer in LAYERS for name in layer if name.count(".") == 1}
+    assert folders - {"integration", "mutation"} <= packages, sorted(folders - packages)
+    top = sorted(p.name for p in (ROOT / "tests").glob("test_*.py"))
+    assert top == ["test_architecture.py", "test_docs.py"], top
+
+
+@pytest.mark.parametrize("module,path", sorted(MODULES.items()), **IDS)
+def test_no_module_over_300_lines(module, path):
+    assert len(path.read_text().splitlines()) <= 300, module

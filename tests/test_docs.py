@@ -184,7 +184,7 @@ def test_help_lists_the_config_groups_and_points_to_the_manual():
     for group, options in groups.items():
         assert f"{group}: {', '.join(options)}" in lines, (group, proc.stdout)
     assert "docs/manual/config.md" in proc.stdout and "docs/" in proc.stdout
-    # nsbench renders --help itself (nsbench/usage.py: Hydra's listing takes seconds); Hydra's own
+    # nsbench renders --help itself (nsbench/launch/usage.py: Hydra's listing takes seconds); Hydra's own
     # rendering of the same template must be the same text
     hydras = subprocess.run([sys.executable, "-c", "import sys; sys.argv = ['nsbench', '--help']\n"
                              "from nsbench import cli; cli.main()"], cwd=ROOT, capture_output=True, text=True,

@@ -1,2 +1,2 @@
 """`launcher=fleet`: nsbench's Hydra launcher that steps a sweep's runs of one task together
-(nsbench/fleet.py). A package under `hydra_plugins` so that Hydra finds it."""
+(nsbench/run/fleet.py). A package under `hydra_plugins` so that Hydra finds it."""

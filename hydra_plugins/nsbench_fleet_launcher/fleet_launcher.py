@@ -1,6 +1,6 @@
 """The Hydra side of `launcher=fleet`: compose every grid point's config and run folder as
 Hydra's basic launcher does (the same folder names, the same .hydra/ files), then hand them all
-to nsbench.fleet.run_fleet in this one process instead of running them one after another.
+to nsbench.run.fleet.run_fleet in this one process instead of running them one after another.
 
 Everything about training is nsbench's (fleet.py, runner.py); this module only translates
 between Hydra's jobs and nsbench's, and turns what went wrong into nsbench's exit codes.
@@ -27,7 +27,7 @@ log = logging.getLogger("nsbench")
 @dataclass
 class FleetLauncherConf:
     _target_: str = "hydra_plugins.nsbench_fleet_launcher.fleet_launcher.FleetLauncher"
-    # torch threads of the stacked novelty step (nsbench.fleet.fleet_threads): null = the cores
+    # torch threads of the stacked novelty step (nsbench.run.fleet.fleet_threads): null = the cores
     # on backend=mjx, else 1; e.g. hydra.launcher.threads=16
     threads: Optional[int] = None
 
@@ -45,7 +45,7 @@ class FleetLauncher(Launcher):
 
     def _job(self, idx: int, overrides: Sequence[str]):
         """A grid point's config, its folder made and its .hydra/ files written, as run_job does."""
-        from nsbench.fleet import FleetJob
+        from nsbench.run.fleet import FleetJob
 
         config = self.hydra_context.config_loader.load_sweep_config(self.config, list(overrides))
         with open_dict(config):
@@ -72,8 +72,8 @@ class FleetLauncher(Launcher):
 
     def launch(self, job_overrides: Sequence[Sequence[str]], initial_job_idx: int) -> Sequence[JobReturn]:
         from nsbench.config import ConfigError
-        from nsbench.fleet import fleet_threads, run_fleet
-        from nsbench.stopping import Interrupted
+        from nsbench.run.fleet import fleet_threads, run_fleet
+        from nsbench.run.stopping import Interrupted
 
         try:  # before any grid point's folder is made
             fleet_threads([], self.threads)

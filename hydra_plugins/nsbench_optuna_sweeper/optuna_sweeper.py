@@ -38,7 +38,7 @@ from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf
 
-from nsbench.studies import STUDY_FILE  # where nsbench.studies reads the study back
+from nsbench.results.studies import STUDY_FILE  # where nsbench.results.studies reads the study back
 
 log = logging.getLogger("nsbench")
 KINDS = ("float", "int", "categorical")

@@ -74,7 +74,7 @@ def bench_evaluation(task_name, gym_id, kwargs, workers, repeats, population=50,
     from nsbench.envs.evaluator import PopulationEvaluator
     from nsbench.envs.parallel import ParallelEvaluator
     from nsbench.envs.tasks import TaskSpec
-    from nsbench.es import ES
+    from nsbench.method.es import ES
 
     bc = "forward_offset_xz"
     task = TaskSpec(task_name, gym_id, horizon, bc, "root_xz", {}, kwargs)

@@ -20,8 +20,8 @@ def _configs(runs: int, generations: int, workers: int) -> list[dict]:
 
 
 def bench_fleet(runs: int = 4, generations: int = 3, workers: int = 2, repeats: int = 3) -> dict:
-    from nsbench.fleet import FleetJob, run_fleet
-    from nsbench.runner import run
+    from nsbench.run.fleet import FleetJob, run_fleet
+    from nsbench.run.runner import run
 
     cfgs = _configs(runs, generations, workers)
     basic, fleet = [], []

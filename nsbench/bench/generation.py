@@ -16,16 +16,16 @@ def bench_generation(generations=40, workers=2, profile=None):
 
     import pandas as pd
 
-    from nsbench import results
     from nsbench.config.store import compose_config
-    from nsbench.runner import run
+    from nsbench.results import run_folder
+    from nsbench.run.runner import run
 
     cfg = compose_config(["env=half_cheetah", "method=nsr_ae", "budget=paper", "quiet=true", "plot=false",
                           f"workers={workers}", f"generations={generations}"])
     watch = Stopwatch()
     with tempfile.TemporaryDirectory() as tmp:
         run(cfg, tmp, extra_callbacks=[watch])
-        history = pd.read_csv(os.path.join(tmp, results.METRICS_FILE))
+        history = pd.read_csv(os.path.join(tmp, run_folder.METRICS_FILE))
     if profile:  # a second, shorter run: the sampler would take CPU from the timed one's workers
         from pyinstrument import Profiler  # the bench extra: pip install -e '.[bench]'
 

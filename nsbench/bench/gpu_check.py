@@ -26,7 +26,7 @@ HORIZON = 20 if TINY else 1000
 FLEET_RUNS, FLEET_GENERATIONS = (2, 2) if TINY else (60, 3)
 # what steps b-d import (the parity tests, the bench, a fleet of backend=mjx runs)
 STEP_MODULES = ("pytest", "hypothesis", "tests.envs.test_mjx", "nsbench.bench.mjx", "nsbench.bench.__main__",
-                "nsbench.fleet", "nsbench.envs.eval_mjx")
+                "nsbench.run.fleet", "nsbench.envs.eval_mjx")
 PACKAGES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "gymnasium", "hydra-core", "numpy", "torch")
 
 
@@ -42,7 +42,7 @@ def emit(out: Path, record: dict) -> None:
 
 def versions(out: Path) -> None:
     """Versions, the device, and one world stepped once through a jitted MJX call."""
-    from nsbench.provenance import versions as installed
+    from nsbench.run.provenance import versions as installed
 
     record = {"step": "versions", **installed(PACKAGES)}
     try:
@@ -76,9 +76,9 @@ def imports(out: Path) -> None:
     try:
         for name in STEP_MODULES:
             importlib.import_module(name)
-        from nsbench import build
         from nsbench.config import complete
         from nsbench.config.store import compose_config
+        from nsbench.run import build
 
         cfg = complete(compose_config(["env=hopper", "method=nsr_ae", "budget=paper", "backend=mjx", "rerun=off",
                                        "quiet=true", "plot=false"]))

@@ -1,4 +1,4 @@
-"""What pinned kernels cost (nsbench/kernels.py): whole generations of the same run under
+"""What pinned kernels cost (nsbench/core/kernels.py): whole generations of the same run under
 kernels=pinned and kernels=native, side by side in one bench, each policy in processes of its own
 (a process's kernels are chosen when numpy and torch load), alternated so drift hits both."""
 
@@ -14,11 +14,11 @@ import sys
 RUN = """
 import json, sys, tempfile
 import nsbench
-from nsbench.kernels import apply
+from nsbench.core.kernels import apply
 apply(sys.argv[1])
 import pandas as pd
 from nsbench.config.store import compose_config
-from nsbench.runner import run
+from nsbench.run.runner import run
 
 cfg = compose_config(["env=half_cheetah", f"method={sys.argv[2]}", "budget=paper", "quiet=true", "plot=false",
                       "rerun=off", f"workers={sys.argv[3]}", f"generations={sys.argv[4]}", "checkpoint_every=0",

@@ -32,8 +32,8 @@ def bench_worlds(task_name: str, gym_id: str, kwargs: dict, fleets, horizon: int
                  worlds: bool = False) -> list[dict]:
     """One generation's episodes of k runs (k x 51 worlds; worlds=True: k worlds), every episode
     `horizon` steps long."""
-    from nsbench.envs.tasks import TaskSpec
     from nsbench.envs.eval_mjx import MJXEvaluator
+    from nsbench.envs.tasks import TaskSpec
     from nsbench.envs.vec_mjx import peak_device_mib
 
     bc = "forward_offset_xz"
@@ -72,7 +72,7 @@ def fleet_share(task_name: str, runs: int, horizon: int, generations: int = 4, f
     share is applied to: 1000-step physics, not Hopper's short early episodes). timings: the list
     that gets each generation's (runs, seconds, evaluator seconds) as it ends."""
     from nsbench.config.store import compose_config
-    from nsbench.fleet import FleetJob, run_fleet
+    from nsbench.run.fleet import FleetJob, run_fleet
 
     timings = [] if timings is None else timings  # a list of one's own sees each generation as it ends
     base = compose_config([f"env={task_name}", "method=nsr_ae", "budget=paper", "backend=mjx", "rerun=off",

@@ -15,6 +15,7 @@ def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repea
     """Scoring cost per archive/buffer size. All scorers are built first and timed round-robin,
     so drift on a shared machine spreads over every size instead of biasing one. The sequence
     AE reads the dim values as `points` points (Hopper's BC: 50 points of x, z)."""
+    from nsbench.envs.behaviors import sample_steps
     from nsbench.novelty import AENovelty, KNNNovelty, SeqAENovelty
 
     rng = np.random.default_rng(0)
@@ -26,7 +27,7 @@ def bench_novelty(sizes=(10**3, 10**4, 10**5, 10**6), dim=100, queries=50, repea
         knn.add(data)
         ae = AENovelty(dim, hidden=(100,), sparsity=0.25, archive_size=n, seed=0)
         ae.add(data)
-        seq = SeqAENovelty(dim, points=points, horizon=1000, archive_size=n, seed=0)
+        seq = SeqAENovelty(dim, sample_steps(1000, points), archive_size=n, seed=0)
         seq.add(data)
         del data
         knn.score(q)  # warm-up: first calls pay allocation, dispatch and cache misses
@@ -87,12 +88,13 @@ def bench_seq_fleet(runs: int = 10, dim: int = 100, points: int = 50, archive: i
     arithmetic a stacked update would do, with one call sequence instead of `runs`, so its time
     bounds what stacking could save. A ratio near 1 means the GRU's arithmetic, not per-call
     overhead, is the cost, and a fleet gains nothing from stacking (it runs each alone)."""
+    from nsbench.envs.behaviors import sample_steps
     from nsbench.novelty import SeqAENovelty
 
     rng = np.random.default_rng(0)
     data = rng.normal(size=(archive, dim))
-    scorers = [SeqAENovelty(dim, points=points, horizon=1000, archive_size=archive, seed=s) for s in range(runs)]
-    joined = SeqAENovelty(dim, points=points, horizon=1000, archive_size=archive, batch_size=100 * runs, seed=0)
+    scorers = [SeqAENovelty(dim, sample_steps(1000, points), archive_size=archive, seed=s) for s in range(runs)]
+    joined = SeqAENovelty(dim, sample_steps(1000, points), archive_size=archive, batch_size=100 * runs, seed=0)
     for s in [*scorers, joined]:
         s.add(data)
 

@@ -22,11 +22,11 @@ def bench_trackers(generations=6, workers=2):
 
     import pandas as pd
 
-    from nsbench import results
     from nsbench.config import config_hash
     from nsbench.config.store import compose_config
-    from nsbench.runner import run
-    from nsbench.trackers import Trackers, check
+    from nsbench.results import run_folder
+    from nsbench.run.runner import run
+    from nsbench.run.trackers import Trackers, check
 
     base = ["env=half_cheetah", "method=nsr_ae", "budget=paper", "quiet=true", "plot=false", "rerun=off",
             f"workers={workers}", f"generations={generations}"]
@@ -34,7 +34,7 @@ def bench_trackers(generations=6, workers=2):
     row = {}
     with tempfile.TemporaryDirectory() as tmp:
         run(cfg, Path(tmp) / "runs" / "timed")
-        history = pd.read_csv(Path(tmp) / "runs" / "timed" / results.METRICS_FILE)
+        history = pd.read_csv(Path(tmp) / "runs" / "timed" / run_folder.METRICS_FILE)
         generation_s = statistics.median(history["generation_seconds"].to_numpy()[1:])
         row.update(generations=generations, generation_s=generation_s)
         rows = history.to_dict("records") * 5  # more rows than generations: steadier medians

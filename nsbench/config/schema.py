@@ -34,12 +34,12 @@ from nsbench.config.checks import (
 )
 from nsbench.config.fields import key
 from nsbench.config.novelty import NOVELTY_KINDS  # the novelty sections, one per kind
+from nsbench.config.sweep_grid import PAPER_SWEEPS
+from nsbench.core.kernels import POLICIES as KERNEL_POLICIES
 from nsbench.envs.backends import BACKENDS
 from nsbench.envs.behaviors import BC_FUNCTIONS, TRACE_FUNCTIONS
-from nsbench.es import UPDATES
-from nsbench.kernels import POLICIES as KERNEL_POLICIES
-from nsbench.optim import OPTIMIZERS
-from nsbench.sweep_grid import PAPER_SWEEPS
+from nsbench.method.es import UPDATES
+from nsbench.method.optim import OPTIMIZERS
 from nsbench.viz import RERUN_MODES
 
 MISSING = "???"  # Hydra's marker: a group (budget, env) must set it
@@ -216,7 +216,7 @@ class Run:
     kernels: str = key("pinned", Choice(KERNEL_POLICIES), "floating-point kernels: pinned (one kernel set per CPU "
                        "family, so the same numbers on every x86-64 machine with AVX2 and FMA) or native (the machine's "
                        "fastest; numbers may differ on another CPU). Chosen before numpy loads: set it on the command "
-                       "line, one per launch (nsbench/kernels.py)", identity=False, added="0.7")
+                       "line, one per launch (nsbench/core/kernels.py)", identity=False, added="0.7")
     checkpoint_every: int = key(10, Int(0), "generations between checkpoints (0: never)", identity=False)
     save_behaviors: bool = key(False, Bool(), "write behaviors.npz: where each member's episode ended (its last BC "
                                "point) and its return, every generation (the maze figure)", identity=False, added="0.3")

@@ -9,14 +9,13 @@ module registers them (the CLI does; so does compose_config).
 from __future__ import annotations
 
 import dataclasses
-
 from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from nsbench.config import schema
-from nsbench.sweep_grid import tasks  # noqa: F401  (registers ${nsbench_tasks:...}, which conf/ uses)
+from nsbench.config.sweep_grid import tasks  # noqa: F401  (registers ${nsbench_tasks:...}, which conf/ uses)
 
 _PACKAGE = Path(__file__).resolve().parents[1]
 # conf/ ships inside an installed wheel (nsbench/conf); in a clone (editable install) it is the

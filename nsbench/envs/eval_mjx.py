@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from nsbench.core.records import Rollouts
 from nsbench.envs.evaluator import PopulationEvaluator, hold_last, noise_table
-from nsbench.records import Rollouts
 
 
 class MJXEvaluator(PopulationEvaluator):

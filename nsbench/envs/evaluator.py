@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from nsbench.core.records import Rollouts
 from nsbench.envs.backends import make_vec_env
 from nsbench.envs.behaviors import (
     AUTHORS_BC,
@@ -17,9 +18,8 @@ from nsbench.envs.behaviors import (
     episode_sample_steps,
     sample_steps,
 )
+from nsbench.envs.policy import MLPPolicy
 from nsbench.envs.tasks import TaskSpec
-from nsbench.policy import MLPPolicy
-from nsbench.records import Rollouts
 
 
 def noise_table(noise_seeds, horizon: int, act_dim: int) -> np.ndarray:

@@ -23,8 +23,8 @@ from multiprocessing.connection import wait
 
 import numpy as np
 
-from nsbench import limit_math_threads
-from nsbench.records import Rollouts
+from nsbench.core.records import Rollouts
+from nsbench.core.threads import limit_math_threads
 
 log = logging.getLogger("nsbench")
 MAX_DEATHS = 3  # worker deaths in one generation before the run stops

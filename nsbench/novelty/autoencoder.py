@@ -19,9 +19,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from nsbench.core.records import mirrored_order
 from nsbench.novelty.archive import FIFOArchive, FirstArchive
 from nsbench.novelty.base import MASKS, TrainedScorerState
-from nsbench.shaping import mirrored_order
 
 
 def _stacked_state(params: list[torch.Tensor], optimizers: list[torch.optim.Adam]) -> dict:

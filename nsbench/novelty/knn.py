@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from nsbench.core.records import mirrored_order
 from nsbench.novelty.archive import FIFOArchive
-from nsbench.shaping import mirrored_order
 
 METRICS = ("euclidean", "sqeuclidean")
 CHUNK_ROWS = 65536  # archive rows per distance block: any size gives the same distances (tested at 7)

@@ -23,7 +23,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from nsbench.envs.behaviors import sample_steps
 from nsbench.novelty.archive import FIFOArchive
 from nsbench.novelty.base import TrainedScorerState
 
@@ -54,17 +53,18 @@ class SeqAENovelty(TrainedScorerState):
 
     enabled = True
 
-    def __init__(self, dim: int, points: int, horizon: int, hidden: int = 64, archive_size: int = 1000,
+    def __init__(self, dim: int, samples, hidden: int = 64, archive_size: int = 1000,
                  batch_size: int = 100, lr: float = 1e-3, steps_per_generation: int = 5,
                  lengths: str = "episode", seed: int = 0):
         if lengths not in LENGTHS:
             raise ValueError(f"lengths={lengths!r}: allowed are {', '.join(LENGTHS)}")
+        points = len(samples)
         if dim % points:
             raise ValueError(f"dim={dim}: must be a multiple of points={points} (L points of d values each)")
         if int(steps_per_generation) < 1:
             raise ValueError(f"steps_per_generation={steps_per_generation}: must be an integer >= 1")
         self.dim, self.points, self.point_dim = int(dim), int(points), int(dim) // int(points)
-        self.samples = sample_steps(int(horizon), self.points)
+        self.samples = np.asarray(samples, dtype=np.int64)  # envs/behaviors.py sample_steps, from run/build.py
         self.lengths, self.batch_size, self.lr = lengths, int(batch_size), float(lr)
         self.steps_per_generation = int(steps_per_generation)
         self.generator = torch.Generator().manual_seed(int(seed))

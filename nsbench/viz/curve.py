@@ -1,4 +1,5 @@
-"""The figure every run writes next to its results: learning_curve.png from metrics.csv."""
+"""The figure every run writes next to its results (learning_curve.png), from its metrics.csv; the
+runner names both files (nsbench/results/run_folder.py)."""
 
 from __future__ import annotations
 
@@ -10,15 +11,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from nsbench.metrics import LABELS  # noqa: E402
-
-FIGURE_FILE = "learning_curve.png"
+from nsbench.core.metrics import LABELS  # noqa: E402
 
 
-def plot_run(run_dir: Path, title: str) -> Path:
+def plot_run(metrics: Path, out: Path, title: str) -> Path:
     """Centre return with the population's mean and max; novelty and w below."""
-    run_dir = Path(run_dir)
-    df = pd.read_csv(run_dir / "metrics.csv")
+    df = pd.read_csv(metrics)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True, height_ratios=[3, 1.4])
     styles = {"centre_return": dict(color="tab:red", linewidth=1.6),
               "pop_return_mean": dict(color="tab:blue", linewidth=1),
@@ -37,7 +35,6 @@ def plot_run(run_dir: Path, title: str) -> Path:
         ax2.plot(df["generation"], df["novelty_mean"], color="tab:orange", linewidth=1)
         ax2.set_ylabel(LABELS["novelty_mean"], color="tab:orange")
     fig.tight_layout()
-    out = run_dir / FIGURE_FILE
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out

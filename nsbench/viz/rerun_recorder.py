@@ -30,12 +30,12 @@ import rerun as rr
 import rerun.blueprint as rrb
 from matplotlib import colormaps
 
-from nsbench.metrics import PANELS
+from nsbench.core.metrics import PANELS
+from nsbench.viz import RECORDING_FILE
 from nsbench.viz.bodies import BodiesLogger
 from nsbench.viz.plots import MapPlot, TimePlot
 
 log = logging.getLogger("nsbench")
-RECORDING_FILE = "recording.rrd"
 LOGGED_GENERATIONS = 100  # every=auto
 MAX_BC_PANELS = 3  # BC dimensions drawn against time (InvertedDoublePendulum's three)
 

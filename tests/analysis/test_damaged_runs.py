@@ -7,8 +7,8 @@ import warnings
 
 import pytest
 
-from nsbench import unpacking
 from nsbench.analysis.__main__ import main
+from nsbench.results import unpacking
 from tests.helpers import ROOT
 
 RUN = "sweeps/methods/quick/env=half_cheetah,method=es,seed=0"

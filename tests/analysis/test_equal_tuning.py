@@ -13,7 +13,7 @@ def record(values):
 
 
 def runs(sweep, level):
-    """Runs as results.load gives them: make tuned's have no +sweep= name, only their folder."""
+    """Runs as tables.load gives them: make tuned's have no +sweep= name, only their folder."""
     return pd.DataFrame([{"env.name": "hopper", "method.name": m, "seed": s, "generation": g,
                           "sweep": None if sweep == "tuned" else sweep, "centre_return": level[m] + s,
                           "run_dir": f"/home/me/results/sweeps/{sweep}/quick/hopper/{m}/seed={s}"}

@@ -3,6 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
+
 from nsbench.analysis import fig1, fig2, fig3, fig5
 
 
@@ -114,7 +115,7 @@ def test_a_generation_lines_up_with_the_authors_iteration_by_its_updates():
     return is the number of updates its centre has had: every variant's trailing mean at iteration
     k is then k - 24.5 (once k >= 49), whichever centre order the run used."""
     from nsbench.analysis import validate
-    from nsbench.results import trailing_mean, updates_done
+    from nsbench.core.final import trailing_mean, updates_done
 
     assert updates_done(0, "with_population") == 0 and updates_done(0, "after_update") == 1
     rows = []

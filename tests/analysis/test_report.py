@@ -7,6 +7,7 @@ import sys
 
 import pandas as pd
 import pytest
+
 from nsbench.analysis import novelty_cost, report
 
 
@@ -23,7 +24,7 @@ def test_claim_6_reads_the_bench_timings_and_says_when_there_are_none(tmp_path):
 
 def test_drawing_a_report_never_imports_the_bench_or_the_cli():
     code = ("import sys, analysis.report, analysis.__main__; "
-            "bad = [m for m in ('nsbench.bench', 'nsbench.cli', 'hydra') if m in sys.modules]; assert not bad, bad")
+            "bad = [m for m in ('nsbench.bench', 'nsbench.launch.cli', 'hydra') if m in sys.modules]; assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
@@ -64,7 +65,7 @@ def test_a_report_from_unfinished_sweeps_says_which_and_is_marked_partial(tmp_pa
     """The grid comes from the sweep's config, so a launch of only some points (or one that has not
     written its summary yet) cannot pass for the whole sweep."""
     from nsbench.analysis import data
-    from nsbench.sweep_summary import expected_points
+    from nsbench.config.compose import expected_points
 
     seq = expected_points("seq_length", "smoke")
     assert len(seq) == 4 * 3 * 1  # methods x L x the smoke budget's one seed
@@ -112,8 +113,8 @@ def test_a_budget_that_defines_only_the_methods_sweep_reports_only_its_claims(tm
     nor marks partial the sweeps it leaves out, says why claims 3-5 are absent, and still reads a
     left-out sweep that was run at that budget anyway (nothing a user ran is dropped)."""
     from nsbench.analysis import data
-    from nsbench.analysis.__main__ import write_report
-    from nsbench.sweep_summary import budget_sweeps
+    from nsbench.analysis.outputs import write_report
+    from nsbench.config.compose import budget_sweeps
     from tests.helpers import run_cli
 
     assert budget_sweeps("long") == ["methods"]
@@ -138,7 +139,7 @@ def test_a_budget_that_defines_only_the_methods_sweep_reports_only_its_claims(tm
 
 def test_the_report_counts_its_runs_by_the_kernels_they_were_computed_with():
     from nsbench.analysis import data
-    from nsbench.kernels import label
+    from nsbench.core.kernels import label
 
     pinned = {"policy": "pinned", "family": "x86_64-v3"}
     wide = {"policy": "native", "blas": "openblas Haswell", "numpy_simd": "X86_V3 X86_V4", "torch_cpu": "AVX512"}

@@ -20,13 +20,13 @@ if os.environ.get("NSBENCH_REQUIRE_MJX") == "1":  # scripts/gpu_check.sh: a miss
 else:
     pytest.importorskip("mujoco.mjx", reason="backend=mjx needs the gpu extra")
 
+import jax  # noqa: E402
+
 from nsbench.envs import vec_mujoco  # noqa: E402
-from nsbench.envs.evaluator import PopulationEvaluator  # noqa: E402
 from nsbench.envs.eval_mjx import MJXEvaluator  # noqa: E402
+from nsbench.envs.evaluator import PopulationEvaluator  # noqa: E402
 from nsbench.envs.vec_mjx import MJXVecEnv  # noqa: E402
 from tests.envs.test_parity import spec  # noqa: E402
-
-import jax  # noqa: E402
 
 # max |obs| and |reward| deviation over 60 steps of random actions, per JAX backend.
 # cpu: about 10x the measured one (InvertedPendulum 3.7e-5, InvertedDoublePendulum 1.5e-2 on
@@ -120,7 +120,7 @@ def test_every_option_matches_the_cpu_evaluator():
 def test_without_the_extra_backend_mjx_fails_with_one_line_naming_it(monkeypatch):
     import sys
 
-    from nsbench import build
+    from nsbench.run import build
     from tests.helpers import smoke_config
 
     monkeypatch.setitem(sys.modules, "jax", None)  # as if jax were not installed

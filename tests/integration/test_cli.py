@@ -5,8 +5,8 @@ import json
 import pandas as pd
 import pytest
 
-from nsbench import results
-from nsbench.metrics import TIMING
+from nsbench.core.metrics import TIMING
+from nsbench.results import tables
 from tests.helpers import run_cli
 
 METHODS = ["es", "ns_knn", "ns_ae", "nsr_knn", "nsr_ae"]
@@ -20,7 +20,7 @@ def test_every_method_runs_smoke_and_writes_complete_results(tmp_path, env):
         info = json.loads((d / "run.json").read_text())
         assert info["status"] == "complete" and info["generations_done"] == 3
         assert (d / "learning_curve.png").stat().st_size > 0
-        df = results.load(d)
+        df = tables.load(d)
         assert len(df) == 3 and df["method.name"].eq(method).all() and df["env.name"].eq(env).all()
         for col in ("generation", "env_steps", "wall_time", "centre_return", "pop_return_mean", "pop_return_max",
                     "novelty_mean", "novelty_max", "w", "model_loss"):
@@ -50,7 +50,7 @@ def test_same_config_and_seed_gives_identical_metrics(tmp_path):
 def test_sparsity_sweep_smoke_one_complete_run_per_grid_point(tmp_path):
     sweep_dir = tmp_path / "sweep"
     run_cli("+sweep=sparsity", "budget=smoke", "rerun=off", "quiet=true", f"hydra.sweep.dir={sweep_dir}")
-    runs = results.load(sweep_dir, per="run")
+    runs = tables.load(sweep_dir, per="run")
     # 2 tasks (smoke) x 2 methods x 3 sparsities x 3 hidden configs x 1 seed
     assert len(runs) == 36 and runs["status"].eq("complete").all()
     grid = runs[["env.name", "method.name", "novelty.sparsity", "novelty.hidden", "seed"]].drop_duplicates()

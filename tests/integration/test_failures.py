@@ -36,7 +36,7 @@ import time  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
-from nsbench.metrics import TIMING  # noqa: E402
+from nsbench.core.metrics import TIMING  # noqa: E402
 from tests.helpers import ROOT, rows_written  # noqa: E402
 
 LONG = ["env=half_cheetah", "method=nsr_knn", "budget=smoke", "rerun=off", "generations=30", "es.population=30",
@@ -127,7 +127,7 @@ def test_two_launches_of_one_sweep_run_every_point_once(tmp_path):
 
 
 def test_a_running_point_shows_as_running_in_the_summary(tmp_path):
-    from nsbench.lock import RunLock, is_held
+    from nsbench.run.lock import RunLock, is_held
 
     with RunLock(tmp_path / "p"):
         assert is_held(tmp_path / "p")

@@ -43,7 +43,7 @@ def test_a_recording_that_cannot_be_written_costs_the_recording_not_the_run(tmp_
 
     import rerun as rr
 
-    from nsbench import runner
+    from nsbench.run import runner
     from tests.helpers import smoke_config
 
     def broken(self, timeout_sec=1e38):

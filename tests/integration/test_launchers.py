@@ -11,8 +11,9 @@ import time
 import pandas as pd
 import pytest
 
-from nsbench import results, stopping
-from nsbench.metrics import TIMING
+from nsbench.core.metrics import TIMING
+from nsbench.results import run_folder, tables
+from nsbench.run import stopping
 from tests.helpers import ROOT, run_cli
 
 
@@ -20,7 +21,7 @@ def sweep(tmp_path, launcher):
     d = tmp_path / launcher
     run_cli("-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,nsr_knn", "seed=0,1",
             f"launcher={launcher}", f"hydra.sweep.dir={d}")
-    df = results.load(d).drop(columns=[*TIMING, *results.WHEN])
+    df = tables.load(d).drop(columns=[*TIMING, *run_folder.WHEN])
     df["point"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
     return df.drop(columns=["run_dir"]).sort_values(["point", "generation"]).reset_index(drop=True)
 
@@ -61,7 +62,7 @@ def test_fleet_sweep_killed_then_relaunched_resumes_every_run_and_matches_basic(
     assert len(list(d.glob("*/checkpoint.pt"))) == 2, "no checkpoints before the kill; make the runs longer"
     again = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
     assert again.stdout.count("resuming") + again.stderr.count("resuming") == 2
-    a, b = (results.load(p).drop(columns=[*TIMING, *results.WHEN, "hydra.launcher"], errors="ignore") for p in (tmp_path / "basic", d))
+    a, b = (tables.load(p).drop(columns=[*TIMING, *run_folder.WHEN, "hydra.launcher"], errors="ignore") for p in (tmp_path / "basic", d))
     for df in (a, b):
         df["run_dir"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
     assert b["status"].eq("complete").all() and len(b) == 2 * 10
@@ -89,7 +90,7 @@ def test_fleet_sweep_stopped_by_sigterm_checkpoints_every_run_and_resumes(tmp_pa
     assert [i["status"] for i in infos] == ["interrupted", "interrupted"], infos
     again = run_cli(*FLEET, "launcher=fleet", f"hydra.sweep.dir={d}")
     assert (again.stdout + again.stderr).count("resuming") == 2
-    assert results.load(d)["status"].eq("complete").all()
+    assert tables.load(d)["status"].eq("complete").all()
 
 
 @pytest.mark.parametrize("launcher,module", [("local", "hydra_plugins.hydra_joblib_launcher"),

@@ -27,7 +27,7 @@ def test_make_fig_maze_smoke_keeps_every_members_end_and_draws_all_methods(tmp_p
     its behaviors.npz (3 generations x 6 members + the centre, x-y), one summary row per method."""
     import numpy as np
 
-    from nsbench.behavior_log import read
+    from nsbench.results.run_folder import read_behavior_arrays as read
 
     cmd = ["make", "fig-maze", "BUDGET=smoke", f"RESULTS={tmp_path}"]
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
@@ -47,7 +47,7 @@ def test_make_fig_maze_smoke_keeps_every_members_end_and_draws_all_methods(tmp_p
 def test_make_figures_at_a_budget_draws_the_figures_of_its_sweeps_and_its_report(tmp_path):
     """budget=long defines the methods sweep only: `make figures` draws Figs 1-2 and the aggregate
     from the published bundle and writes the report, where it used to stop at Fig 3's refusal."""
-    from nsbench.sweep_summary import budget_figures
+    from nsbench.launch.sweep_summary import budget_figures
 
     assert budget_figures("quick") == ["fig1", "fig2", "fig-aggregate", "fig3", "fig4", "fig5"]
     cmd = ["make", "figures", "BUDGET=long", "FROM=docs/results/long.parquet", f"RESULTS={tmp_path}"]
@@ -63,7 +63,7 @@ def test_the_figures_each_budget_draws_need_the_sweeps_the_makefile_gives_them()
     prerequisites of each figure target, so the two cannot drift apart."""
     import re
 
-    from nsbench.sweep_summary import FIGURE_SWEEPS
+    from nsbench.launch.sweep_summary import FIGURE_SWEEPS
 
     makefile = (ROOT / "Makefile").read_text()
     needs = {}

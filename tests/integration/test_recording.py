@@ -22,7 +22,7 @@ def test_smoke_run_with_save_writes_recording(tmp_path):
 
 def test_rerun_off_writes_nothing_and_never_imports_rerun(tmp_path):
     code = (
-        "import sys; from tests.helpers import smoke_config; from nsbench.runner import run; "
+        "import sys; from tests.helpers import smoke_config; from nsbench.run.runner import run; "
         f"run(smoke_config(rerun='off'), {str(tmp_path)!r}); "
         "assert not any(m == 'rerun' or m.startswith('rerun.') for m in sys.modules), 'rerun imported'"
     )
@@ -45,7 +45,7 @@ def test_a_resumed_run_keeps_its_earlier_recording_and_adds_a_segment_of_the_sam
     """A resume once replaced recording.rrd, losing the generations before it."""
     import pytest
 
-    from nsbench import runner
+    from nsbench.run import runner
     from tests.helpers import CrashAt, entity_rows, smoke_config
 
     cfg = smoke_config(env="inverted_pendulum", method="es", generations=8, checkpoint_every=1)

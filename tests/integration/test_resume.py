@@ -2,7 +2,7 @@
 
 import pandas as pd
 
-from nsbench.metrics import TIMING
+from nsbench.core.metrics import TIMING
 from tests.helpers import kill_after_checkpoint, run_cli
 
 ARGS = ["env=half_cheetah", "method=nsr_ae", "budget=smoke", "rerun=off", "generations=12", "checkpoint_every=2",
@@ -34,7 +34,7 @@ def test_sigkill_then_rerun_resumes_and_matches_uninterrupted(tmp_path):
 
 
 def test_a_resume_under_other_kernels_says_so_and_keeps_the_earlier_ones(tmp_path):
-    """A run resumed on a CPU whose kernels differ (nsbench/kernels.py) warns, naming what changed,
+    """A run resumed on a CPU whose kernels differ (nsbench/core/kernels.py) warns, naming what changed,
     and run.json keeps the earlier kernels with the generation they ended at."""
     import json
 
@@ -140,7 +140,7 @@ def test_the_runner_keeps_another_configs_run_when_a_job_meets_one(tmp_path):
 
     import pytest
 
-    from nsbench.runner import OtherConfigRun, completed
+    from nsbench.run.runner import OtherConfigRun, completed
     from tests.helpers import smoke_config
 
     (tmp_path / "run.json").write_text(json.dumps({"status": "complete", "config_hash": "0" * 16}))
@@ -170,9 +170,10 @@ def test_a_check_that_cannot_compare_refuses_rather_than_passes(tmp_path, monkey
     import pytest
     from hydra import compose, initialize_config_dir
 
-    from nsbench import plan, relaunch
+    from nsbench.config import compose as composing
     from nsbench.config.store import CONF_DIR
-    from nsbench.sweep_grid import point_names
+    from nsbench.config.sweep_grid import point_names
+    from nsbench.launch import relaunch
 
     def broken(overrides):
         raise RuntimeError("composition failed")
@@ -183,8 +184,8 @@ def test_a_check_that_cannot_compare_refuses_rather_than_passes(tmp_path, monkey
         d = tmp_path / point_names(config)[0]
         d.mkdir()
         (d / "run.json").write_text(json.dumps({"status": "complete", "config_hash": "0" * 16}))
-        assert [f[:2] for f in relaunch.other_config_runs(config, plan.compose_in_app)] == [(str(d), "0" * 16)]
-        monkeypatch.setattr(plan, "compose_in_app", broken)
+        assert [f[:2] for f in relaunch.other_config_runs(config, composing.compose_in_app)] == [(str(d), "0" * 16)]
+        monkeypatch.setattr(composing, "compose_in_app", broken)
         with pytest.raises(SystemExit) as stop:
             relaunch.check_sweep(config)
     assert stop.value.code == 2
@@ -205,8 +206,8 @@ def test_a_paper_sweep_the_budget_does_not_define_is_refused_and_the_way_to_add_
     folder is made, and the line's own way to add it passes the check."""
     from hydra import compose, initialize_config_dir
 
-    from nsbench import relaunch
     from nsbench.config.store import CONF_DIR
+    from nsbench.launch import relaunch
 
     out = run_cli("+sweep=sparsity", "budget=long", f"hydra.sweep.dir={tmp_path}/s", check=False, timeout=120)
     assert out.returncode == 2 and not (tmp_path / "s").exists()
@@ -233,7 +234,7 @@ def test_a_sweep_over_a_glob_is_relaunched_like_any_other(tmp_path):
 def test_a_fleet_job_that_meets_another_configs_run_fails_and_leaves_it_as_it_was(tmp_path):
     import json
 
-    from nsbench.fleet import FleetJob, run_fleet
+    from nsbench.run.fleet import FleetJob, run_fleet
     from tests.helpers import smoke_config
 
     kept = tmp_path / "kept"

@@ -9,7 +9,7 @@ from tests.helpers import smoke_config
 
 @pytest.mark.slow
 def test_rss_does_not_grow_over_many_generations(tmp_path):
-    from nsbench.runner import run
+    from nsbench.run.runner import run
 
     cfg = smoke_config(env="hopper", method="nsr_ae", generations=400, checkpoint_every=50, rerun="save")
     rss = []

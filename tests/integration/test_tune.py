@@ -122,7 +122,7 @@ def test_every_bad_search_space_is_named(space, message):
 def test_every_method_is_tuned_with_the_same_trials_over_its_own_keys():
     from hydra import compose, initialize_config_dir
 
-    import nsbench.cli  # noqa: F401  (registers the sweeper)
+    import nsbench.launch.cli  # noqa: F401  (registers the sweeper)
     from tests.helpers import ROOT
 
     spaces = {}
@@ -141,7 +141,7 @@ def test_every_method_is_tuned_with_the_same_trials_over_its_own_keys():
 
 
 def test_each_methods_best_is_re_run_on_the_evaluation_seeds_and_unequal_budgets_are_refused(tmp_path):
-    from nsbench import tuning
+    from nsbench.launch import tuning
 
     root = tmp_path / "results"
     for method, trials in (("es", 2), ("ns_knn", 2)):
@@ -169,8 +169,8 @@ def test_each_methods_best_is_re_run_on_the_evaluation_seeds_and_unequal_budgets
 
 def test_a_bundle_keeps_each_studys_trials_in_order_and_reads_them_as_the_folders_do(tmp_path):
     """The tuning curve's order lives in optuna.db, not in the run folders: pack keeps it."""
-    from nsbench import packing
     from nsbench.analysis import data
+    from nsbench.results import packing
 
     root = tmp_path / "results"
     for method in ("es", "ns_knn"):

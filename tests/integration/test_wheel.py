@@ -67,7 +67,7 @@ def _clone_packages() -> set[str]:
 
 
 def test_the_wheel_holds_and_imports_every_package_and_a_tracker_runs_from_it(installed):
-    """The packages are found, not listed (setup.py): a hand-written list once left nsbench.trackers
+    """The packages are found, not listed (setup.py): a hand-written list once left nsbench.run.trackers
     out, and tracker=... failed from the wheel."""
     bin_, work, env = installed
     code = ("import importlib, pkgutil, nsbench, hydra_plugins\n"

@@ -4,13 +4,15 @@ episode did not do, and its real points are the evaluator's."""
 import numpy as np
 import pytest
 
+from nsbench.envs.behaviors import sample_steps
 from nsbench.novelty.sequence import SeqAENovelty
 
 L, D = 10, 2  # points, values per point
+SAMPLES = sample_steps(100, L)  # the steps the L points are taken at, in a 100-step episode
 
 
 def trained_on(behaviour, steps=None, generations=40, **over):
-    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=16, archive_size=200, batch_size=50,
+    nov = SeqAENovelty(L * D, SAMPLES, hidden=16, archive_size=200, batch_size=50,
                        steps_per_generation=10, lr=0.01, seed=0, **over)
     rng = np.random.default_rng(0)
     errors = []
@@ -45,7 +47,7 @@ def test_the_points_after_an_episodes_end_change_nothing():
     assert nov.real_points(1, np.array([35]))[0] == 4
     np.testing.assert_array_equal(nov.score(b, np.array([35])), nov.score(other, np.array([35])))
     assert nov.score(b)[0] != nov.score(other)[0]  # read as full-length, the held points count
-    first, second = (SeqAENovelty(L * D, points=L, horizon=100, hidden=8, seed=1) for _ in range(2))
+    first, second = (SeqAENovelty(L * D, SAMPLES, hidden=8, seed=1) for _ in range(2))
     first.add(np.repeat(b, 20, axis=0), steps=np.full(20, 35))
     second.add(np.repeat(other, 20, axis=0), steps=np.full(20, 35))
     assert first.update() == second.update()
@@ -53,23 +55,23 @@ def test_the_points_after_an_episodes_end_change_nothing():
 
 
 def test_the_error_is_per_real_point_so_short_and_full_episodes_compare():
-    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=8, seed=0)
+    nov = SeqAENovelty(L * D, SAMPLES, hidden=8, seed=0)
     b = np.zeros((1, L * D))  # an untrained model: its per-step error on zeros is roughly constant
     short, full = nov.score(b, np.array([20]))[0], nov.score(b, np.array([100]))[0]
     assert 0.6 < short / full < 1.7  # a sum over points (or a mean over all L) would differ by 5
 
 
 def test_fixed_lengths_read_every_point_as_the_mlp_autoencoder_does():
-    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=8, lengths="fixed", seed=0)
+    nov = SeqAENovelty(L * D, SAMPLES, hidden=8, lengths="fixed", seed=0)
     assert list(nov.real_points(3, np.array([1, 35, 100]))) == [L, L, L]
-    episode = SeqAENovelty(L * D, points=L, horizon=100, hidden=8, seed=0)
+    episode = SeqAENovelty(L * D, SAMPLES, hidden=8, seed=0)
     assert list(episode.real_points(4, np.array([1, 10, 11, 100]))) == [1, 1, 2, L]
 
 
 def test_real_points_match_what_the_evaluator_recorded():
     """Hopper members that fall: the BC's points from real_points on hold the last position
     (envs/evaluator.py), and the one before does not repeat it."""
-    from nsbench.build import make_evaluator, make_scorer
+    from nsbench.run.build import make_evaluator, make_scorer
     from tests.helpers import smoke_config
 
     cfg = smoke_config(env="hopper", method="ns_seq_ae", **{"behavior.length": 20, "env.max_episode_steps": 200})
@@ -88,7 +90,7 @@ def test_real_points_match_what_the_evaluator_recorded():
 
 def test_a_checkpoint_resumes_training_bit_for_bit():
     nov, _ = trained_on(path(), steps=np.array([35]), generations=3)
-    clone = SeqAENovelty(L * D, points=L, horizon=100, hidden=16, archive_size=200, batch_size=50,
+    clone = SeqAENovelty(L * D, SAMPLES, hidden=16, archive_size=200, batch_size=50,
                          steps_per_generation=10, lr=0.01, seed=99)
     clone.load_state_dict(nov.state_dict())
     assert nov.update() == clone.update()
@@ -97,7 +99,7 @@ def test_a_checkpoint_resumes_training_bit_for_bit():
 
 
 def test_online_keeps_one_generation_and_nothing_older():
-    from nsbench.build import make_scorer
+    from nsbench.run.build import make_scorer
     from tests.helpers import smoke_config
 
     cfg = smoke_config(method="nsr_seq_ae", **{"novelty.buffer": "online", "es.population": 6})
@@ -112,7 +114,7 @@ def test_online_keeps_one_generation_and_nothing_older():
     ({"dim": 21}, "dim=21: must be a multiple of points=10 (L points of d values each)"),
     ({"steps_per_generation": 0}, "steps_per_generation=0: must be an integer >= 1")])
 def test_bad_options_are_refused_naming_the_value(bad, match):
-    args = {"dim": L * D, "points": L, "horizon": 100, **bad}
+    args = {"dim": L * D, "samples": SAMPLES, **bad}
     with pytest.raises(ValueError, match="^" + match.replace("(", r"\(").replace(")", r"\)") + "$"):
         SeqAENovelty(**args)
 
@@ -139,7 +141,7 @@ def test_the_novelty_is_the_squared_error_per_real_point_of_the_encoded_and_deco
     """An independent reading of the model: the encoder's state at each row's last real point is
     the code, the decoder starts from it and is fed it at every step, and the error is summed over
     a point's d values and averaged over the row's real points."""
-    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=5, seed=3)
+    nov = SeqAENovelty(L * D, SAMPLES, hidden=5, seed=3)
     rng = np.random.default_rng(1)
     b, steps = rng.normal(size=(4, L * D)), np.array([100, 35, 1, 61])
     seq = b.reshape(4, L, D)
@@ -158,7 +160,7 @@ def test_the_novelty_is_the_squared_error_per_real_point_of_the_encoded_and_deco
 def test_one_adam_step_at_the_given_rate_on_a_buffer_of_one_behaviour():
     """The loss returned is the buffer's error before the step, and Adam's first step moves every
     parameter with a gradient by the learning rate (its normalised step is +-1)."""
-    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=4, steps_per_generation=1, lr=0.02, seed=0)
+    nov = SeqAENovelty(L * D, SAMPLES, hidden=4, steps_per_generation=1, lr=0.02, seed=0)
     b = path()
     nov.add(b, steps=np.array([35]))
     before = [p.detach().clone() for p in nov.model.parameters()]
@@ -172,17 +174,17 @@ def test_the_defaults_are_the_configs_and_its_seed_zero():
     from nsbench.config.novelty import SeqAENovelty as Config
 
     c = Config()
-    nov = SeqAENovelty(L * D, points=L, horizon=100)
+    nov = SeqAENovelty(L * D, SAMPLES)
     assert nov.model.encoder.hidden_size == c.hidden and nov.archive.capacity == c.archive_size
     assert (nov.batch_size, nov.lr, nov.steps_per_generation, nov.lengths) == (
         c.batch_size, c.lr, c.steps_per_generation, c.lengths)
     assert nov.optimizer.param_groups[0]["lr"] == c.lr
-    seeded = SeqAENovelty(L * D, points=L, horizon=100, seed=0)
+    seeded = SeqAENovelty(L * D, SAMPLES, seed=0)
     np.testing.assert_array_equal(nov.score(path()), seeded.score(path()))
 
 
 def test_real_points_read_float_lengths_as_steps_and_stop_at_l():
     """Lengths read back from a table come as floats; an episode longer than the horizon has L points."""
-    nov = SeqAENovelty(L * D, points=L, horizon=100, hidden=4)
+    nov = SeqAENovelty(L * D, SAMPLES, hidden=4)
     assert list(nov.real_points(4, np.array([40.0, 40.5, 41.0, 1e6]))) == list(nov.real_points(4, np.array([40, 40, 41, 10**6])))
     assert list(nov.real_points(2, np.array([40, 10**6]))) == [4, L]

@@ -219,11 +219,12 @@ def test_each_rows_episode_length_reaches_a_scorer_that_reads_it():
     """A sequence AE masks what a member did after its episode ended: in a fleet it must get its
     own rows' lengths when scoring and archiving, as alone (the held points here are noise, so a
     scorer that missed the lengths would read them)."""
+    from nsbench.envs.behaviors import sample_steps
     from nsbench.novelty.sequence import SeqAENovelty
     from nsbench.novelty.together import step_together
 
     rng = np.random.default_rng(0)
-    make = lambda: [SeqAENovelty(20, points=10, horizon=100, hidden=4, seed=s, batch_size=8) for s in range(2)]  # noqa: E731
+    make = lambda: [SeqAENovelty(20, sample_steps(100, 10), hidden=4, seed=s, batch_size=8) for s in range(2)]  # noqa: E731
     alone, together = make(), make()
     pops = [rng.normal(size=(POP, 20)) for _ in range(2)]
     gens = [np.vstack([p, p[:1]]) for p in pops]
@@ -239,7 +240,7 @@ def test_each_rows_episode_length_reaches_a_scorer_that_reads_it():
     assert not np.array_equal(out[0][0], make()[0].score(pops[0]))  # without the lengths the scores differ
 
 
-# The fleet's process on backend=mjx steps its novelty with every core (nsbench.fleet.fleet_threads);
+# The fleet's process on backend=mjx steps its novelty with every core (nsbench.run.fleet.fleet_threads);
 # a lone run uses one thread. Torch may split a matmul's sums over threads, so several threads
 # against one: scores and losses within 1e-9 relative (float64 rounding, 1.1e-16, over sums of at
 # most a few thousand terms, with a wide margin), not bit for bit.

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nsbench.records import GenerationRecord, Rollouts
+from nsbench.core.records import GenerationRecord, Rollouts
 from tests.helpers import entity_columns, entity_rows
 
 
@@ -72,7 +72,7 @@ def test_bodies_hold_every_geom_posed_by_mujoco_kinematics(tmp_path, env):
     xpos/xquat for that qpos."""
     import mujoco
 
-    from nsbench.build import make_evaluator
+    from nsbench.run.build import make_evaluator
     from nsbench.viz.rerun_recorder import RerunRecorder
     from tests.helpers import smoke_config
 

@@ -1,0 +1,64 @@
+"""`python -m nsbench OVERRIDES --plan`: a sweep's grid points, what is done, and what the rest will
+cost (the estimate itself: nsbench/results/costs.py), before anything runs."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pandas as pd
+
+from nsbench.results.costs import Point, Speeds, compose_sweep, duration, rates_before, this_sweep
+
+
+def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict | None = None):
+    """Per task: points complete / running / left, env steps at most of those not complete, and
+    the run time they need; and the one-line summary every sweep prints as it starts."""
+    from nsbench.run.lock import is_held
+
+    here, st = this_sweep(sweep_dir, points, running=is_held)
+    sp = Speeds(here, rates_before(sweep_dir) if before is None else before, points)
+    rows = []
+    for task in dict.fromkeys(p.task for p in points):
+        mine = [p for p in points if p.task == task]
+        todo = [p for p in mine if st[p.name] != "complete"]
+        secs = [sp.seconds(p) for p in todo]
+        rows.append({"task": task, "points": len(mine), "complete": sum(st[p.name] == "complete" for p in mine),
+                     "running": sum(st[p.name] == "running" for p in mine),
+                     "left": sum(st[p.name] == "left" for p in mine),
+                     "env steps at most": sum(p.steps_cap for p in todo),
+                     "run time": duration(None if None in secs else sum(secs)),
+                     "speed from": sp.source.get(task, "no run of this task measured yet")})
+    table = pd.DataFrame(rows)
+    todo = [p for p in points if st[p.name] != "complete"]
+    wall = sum(sp.seconds(p) or 0.0 for p in todo) / max(1, parallel)
+    unknown = sorted({p.task for p in todo if sp.seconds(p) is None})
+    summary = (f"sweep: {len(points)} grid points ({int(table['complete'].sum())} complete, "
+               f"{int(table['running'].sum())} running, {int(table['left'].sum())} left), at most "
+               f"{int(table['env steps at most'].sum()):,} env steps to go, about {duration(wall)} with {parallel} "
+               f"job{'s' if parallel != 1 else ''} at a time"
+               + (f", plus {', '.join(unknown)} (no run measured yet)" if unknown else ""))
+    return table, summary
+
+
+def parallel_jobs(config) -> int:
+    """How many grid points a launch runs at a time: its launcher's n_jobs (joblib: -1 = every
+    core), SLURM's array parallelism, else one (basic launcher; a fleet steps a group in one process)."""
+    launcher = config.hydra.get("launcher") or {}
+    n = launcher.get("n_jobs") or launcher.get("array_parallelism") or 1
+    return os.cpu_count() or 1 if int(n) < 0 else int(n)
+
+
+def main(argv) -> int:
+    """python -m nsbench OVERRIDES --plan: the sweep's grid points, what is done, the env steps and
+    time the rest will take; trains nothing."""
+    overrides = [a for a in argv if a not in ("--plan", "-m", "--multirun")]
+    config, points = compose_sweep(overrides)
+    sweep_dir = Path(config.hydra.sweep.dir)
+    parallel = parallel_jobs(config)
+    table, summary = plan_table(sweep_dir, points, parallel)
+    print(f"plan for {sweep_dir}:")
+    print(table.to_string(index=False))
+    print(summary)
+    print("(nothing was run: the same command without --plan launches it)")
+    return 0

@@ -1,0 +1,225 @@
+"""What a sweep will cost, before and while it runs: each grid point's environment steps at most
+(generations x (population + 1) x episode cap), and a time estimate that weighs what is left by
+its steps and each task's measured speed, instead of a mean over the points done.
+
+A task's speed is env steps per run-second of its complete runs: first those of this sweep
+folder, then those of other sweeps under the same results root, then those of the published
+results bundle (measured on another machine), each marked as such. The ETA divides the
+remaining points' expected run-seconds by the run-seconds this launch has completed per wall
+second, so it needs no knowledge of the launcher (one core, all cores, a fleet or SLURM nodes).
+"""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from nsbench.config.compose import compose_in_app
+from nsbench.results import run_folder, tables
+
+PUBLISHED = Path(__file__).resolve().parents[2] / "docs" / "results" / "quick.parquet"
+
+
+@dataclass
+class Point:
+    name: str
+    task: str
+    backend: str
+    group: str          # the point without its seed: runs of one group cost alike
+    steps_cap: int      # generations x (population + 1) x episode cap
+
+
+def _group(name: str) -> str:
+    return ",".join(t for t in name.split(",") if not t.startswith("seed="))
+
+
+def point_costs(config, compose) -> list[Point]:
+    """Every grid point of a sweep config with its most steps; `compose(overrides)` -> the plain
+    config of one point (one composition per group: seeds do not change the cost)."""
+    from nsbench.config.sweep_grid import grid_points, point_names
+
+    out, by_group = [], {}
+    for point, name in zip(grid_points(config), point_names(config)):
+        group = _group(name)
+        if group not in by_group:
+            cfg = compose([o for o in point if not o.startswith("seed=")])
+            cap = int(cfg["generations"]) * (int(cfg["es"]["population"]) + 1) * int(cfg["env"]["max_episode_steps"])
+            by_group[group] = (cfg["env"]["name"], str(cfg.get("backend", "auto")), cap)
+        task, backend, cap = by_group[group]
+        out.append(Point(name, task, backend, group, cap))
+    return out
+
+
+def _complete_runs(folders) -> pd.DataFrame:
+    """Complete runs of other folders, with their task from their config."""
+    rows = []
+    for folder in folders:
+        for d in run_folder.run_dirs(folder) if Path(folder).exists() else []:
+            try:
+                info = run_folder.read_run_json(d)
+            except ValueError:
+                continue
+            if not info or info.get("status") != "complete" or not info.get("wall_seconds"):
+                continue
+            try:
+                cfg = run_folder.read_config(d)
+            except ValueError:
+                continue
+            try:
+                cap = int(cfg["generations"]) * (int(cfg["es"]["population"]) + 1) * int(cfg["env"]["max_episode_steps"])
+            except (KeyError, TypeError, ValueError):
+                cap = None
+            rows.append({"run_dir": str(d), "name": Path(d).name, "task": (cfg.get("env") or {}).get("name"),
+                         "env_steps": info["env_steps"], "wall_seconds": info["wall_seconds"],
+                         "fill": info["env_steps"] / cap if cap else None})
+    return pd.DataFrame(rows, columns=["run_dir", "name", "task", "env_steps", "wall_seconds", "fill"])
+
+
+def _published_runs(bundle_path: Path = PUBLISHED) -> pd.DataFrame:
+    if not bundle_path.exists():
+        return pd.DataFrame(columns=["task", "env_steps", "wall_seconds", "fill"])
+    from nsbench.results import bundle
+
+    runs = bundle.tidy(bundle_path, per="run")
+    runs = runs[runs["wall_seconds"].notna()]  # unknown for runs resumed before wall_time was checkpointed
+    cap = runs["generations"] * (runs["es.population"] + 1) * runs["env.max_episode_steps"]
+    return pd.DataFrame({"task": runs["env.name"], "env_steps": runs["env_steps"], "wall_seconds": runs["wall_seconds"],
+                         "fill": runs["env_steps"] / cap})
+
+
+class Speeds:
+    """Per task: env steps per run-second, where that figure comes from, and what share of its
+    step cap a run of the task (or of one group) really takes (episodes end early)."""
+
+    def __init__(self, here: pd.DataFrame, before: dict, points: list[Point]):
+        """here: this sweep's complete runs (name, task, env_steps, wall_seconds); before: a
+        task's {rate, source} measured elsewhere (other sweeps, the published bundle)."""
+        caps = {p.name: p.steps_cap for p in points}
+        self.rate = {t: v["rate"] for t, v in before.items()}
+        self.source = {t: v["source"] for t, v in before.items()}
+        self.fill_before = {t: v.get("fill", 1.0) for t, v in before.items()}
+        for task, g in here.groupby("task") if len(here) else []:
+            self.rate[task] = float(g["env_steps"].sum() / g["wall_seconds"].sum())
+            self.source[task] = f"this sweep ({len(g)} runs)"
+        self.group_rate = {}  # a group's own speed where one of its runs is done (an AE run's steps cost more)
+        for r in here.itertuples() if len(here) else []:
+            steps, secs = self.group_rate.get(_group(r.name), (0.0, 0.0))
+            self.group_rate[_group(r.name)] = (steps + r.env_steps, secs + r.wall_seconds)
+        self.fill, self.group_fill = {}, {}
+        for r in here.itertuples() if len(here) else []:
+            cap = caps.get(r.name)
+            if cap:
+                self.group_fill.setdefault(_group(r.name), []).append(r.env_steps / cap)
+                self.fill.setdefault(r.task, []).append(r.env_steps / cap)
+
+    def expected_steps(self, p: Point) -> float:
+        """A point's steps: its cap times the share its group's (or task's) complete runs took."""
+        share = self.group_fill.get(p.group) or self.fill.get(p.task)
+        return p.steps_cap * (statistics.median(share) if share else self.fill_before.get(p.task, 1.0))
+
+    def seconds(self, p: Point) -> float | None:
+        steps, secs = self.group_rate.get(p.group, (0.0, 0.0))
+        rate = steps / secs if secs > 0 else self.rate.get(p.task)
+        return None if not rate else self.expected_steps(p) / rate
+
+
+def rates_before(sweep_dir: Path) -> dict:
+    """Per task, {rate, fill, source} from the complete runs of other sweeps under the same results root,
+    else from the published bundle (measured on the machine that made it)."""
+    sweep_dir = Path(sweep_dir)
+    root = sweep_dir.parent.parent  # results/sweeps/<sweep>/<budget> -> results/sweeps
+    others = [p for p in root.glob("*/*") if p.is_dir() and p.resolve() != sweep_dir.resolve()] \
+        if root.exists() else []
+    out = {}
+    for label, runs in (("published bundle, another machine", _published_runs()),
+                        ("other sweeps here", _complete_runs(others))):
+        for task, g in runs.groupby("task") if len(runs) else []:
+            fill = g["fill"].dropna()
+            out[task] = {"rate": float(g["env_steps"].sum() / g["wall_seconds"].sum()),
+                         "fill": float(fill.median()) if len(fill) else 1.0, "source": f"{label} ({len(g)} runs)"}
+    return out
+
+
+def this_sweep(sweep_dir: Path, points: list[Point], running=lambda d: False) -> tuple[pd.DataFrame, dict]:
+    """This sweep's complete runs (from run.json alone) and every point's state: complete, running
+    (`running(folder)`: the launch layer hands in the run lock's test) or left."""
+    rows, state = [], {}
+    for p in points:
+        d = Path(sweep_dir) / p.name
+        try:
+            info = run_folder.read_run_json(d)
+        except ValueError:
+            info = None
+        if (info or {}).get("status") == "complete" and not tables.damage(d):
+            state[p.name] = "complete"
+            if info.get("wall_seconds"):
+                rows.append({"name": p.name, "task": p.task, "env_steps": info["env_steps"],
+                             "wall_seconds": info["wall_seconds"], "finished": info.get("finished")})
+        else:
+            state[p.name] = "running" if running(d) else "left"
+    return pd.DataFrame(rows, columns=["name", "task", "env_steps", "wall_seconds", "finished"]), state
+
+
+def duration(seconds: float | None) -> str:
+    if seconds is None:
+        return "unknown"
+    if seconds >= 3600:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
+
+
+def eta_seconds(points: list[Point], sp: Speeds, state: dict, parallel: float) -> float | None:
+    """Remaining wall time: the points not complete, each by its expected steps and its task's
+    speed (where a task has none yet, the median speed of those measured), over the jobs running
+    at a time."""
+    fallback = statistics.median(sp.rate.values()) if sp.rate else None
+    left = 0.0
+    for p in points:
+        if state.get(p.name) == "complete":
+            continue
+        s = sp.seconds(p)
+        if s is None:
+            if fallback is None:
+                return None
+            s = sp.expected_steps(p) / fallback
+        left += s
+    return left / max(parallel, 1.0)
+
+
+def compose_sweep(overrides):
+    """A sweep's composed config (Hydra's node included) and its grid points with their step caps."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from omegaconf import open_dict
+
+    from nsbench.config.store import CONF_DIR
+
+    # compose() takes one value per key: a command line's sweeps (env=a,b seed=range(5)) are put back
+    # among the overrides the grid reads (sweep_grid.grid_points), after the one-value ones are composed
+    parsed = OverridesParser.create().parse_overrides(list(overrides))
+    single = [o.input_line for o in parsed if not o.is_sweep_override()]
+    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
+        config = compose(config_name="config", overrides=single, return_hydra_config=True)
+        with open_dict(config):
+            config.hydra.overrides.task = [o.input_line for o in parsed if not o.get_key_element().startswith("hydra.")]
+        HydraConfig.instance().set_config(config)  # ${hydra:...} in a launcher's keys (slurm: workers) resolves
+        return config, point_costs(config, compose_in_app)
+
+
+def run_seconds(overrides) -> dict:
+    """Per task: the run-seconds a sweep's points not yet complete will take (as plan_table counts
+    them, one run at a time), and how many points that is; for a study's cost (analysis/power.py)."""
+    config, points = compose_sweep(overrides)
+    sweep_dir = Path(config.hydra.sweep.dir)
+    here, state = this_sweep(sweep_dir, points)
+    sp = Speeds(here, rates_before(sweep_dir), points)
+    out = {}
+    for p in points:
+        if state[p.name] != "complete":
+            runs, secs = out.get(p.task, (0, 0.0))
+            out[p.task] = (runs + 1, secs + (sp.seconds(p) or float("nan")))
+    return out

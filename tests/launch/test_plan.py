@@ -1,0 +1,109 @@
+"""A sweep's cost before it starts (--plan) and an ETA that weighs the points left by their steps."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from nsbench.results import costs
+from nsbench.run.lock import RunLock
+from tests.helpers import ROOT, run_cli
+
+SWEEP = ["+sweep=seq_length", "budget=smoke", "rerun=off", "quiet=true"]
+
+
+def test_the_plan_counts_complete_running_and_left_points_and_trains_nothing(tmp_path):
+    sweep_dir = tmp_path / "sweeps" / "seq_length" / "smoke"
+    run_cli("-m", *SWEEP, "method=ns_knn", "behavior.length=50", f"hydra.sweep.dir={sweep_dir}")  # 1 point done
+    running = sweep_dir / "behavior.length=100,method=ns_knn,seed=0"
+    with RunLock(running):  # another launch is running this point
+        proc = subprocess.run([sys.executable, "-m", "nsbench", *SWEEP, f"hydra.sweep.dir={sweep_dir}", "--plan"],
+                              cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    out = proc.stdout
+    row = next(line.split() for line in out.splitlines() if line.strip().startswith("hopper"))
+    assert row[1:5] == ["12", "1", "1", "10"]  # 4 methods x 3 L x 1 seed: complete, running, left
+    cap = 3 * (6 + 1) * 200  # smoke: generations x (population + 1) x episode cap
+    assert int(row[5]) == 11 * cap
+    assert "sweep: 12 grid points (1 complete, 1 running, 10 left)" in out
+    assert "this sweep (1 runs)" in out  # the measured speed and where it comes from
+    assert sorted(p.name for p in sweep_dir.iterdir() if p.is_dir()) == [
+        "behavior.length=100,method=ns_knn,seed=0", "behavior.length=50,method=ns_knn,seed=0"]
+
+
+def test_a_plan_takes_the_sweeps_given_on_the_command_line(tmp_path):
+    """A study's launch names its tasks and seeds on the command line (env=a,b seed=100,101): the plan
+    is of that grid, the command line's values over the sweep file's."""
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=methods", "budget=smoke", "rerun=off",
+                           "env=inverted_pendulum,hopper", "seed=100,101", f"hydra.sweep.dir={tmp_path}", "--plan"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rows = {line.split()[0]: line.split() for line in proc.stdout.splitlines() if line.strip()}
+    assert rows["inverted_pendulum"][1] == rows["hopper"][1] == "10"  # 5 methods x 2 seeds each
+    assert "half_cheetah" not in rows and "sweep: 20 grid points" in proc.stdout
+
+
+def test_a_plan_for_slurm_resolves_the_launchers_own_keys(tmp_path):
+    """launcher=slurm sets workers from ${hydra:launcher.cpus_per_task}: the plan must resolve it as
+    Hydra's app does (it ended in 'HydraConfig was not set'), and counts SLURM's array parallelism."""
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=methods", "budget=smoke", "env=hopper", "seed=100",
+                           "launcher=slurm", f"hydra.sweep.dir={tmp_path}", "--plan"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "sweep: 5 grid points" in proc.stdout and "256 jobs at a time" in proc.stdout
+
+
+def test_a_bad_override_in_a_plan_is_one_line():
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=nosuch", "--plan"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    assert proc.stderr.startswith("nsbench: error:") and "nosuch" in proc.stderr
+
+
+def test_the_eta_weighs_the_points_left_by_their_steps():
+    """Two tasks: 10 cheap points (1,000 steps) then 10 dear ones (100,000 steps), at one speed per
+    step. After the first cheap point a mean over points would say 19 x 1 s; the truth is
+    9 x 1 s + 10 x 100 s. Within 20%, with the dear task's speed known or not."""
+    rate = 1000.0  # steps per run-second
+    points = [costs.Point(f"task=a,seed={i}", "a", "mujoco", "task=a", 1000) for i in range(10)]
+    points += [costs.Point(f"task=b,seed={i}", "b", "mujoco", "task=b", 100_000) for i in range(10)]
+    here = pd.DataFrame([{"name": "task=a,seed=0", "task": "a", "env_steps": 1000, "wall_seconds": 1000 / rate}])
+    state = {p.name: "complete" if p.name == "task=a,seed=0" else "left" for p in points}
+    truth = 9 * 1.0 + 10 * 100.0
+    for before in ({}, {"b": {"rate": rate, "fill": 1.0, "source": "other sweeps here (3 runs)"}}):
+        eta = costs.eta_seconds(points, costs.Speeds(here, before, points), state, parallel=1)
+        assert eta == pytest.approx(truth, rel=0.2)
+    two = costs.eta_seconds(points, costs.Speeds(here, {}, points), state, parallel=2)
+    assert two == pytest.approx(truth / 2, rel=0.2)
+
+
+def test_a_tasks_early_ends_shrink_its_expected_steps():
+    points = [costs.Point(f"seed={i}", "hopper", "mujoco", "", 10_000) for i in range(3)]
+    here = pd.DataFrame([{"name": "seed=0", "task": "hopper", "env_steps": 2500, "wall_seconds": 1.0}])
+    sp = costs.Speeds(here, {}, points)
+    assert sp.expected_steps(points[1]) == 2500 and sp.seconds(points[1]) == pytest.approx(1.0)
+
+
+def test_every_sweep_prints_its_plan_line_as_it_starts(tmp_path):
+    proc = run_cli("-m", *SWEEP, "method=ns_knn", "behavior.length=50,100", f"hydra.sweep.dir={tmp_path}")
+    text = proc.stdout + proc.stderr
+    assert "sweep: 2 grid points (0 complete, 0 running, 2 left), at most 8,400 env steps to go" in text
+    state = json.loads((tmp_path / ".progress.json").read_text())
+    assert [p["steps_cap"] for p in state["points"]] == [4200, 4200]
+    assert "sweep: 2/2 grid points done" in text
+
+
+def test_a_published_run_of_unknown_wall_seconds_does_not_inflate_a_tasks_speed(tmp_path, monkeypatch):
+    """Runs resumed before wall_time was checkpointed have wall_seconds null in run.json: their
+    steps without their seconds would make the task look faster than it ran."""
+    from nsbench.results import bundle
+
+    runs = pd.DataFrame({"env.name": ["hopper", "hopper"], "env_steps": [1000, 10_000],
+                         "wall_seconds": [1.0, float("nan")], "generations": [1, 1], "es.population": [9, 9],
+                         "env.max_episode_steps": [1000, 1000]})
+    monkeypatch.setattr(bundle, "tidy", lambda path, per: runs)
+    (tmp_path / "b.parquet").write_bytes(b"")
+    published = costs._published_runs(tmp_path / "b.parquet")
+    assert published["env_steps"].sum() / published["wall_seconds"].sum() == pytest.approx(1000.0)
