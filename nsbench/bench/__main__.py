@@ -19,8 +19,8 @@ from nsbench.bench.novelty import bench_novelty, bench_novelty_fleet, bench_seq_
 from nsbench.bench.peers import evotorch, stop_ray
 
 TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
-PARTS = ("generation", "kernels", "evaluation", "novelty", "fleet", "trackers", "mjx")
-DEFAULT_PARTS = ("generation", "kernels", "evaluation", "novelty", "fleet", "trackers")  # mjx: make bench-gpu (the gpu extra)
+PARTS = ("generation", "startup", "kernels", "evaluation", "novelty", "fleet", "trackers", "mjx")
+DEFAULT_PARTS = ("generation", "startup", "kernels", "evaluation", "novelty", "fleet", "trackers")  # mjx: make bench-gpu (the gpu extra)
 
 
 def write_json(out: Path, part: str, rows, args) -> Path:
@@ -40,6 +40,19 @@ def print_generation(g):
     print("# resident memory of the run (process + workers) after generation "
           + ", ".join(f"{k.removeprefix('rss_mib_gen')}: {v:.0f} MiB" for k, v in g.items() if k.startswith("rss_")))
     print(json.dumps(g))
+
+
+def run_startup(args) -> list[dict]:
+    from nsbench.bench.startup import bench_startup
+
+    rows = bench_startup()
+    print("\n# start-up: python -m nsbench from the process's start to the first generation (run.json), medians "
+          "of 3 launches (targets: a run 2 s, --help 1 s)")
+    for r in rows:
+        print(f"{r['case']:<32} start-up {r['startup_s']:.2f}s of {r['process_s']:.2f}s in all "
+              f"({100 * r['startup_share']:.0f}%)")
+        print(json.dumps(r))
+    return rows
 
 
 def run_kernels(args) -> list[dict]:
@@ -142,7 +155,6 @@ def run_trackers(args) -> list[dict]:
 
 def run_mjx(args) -> list[dict]:
     from nsbench.bench import mjx
-
     from nsbench.envs.vec_mjx import device_info
 
     info = device_info()
@@ -214,6 +226,8 @@ def main(argv=None):
         g = bench_generation(workers=args.workers, profile=args.profile)
         print_generation(g)
         write_json(out, "generation", [g], args)
+    if "startup" in parts:
+        write_json(out, "startup", run_startup(args), args)
     if "kernels" in parts:
         write_json(out, "kernels", run_kernels(args), args)
     if "evaluation" in parts:

@@ -42,10 +42,12 @@ def main(cfg: DictConfig):
     # the run's modules (torch, MuJoCo, pandas behind them) load only once there is a run:
     # `--help`, `--cfg` and a composition error never pay for them
     from nsbench.envs.parallel import WorkerLost
+    from nsbench.run import provenance
     from nsbench.run.lock import RunLocked
     from nsbench.run.runner import OtherConfigRun, run
     from nsbench.run.stopping import Interrupted
 
+    provenance.mark_job_start()  # a run's start-up is measured from here (run.json's pieces)
     global TASK_STARTED
     TASK_STARTED = True
     hc = HydraConfig.get()

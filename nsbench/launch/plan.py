@@ -28,6 +28,7 @@ def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict
                      "left": sum(st[p.name] == "left" for p in mine),
                      "env steps at most": sum(p.steps_cap for p in todo),
                      "run time": duration(None if None in secs else sum(secs)),
+                     "start-up per run": duration(sp.startup[task]) if task in sp.startup else "not measured",
                      "speed from": sp.source.get(task, "no run of this task measured yet")})
     table = pd.DataFrame(rows)
     todo = [p for p in points if st[p.name] != "complete"]

@@ -53,6 +53,13 @@ def point_costs(config, compose) -> list[Point]:
     return out
 
 
+def startup_of(info: dict) -> float | None:
+    """A run's start-up over its pieces (each job's start to its first generation: run.json's
+    pieces), None where none was measured (older runs, a fleet's)."""
+    known = [p["startup_seconds"] for p in run_folder.pieces(info) if p.get("startup_seconds") is not None]
+    return float(sum(known)) if known else None
+
+
 def _complete_runs(folders) -> pd.DataFrame:
     """Complete runs of other folders, with their task from their config."""
     rows = []
@@ -74,8 +81,8 @@ def _complete_runs(folders) -> pd.DataFrame:
                 cap = None
             rows.append({"run_dir": str(d), "name": Path(d).name, "task": (cfg.get("env") or {}).get("name"),
                          "env_steps": info["env_steps"], "wall_seconds": info["wall_seconds"],
-                         "fill": info["env_steps"] / cap if cap else None})
-    return pd.DataFrame(rows, columns=["run_dir", "name", "task", "env_steps", "wall_seconds", "fill"])
+                         "fill": info["env_steps"] / cap if cap else None, "startup": startup_of(info)})
+    return pd.DataFrame(rows, columns=["run_dir", "name", "task", "env_steps", "wall_seconds", "fill", "startup"])
 
 
 def _published_runs(bundle_path: Path = PUBLISHED) -> pd.DataFrame:
@@ -91,8 +98,9 @@ def _published_runs(bundle_path: Path = PUBLISHED) -> pd.DataFrame:
 
 
 class Speeds:
-    """Per task: env steps per run-second, where that figure comes from, and what share of its
-    step cap a run of the task (or of one group) really takes (episodes end early)."""
+    """Per task: env steps per run-second, where that figure comes from, what share of its step
+    cap a run of the task (or of one group) really takes (episodes end early), and a run's
+    start-up (imports, Hydra, building the run: seconds before its first generation)."""
 
     def __init__(self, here: pd.DataFrame, before: dict, points: list[Point]):
         """here: this sweep's complete runs (name, task, env_steps, wall_seconds); before: a
@@ -101,6 +109,10 @@ class Speeds:
         self.rate = {t: v["rate"] for t, v in before.items()}
         self.source = {t: v["source"] for t, v in before.items()}
         self.fill_before = {t: v.get("fill", 1.0) for t, v in before.items()}
+        self.startup = {t: v["startup"] for t, v in before.items() if v.get("startup") is not None}
+        for task, g in here.groupby("task") if len(here) and "startup" in here else []:
+            if g["startup"].notna().any():
+                self.startup[task] = float(g["startup"].dropna().median())
         for task, g in here.groupby("task") if len(here) else []:
             self.rate[task] = float(g["env_steps"].sum() / g["wall_seconds"].sum())
             self.source[task] = f"this sweep ({len(g)} runs)"
@@ -123,7 +135,7 @@ class Speeds:
     def seconds(self, p: Point) -> float | None:
         steps, secs = self.group_rate.get(p.group, (0.0, 0.0))
         rate = steps / secs if secs > 0 else self.rate.get(p.task)
-        return None if not rate else self.expected_steps(p) / rate
+        return None if not rate else self.expected_steps(p) / rate + self.startup.get(p.task, 0.0)
 
 
 def rates_before(sweep_dir: Path) -> dict:
@@ -138,8 +150,10 @@ def rates_before(sweep_dir: Path) -> dict:
                         ("other sweeps here", _complete_runs(others))):
         for task, g in runs.groupby("task") if len(runs) else []:
             fill = g["fill"].dropna()
+            up = g["startup"].dropna() if "startup" in g else []
             out[task] = {"rate": float(g["env_steps"].sum() / g["wall_seconds"].sum()),
-                         "fill": float(fill.median()) if len(fill) else 1.0, "source": f"{label} ({len(g)} runs)"}
+                         "fill": float(fill.median()) if len(fill) else 1.0, "source": f"{label} ({len(g)} runs)",
+                         **({"startup": float(up.median())} if len(up) else {})}
     return out
 
 
@@ -157,10 +171,11 @@ def this_sweep(sweep_dir: Path, points: list[Point], running=lambda d: False) ->
             state[p.name] = "complete"
             if info.get("wall_seconds"):
                 rows.append({"name": p.name, "task": p.task, "env_steps": info["env_steps"],
-                             "wall_seconds": info["wall_seconds"], "finished": info.get("finished")})
+                             "wall_seconds": info["wall_seconds"], "finished": info.get("finished"),
+                             "startup": startup_of(info)})
         else:
             state[p.name] = "running" if running(d) else "left"
-    return pd.DataFrame(rows, columns=["name", "task", "env_steps", "wall_seconds", "finished"]), state
+    return pd.DataFrame(rows, columns=["name", "task", "env_steps", "wall_seconds", "finished", "startup"]), state
 
 
 def duration(seconds: float | None) -> str:

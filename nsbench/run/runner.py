@@ -15,7 +15,7 @@ from nsbench.core import kernels, seeding
 from nsbench.core.final import FINAL_DEFINITION
 from nsbench.results import run_folder, tables
 from nsbench.results.run_folder import ERROR_FILE, DamagedRun, kept_hash
-from nsbench.run import build
+from nsbench.run import build, provenance
 from nsbench.run.behavior_log import BehaviorLog
 from nsbench.run.checkpoint import CheckpointWriter, DamagedCheckpoint
 from nsbench.run.lock import RunLock
@@ -170,6 +170,11 @@ class RunSession:
         if not cfg["quiet"]:
             callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
         trainer.callbacks = callbacks
+        # this piece's start-up: its job's start to its first generation (the plan adds it per run)
+        startup = provenance.startup_seconds()
+        if startup is not None:
+            pieces = self.writer.info["pieces"]
+            self.writer.record(pieces=pieces[:-1] + [dict(pieces[-1], startup_seconds=startup)])
 
     def _note_other_kernels(self, before: dict, generation: int) -> None:
         """A run resumed under other floating-point kernels (another CPU: nsbench.core.kernels) goes on

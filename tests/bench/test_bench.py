@@ -108,3 +108,13 @@ def test_kernels_part_times_each_policy_in_processes_of_its_own():
                            overrides=("es.population=6", "env.max_episode_steps=50"))
     assert row["pinned_kernels"]["policy"] == "pinned" and row["native_kernels"]["policy"] == "native"
     assert row["pinned_over_native"] == row["pinned_s"] / row["native_s"] and row["native_s"] > 0
+
+
+def test_startup_part_times_a_launch_to_its_first_generation_and_help(monkeypatch):
+    """make bench's start-up: what run.json says of the process's first seconds, within its whole time."""
+    from nsbench.bench import startup
+
+    monkeypatch.setattr(startup, "CASES", {"smoke run": ["budget=smoke", "rerun=off"]})
+    run, helped = startup.bench_startup(repeats=1)
+    assert run["case"] == "smoke run" and 0.3 < run["startup_s"] < run["process_s"]
+    assert helped["case"] == "--help" and 0 < helped["process_s"] < run["process_s"]

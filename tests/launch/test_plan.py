@@ -29,6 +29,9 @@ def test_the_plan_counts_complete_running_and_left_points_and_trains_nothing(tmp
     assert int(row[5]) == 11 * cap
     assert "sweep: 12 grid points (1 complete, 1 running, 10 left)" in out
     assert "this sweep (1 runs)" in out  # the measured speed and where it comes from
+    done = json.loads((sweep_dir / "behavior.length=50,method=ns_knn,seed=0" / "run.json").read_text())
+    startup = done["pieces"][0]["startup_seconds"]  # the job's start to its first generation
+    assert 0.5 < startup < done["finished"] - done["started"] + startup and "start-up per run" in out
     assert sorted(p.name for p in sweep_dir.iterdir() if p.is_dir()) == [
         "behavior.length=100,method=ns_knn,seed=0", "behavior.length=50,method=ns_knn,seed=0"]
 
@@ -84,6 +87,17 @@ def test_a_tasks_early_ends_shrink_its_expected_steps():
     here = pd.DataFrame([{"name": "seed=0", "task": "hopper", "env_steps": 2500, "wall_seconds": 1.0}])
     sp = costs.Speeds(here, {}, points)
     assert sp.expected_steps(points[1]) == 2500 and sp.seconds(points[1]) == pytest.approx(1.0)
+
+
+def test_a_runs_start_up_is_added_to_the_time_each_point_left_will_take():
+    """Small runs are mostly start-up (imports, Hydra, building the run): an estimate from steps alone
+    was 30x under for them. A task's measured start-up is added per point; unmeasured, nothing."""
+    points = [costs.Point(f"seed={i}", "hopper", "mujoco", "", 1000) for i in range(3)]
+    here = pd.DataFrame([{"name": "seed=0", "task": "hopper", "env_steps": 1000, "wall_seconds": 0.5, "startup": 6.0}])
+    assert costs.Speeds(here, {}, points).seconds(points[1]) == pytest.approx(0.5 + 6.0)
+    before = {"hopper": {"rate": 2000.0, "fill": 1.0, "source": "other sweeps here (2 runs)", "startup": 4.0}}
+    assert costs.Speeds(here.iloc[0:0], before, points).seconds(points[1]) == pytest.approx(0.5 + 4.0)
+    assert costs.Speeds(here.drop(columns="startup"), {}, points).seconds(points[1]) == pytest.approx(0.5)
 
 
 def test_every_sweep_prints_its_plan_line_as_it_starts(tmp_path):
