@@ -14,15 +14,18 @@ ARGS    ?=
 # entry points, packages, the torch pin), not whenever pyproject.toml is touched; every target
 # depends on $(BIN)/.installed, which also refuses a .venv whose nsbench is another clone's.
 DEPS_ID := $(shell $(PY) scripts/deps_id.py "$(TORCH)" 2>/dev/null)
+ifeq ($(DEPS_ID),)
+$(error make: $(PY) could not read pyproject.toml (scripts/deps_id.py needs Python 3.11 or later): PY=python3.11 make ...)
+endif
 
 $(BIN)/.installed: $(BIN)/.deps-$(DEPS_ID) | venv-tree
 	@touch $@
 
 # One .venv serves one clone: an editable install elsewhere would run the other clone's code, and
-# reinstalling here would re-point it (one line, exit 2).
+# reinstalling here would re-point it (one line, exit 2). -P: this folder's own nsbench/ must not answer.
 .PHONY: venv-tree
 venv-tree:
-	@if [ -x $(PYTHON) ]; then where=$$($(PYTHON) -c 'import importlib.util as u; s = u.find_spec("nsbench"); print(s.origin if s else "")' 2>/dev/null); \
+	@if [ -x $(PYTHON) ]; then where=$$($(PYTHON) -P -c 'import importlib.util as u; s = u.find_spec("nsbench"); print(s.origin if s else "")' 2>/dev/null); \
 	  case "$$where" in ""|$(CURDIR)/*) ;; *) echo "make: $(VENV) runs nsbench from $${where%/nsbench/__init__.py}, not this clone ($(CURDIR)): a .venv serves one clone (VENV= names this one's own; rm -rf a copied one)" >&2; exit 2;; esac; fi
 
 # One line per step; a step's own output (pip's log) is shown only if it fails, and stops the install.
@@ -149,7 +152,7 @@ figures: $(BIN)/.installed
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
 # (README). The smoke budget keeps its own 3 generations; VALIDATE_SEEDS=0 for a quick look.
-# 301 and 251 generations: iteration 300 (250) for both centre orders (results.updates_done).
+# 301 and 251 generations: iteration 300 (250) for both centre orders (nsbench.core.final.updates_done).
 VALIDATE_SEEDS ?= 0,1,2,3,4
 VALIDATE = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true seed=$(VALIDATE_SEEDS)
 generations_for = $(if $(filter smoke,$(BUDGET)),,generations=$(1))

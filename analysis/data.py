@@ -151,7 +151,7 @@ class Results:
         return sorted(db.parent.relative_to(self.root).as_posix() for db in (self.root / under).glob(f"*/*/{STUDY_FILE}"))
 
     def study(self, folder: str) -> list[dict] | None:
-        """A tuning study's finished trials in order (nsbench.launch.tuning.study_record), or None."""
+        """A tuning study's finished trials in order (nsbench.results.studies.study_record), or None."""
         if self.bundle:
             return bundle.metadata(self.bundle).get("studies", {}).get(folder)
         from nsbench.results.studies import STUDY_FILE, study_record

@@ -54,7 +54,7 @@ def per_run(metrics: pd.DataFrame, final: str) -> pd.DataFrame:
     rows = []
     for run_dir, g in metrics.groupby("run_dir", sort=True):
         g = g.sort_values("generation")
-        k = max(1, math.ceil(FINAL_FRACTION * len(g)))  # the final window, as results.final_performance's
+        k = max(1, math.ceil(FINAL_FRACTION * len(g)))  # the final window, as nsbench.core.final.final_performance's
         cap = g["env.max_episode_steps"].iloc[0] if "env.max_episode_steps" in g else np.nan
         full = bool((g["centre_steps"].iloc[-k:] >= cap).all()) if "centre_steps" in g and np.isfinite(cap) else False
         if final == EVALUATION:

@@ -10,6 +10,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from nsbench.analysis import (
+    bias,
     conjectures,
     data,
     equal_tuning,
@@ -87,10 +88,10 @@ def write_report(source: data.Results, budget: str, variant: str, final: str) ->
             if any(len(r) for r in o.values()) else None)
     agg = report.aggregate(parts["methods"], final) if len(parts["methods"]) else None
     where = bundle.BENCH_FILES["novelty"]
-    grid = report.grid_selection(parts["sparsity"], final) if len(parts["sparsity"]) else None
+    grid = bias.grid_selection(parts["sparsity"], final) if len(parts["sparsity"]) else None
     aggregate = fig_aggregate.tables(parts["methods"], final) if len(parts["methods"]) else None
     text = report.render(budget, tables, agg, novelty_cost.read(source.bench("novelty"), where), where, final,
-                         variant, bias=report.selection_bias(data.reference_configurations()), grid=grid,
+                         variant, bias=bias.selection_bias(data.reference_configurations()), grid=grid,
                          aggregate=aggregate, both=both,
                          coverage=data.sweep_coverage(source, budget, read, variant), scale=scale,
                          kernels=data.kernel_coverage({s: every[s] for s in read}), protocol=declared,

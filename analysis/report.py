@@ -10,7 +10,6 @@ import numpy as np
 import pandas as pd
 
 from nsbench.analysis import judged, novelty_cost, stats, verdicts
-from nsbench.analysis.bias import grid_selection, selection_bias  # noqa: F401 (the report's tables)
 from nsbench.analysis.data import METHOD_LABEL, TASK_LABEL, final_per_run, paper_tasks_in, task_label, tasks_in
 from nsbench.analysis.pressure import section as pressure_section
 from nsbench.core.final import FINAL_DEFINITIONS

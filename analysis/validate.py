@@ -2,7 +2,7 @@
 50-generation trailing mean of the centre's return (the score the authors logged) of nsbench's `variant=paper` runs, its `variant=authors` runs, and the authors'
 own logged runs of the matching configuration (analysis/reference/validation.csv.gz), each as
 the mean over runs with the min-max band, against the authors' iteration (the updates the logged
-centre has had: results.updates_done). The table gives them at the checkpoint iterations, with
+centre has had: nsbench.core.final.updates_done). The table gives them at the checkpoint iterations, with
 each source's runs, whether the mean lies in the logged runs' range, the ratio of means and a rank
 test against the logged runs.
 """
@@ -34,7 +34,7 @@ def reference():
 
 
 def iterations(metrics: pd.DataFrame) -> pd.Series:
-    """Each row's authors' iteration: the updates its logged centre has had (results.updates_done)."""
+    """Each row's authors' iteration: the updates its logged centre has had (nsbench.core.final.updates_done)."""
     order = metrics["es.centre_eval"].fillna("with_population") if "es.centre_eval" in metrics \
         else pd.Series("with_population", index=metrics.index)
     return pd.Series([updates_done(g, c) for g, c in zip(metrics["generation"], order)], index=metrics.index)

@@ -18,7 +18,7 @@ LAYERS = [
     ["nsbench.config"],                                    # Hydra starts here
     ["nsbench.results"],                                   # pandas, Parquet
     ["nsbench.run", "nsbench.analysis"],                   # torch for checkpoints; the figures and report
-    ["nsbench.bench"],
+    ["nsbench.bench", "hydra_plugins"],                    # beside the package: launcher=fleet, the optuna sweeper
     ["nsbench.launch"],
     ["nsbench.__main__"],
 ]
@@ -26,7 +26,8 @@ FLAT = {"nsbench", "nsbench.__main__"}  # the modules left in nsbench/ itself (a
 
 
 def package_of(module: str) -> str:
-    """The package of the longest layer entry that names the module ("nsbench" itself: its __init__)."""
+    """The package of the longest layer entry that names the module ("nsbench" itself: its __init__;
+    hydra_plugins: both plugins, one package)."""
     best = max((name for layer in LAYERS for name in layer
                 if module == name or (name != "nsbench" and module.startswith(name + "."))), key=len, default=None)
     assert best is not None, f"{module} is in no layer of tests/test_architecture.py"
@@ -41,7 +42,7 @@ def layer_of(module: str) -> int:
 def modules() -> dict[str, Path]:
     """{module name: file}: analysis/ is installed as nsbench.analysis (pyproject's package-dir)."""
     found = {}
-    for folder, package in (("nsbench", "nsbench"), ("analysis", "nsbench.analysis")):
+    for folder, package in (("nsbench", "nsbench"), ("analysis", "nsbench.analysis"), ("hydra_plugins", "hydra_plugins")):
         for path in sorted((ROOT / folder).rglob("*.py")):
             parts = path.relative_to(ROOT / folder).with_suffix("").parts
             parts = parts[:-1] if parts[-1] == "__init__" else parts
@@ -54,7 +55,8 @@ MODULES = modules()
 
 def imports(module: str, path: Path) -> set[str]:
     """The nsbench modules a file imports, anywhere in it: `from a import b` counts as a.b where
-    that is a module, else as a (the package's own __init__)."""
+    that is a module, else as a (the package's own __init__); importlib.import_module("a.b") with
+    a literal name counts too."""
     package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
     out = set()
     for node in ast.walk(ast.parse(path.read_text())):
@@ -66,7 +68,10 @@ def imports(module: str, path: Path) -> set[str]:
                 base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
             subs = {f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in MODULES}
             out |= subs or {base}
-    return {n for n in out if n.split(".")[0] == "nsbench" and n != module}
+        elif (isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) == "import_module"
+              and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
+            out.add(node.args[0].value)
+    return {n for n in out if n.split(".")[0] in ("nsbench", "hydra_plugins") and n != module}
 
 
 GRAPH = {m: {n for n in imports(m, p) if n in MODULES} for m, p in MODULES.items()}

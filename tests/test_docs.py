@@ -187,7 +187,7 @@ def test_help_lists_the_config_groups_and_points_to_the_manual():
     # nsbench renders --help itself (nsbench/launch/usage.py: Hydra's listing takes seconds); Hydra's own
     # rendering of the same template must be the same text
     hydras = subprocess.run([sys.executable, "-c", "import sys; sys.argv = ['nsbench', '--help']\n"
-                             "from nsbench import cli; cli.main()"], cwd=ROOT, capture_output=True, text=True,
+                             "from nsbench.launch import cli; cli.main()"], cwd=ROOT, capture_output=True, text=True,
                             timeout=120)
     assert hydras.returncode == 0, hydras.stderr
     assert proc.stdout == hydras.stdout

@@ -38,6 +38,7 @@ from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf
 
+from nsbench.results.run_folder import RUN_FILE
 from nsbench.results.studies import STUDY_FILE  # where nsbench.results.studies reads the study back
 
 log = logging.getLogger("nsbench")
@@ -102,7 +103,7 @@ def objective(ret) -> float | None:
     except Exception:  # a job that raised: no value
         info = None
     if not isinstance(info, dict) and getattr(ret, "working_dir", None):
-        p = Path(ret.working_dir) / "run.json"
+        p = Path(ret.working_dir) / RUN_FILE
         info = json.loads(p.read_text()) if p.exists() else None
     value = info.get("final_performance") if isinstance(info, dict) and info.get("status") == "complete" else None
     return float(value) if value is not None and math.isfinite(value) else None

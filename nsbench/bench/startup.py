@@ -1,6 +1,7 @@
-"""Start-up as a user meets it: `python -m nsbench` as a subprocess, from the process's start to its
-first generation (run.json's pieces: nsbench/run/provenance.py), for the default config and a smoke
-run, beside `--help`; medians of a few launches, each against the run's whole wall time."""
+"""Start-up as a user meets it: `python -m nsbench` as a subprocess, from the process's start until
+the run begins to compute (run.json's pieces: nsbench/run/provenance.py; building the trainer and
+recorder after that counts in the run's wall_seconds), for the default config and a smoke run,
+beside `--help`; medians of a few launches, each against the process's whole time."""
 
 from __future__ import annotations
 

@@ -23,7 +23,7 @@ from omegaconf import DictConfig
 from nsbench.config.compose import budget_sweeps
 from nsbench.config.sweep_grid import is_tuning, point_names, typed_overrides
 from nsbench.results import run_folder, tables
-from nsbench.results.run_folder import LAUNCHES_FILE, PROGRESS_FILE, count_with_status
+from nsbench.results.run_folder import LAUNCHES_FILE, PROGRESS_FILE, SUMMARY_FILE, count_with_status
 from nsbench.run.lock import is_held
 
 log = logging.getLogger("nsbench")
@@ -54,14 +54,14 @@ class SweepSummary(Callback):
         df = summarize(config)
         out = Path(config.hydra.sweep.dir)
         out.mkdir(parents=True, exist_ok=True)
-        df.to_csv(out / "summary.csv", index=False)
+        df.to_csv(out / SUMMARY_FILE, index=False)
         try:
-            df.to_parquet(out / "summary.parquet", index=False)
+            df.to_parquet(out / SUMMARY_FILE.replace(".csv", ".parquet"), index=False)
         except ImportError:  # pyarrow is a core dependency; keep the CSV if it is missing
             pass
         counts = ", ".join(f"{n} {s}" for s, n in df["status"].value_counts().items())
         what = "trial runs" if is_tuning(config) else "grid points"
-        log.info(f"sweep summary: {len(df)} {what} ({counts}): {out / 'summary.csv'}")
+        log.info(f"sweep summary: {len(df)} {what} ({counts}): {out / SUMMARY_FILE}")
 
 
 LOCAL_WORKER_LAUNCHERS = ("JoblibLauncher", "LocalLauncher")  # a worker process per job on this machine (local, submitit_local)

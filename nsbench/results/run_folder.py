@@ -37,6 +37,7 @@ TRACKERS_FILE = "trackers.json"  # which generations each tracker logged (run/tr
 RECORDING_FILE = viz.RECORDING_FILE  # named by the recorder, a lower layer (viz/rerun_recorder.py)
 ERROR_FILE = "error.txt"  # the traceback of a run's last failure (launch/cli.py), removed once it completes
 # in a sweep folder
+SUMMARY_FILE = "summary.csv"  # every grid point and its state (launch/sweep_summary.py; .parquet beside it)
 LAUNCHES_FILE = "launches.jsonl"  # one line per launch of a sweep folder: its grid and overrides
 PROGRESS_FILE = ".progress.json"  # the sweep's progress line's state (launch/sweep_summary.py)
 FINISHED = ("complete", "failed")

@@ -28,6 +28,7 @@ import numpy as np
 
 from nsbench.config import ConfigError, complete, upgrade, validate
 from nsbench.novelty.together import step_together
+from nsbench.results.run_folder import ERROR_FILE
 from nsbench.run import build
 from nsbench.run.lock import RunLock, RunLocked
 from nsbench.run.runner import OtherConfigRun, RunSession, check_kernels, completed
@@ -258,7 +259,7 @@ def _fail(job: FleetJob, exc: Exception, on_done) -> None:
         job.session.abort(exc)
     else:  # as a lone run's: the traceback beside whatever the folder already holds
         with contextlib.suppress(OSError):  # best effort: a full disk refuses it too
-            Path(job.run_dir, "error.txt").write_text("".join(traceback.format_exception(exc)))
+            Path(job.run_dir, ERROR_FILE).write_text("".join(traceback.format_exception(exc)))
     job.result = exc
     _release(job, on_done)
 

@@ -145,6 +145,7 @@ class RunSession:
         if resumed:
             log.info(f"{label}resuming {run_dir} at generation {len(trainer.history)}")
         self.writer = RunWriter(run_dir, trainer.generations, digest)
+        startup = provenance.startup_seconds()  # the job's start to here: wall_seconds counts from here on
         if resumed:
             self.writer.rewrite(trainer.history)
             self._note_other_kernels(info or {}, len(trainer.history))
@@ -170,8 +171,7 @@ class RunSession:
         if not cfg["quiet"]:
             callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
         trainer.callbacks = callbacks
-        # this piece's start-up: its job's start to its first generation (the plan adds it per run)
-        startup = provenance.startup_seconds()
+        # this piece's start-up: its job's start to its run writer (the plan adds it to wall_seconds per run)
         if startup is not None:
             pieces = self.writer.info["pieces"]
             self.writer.record(pieces=pieces[:-1] + [dict(pieces[-1], startup_seconds=startup)])

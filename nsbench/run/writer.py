@@ -56,7 +56,7 @@ class RunWriter:
         record.metrics["wall_time"] = time.time() - self.started
         row = dict(record.metrics)
         self._csv.writerow(row)
-        self.last_row = row  # what the trackers log (nsbench/trackers)
+        self.last_row = row  # what the trackers log (nsbench/run/trackers)
         self._file.flush()
 
     def record(self, **fields) -> None:

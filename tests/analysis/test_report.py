@@ -8,7 +8,7 @@ import sys
 import pandas as pd
 import pytest
 
-from nsbench.analysis import novelty_cost, report
+from nsbench.analysis import bias, novelty_cost, report
 
 
 def test_claim_6_reads_the_bench_timings_and_says_when_there_are_none(tmp_path):
@@ -34,11 +34,11 @@ def test_selection_bias_judges_the_authors_ae_by_its_best_and_its_median_configu
          "best_final_mean": 2145.1, "median_final_mean": 1385.3},
         {"env": "hopper", "method": "ns_knn", "configurations": 1, "runs_per_configuration": 5,
          "best_final_mean": 1463.2, "median_final_mean": 1463.2}])
-    row = report.selection_bias(configs).iloc[0]
+    row = bias.selection_bias(configs).iloc[0]
     assert row["configurations"] == "12 vs 1"
     assert row["by best AE configuration"] == pytest.approx(681.9)
     assert row["by median AE configuration"] == pytest.approx(-77.9)  # the sign flips
-    text = report.render("smoke", [], None, None, bias=report.selection_bias(configs))
+    text = report.render("smoke", [], None, None, bias=bias.selection_bias(configs))
     assert "Selection bias: the authors' runs" in text and "12 vs 1" in text
 
 
@@ -49,7 +49,7 @@ def test_nsbench_grid_best_and_median_configuration():
             rows += [{"env.name": "hopper", "method.name": "ns_ae", "novelty.sparsity": sp, "novelty.hidden": "100",
                       "seed": seed, "generation": g, "centre_return": level, "run_dir": f"/r/{sp}/{seed}"}
                      for g in range(10)]
-    g = report.grid_selection(pd.DataFrame(rows)).iloc[0]
+    g = bias.grid_selection(pd.DataFrame(rows)).iloc[0]
     assert (g["configurations"], g["best configuration"], g["median configuration"]) == (3, 60.0, 20.0)
 
 

@@ -12,8 +12,9 @@ from tests.helpers import ROOT
 def _clone_of_the_build(tmp_path: Path) -> Path:
     work = tmp_path / "clone"
     (work / "scripts").mkdir(parents=True)
-    for name in ("Makefile", "pyproject.toml", "setup.py", "scripts/deps_id.py"):
-        shutil.copy(ROOT / name, work / name)
+    for name in ("Makefile", "pyproject.toml", "setup.py", "scripts/deps_id.py", "nsbench/__init__.py"):
+        (work / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / name, work / name)  # nsbench/ too: a clone's own package must not pass the check
     return work
 
 

@@ -8,6 +8,7 @@ NSBENCH_WHEEL_FULL_INSTALL=1 to let pip install the dependencies from the index 
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -25,10 +26,27 @@ def _sh(*cmd, cwd, env=None, timeout=600):
     return proc
 
 
+def _clean_copy(dest: Path) -> Path:
+    """The checkout's files as git sees them (committed or not, never ignored): what a clone holds."""
+    listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, capture_output=True,
+                            check=True).stdout.decode().split("\0")
+    for name in filter(None, listed):
+        source, target = ROOT / name, dest / name
+        if not source.exists() and not source.is_symlink():
+            continue  # deleted in the work tree, not yet committed
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if source.is_symlink():
+            target.symlink_to(os.readlink(source))
+        else:
+            shutil.copy2(source, target)
+    return dest
+
+
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     base = tmp_path_factory.mktemp("wheel")
-    _sh(sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", base / "dist", ROOT, cwd=base)
+    src = _clean_copy(base / "src")  # as a fresh clone: a stale build/ of the checkout would ship old modules
+    _sh(sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", base / "dist", src, cwd=base)
     (wheel,) = (base / "dist").glob("nsbench-*.whl")
     venv = base / "venv"
     _sh(sys.executable, "-m", "venv", venv, cwd=base)
@@ -58,11 +76,15 @@ def test_the_wheel_holds_configs_sweeps_and_reference_data_and_no_top_level_anal
     assert Path(out[2], "curves.csv.gz").exists() and out[3] == "True"
 
 
-def _clone_packages() -> set[str]:
-    """Every package of the clone, by its name in the wheel (analysis/ ships as nsbench.analysis)."""
-    found = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "nsbench").rglob("__init__.py")}
-    found |= {"nsbench." + ".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "analysis").rglob("__init__.py")}
-    found |= {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "hydra_plugins").glob("*/__init__.py")}
+def _clone_modules() -> set[str]:
+    """Every module and package of the clone, by its name in the wheel (analysis/ ships as nsbench.analysis)."""
+    def name(path: Path, prefix: str = "") -> str:
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        return prefix + ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+    found = {name(p) for p in (ROOT / "nsbench").rglob("*.py")}
+    found |= {name(p, "nsbench.") for p in (ROOT / "analysis").rglob("*.py")}
+    found |= {name(p) for p in (ROOT / "hydra_plugins").glob("*/*.py")}
     return found
 
 
@@ -71,12 +93,17 @@ def test_the_wheel_holds_and_imports_every_package_and_a_tracker_runs_from_it(in
     out, and tracker=... failed from the wheel."""
     bin_, work, env = installed
     code = ("import importlib, pkgutil, nsbench, hydra_plugins\n"
-            "names = ['nsbench'] + [m.name for m in pkgutil.walk_packages(nsbench.__path__, 'nsbench.') if m.ispkg]\n"
-            "names += [m.name for m in pkgutil.iter_modules(hydra_plugins.__path__, 'hydra_plugins.') if m.ispkg\n"
-            "          and m.name.startswith('hydra_plugins.nsbench')]\n"
-            "for n in names: assert 'site-packages' in importlib.import_module(n).__file__, n\n"
+            "names = ['nsbench'] + [m.name for m in pkgutil.walk_packages(nsbench.__path__, 'nsbench.')]\n"
+            "plugins = [m.name for m in pkgutil.iter_modules(hydra_plugins.__path__, 'hydra_plugins.')\n"
+            "           if m.name.startswith('hydra_plugins.nsbench')]\n"
+            "names += plugins + [m.name for p in plugins for m in pkgutil.iter_modules(\n"
+            "    importlib.import_module(p).__path__, p + '.')]\n"
+            "for n in names:\n"
+            "    if importlib.util.find_spec(n).submodule_search_locations is not None:\n"
+            "        assert 'site-packages' in importlib.import_module(n).__file__, n\n"
             "print(' '.join(names))")
-    assert set(_sh(bin_ / "python", "-c", code, cwd=work, env=env).stdout.split()) == _clone_packages()
+    # every module of the clone, and no other (a stale build/ once shipped the old flat modules)
+    assert set(_sh(bin_ / "python", "-c", code, cwd=work, env=env).stdout.split()) == _clone_modules()
     pytest.importorskip("tensorboard")
     _sh(bin_ / "nsbench", "budget=smoke", "rerun=off", "quiet=true", "tracker=[tensorboard]", "hydra.run.dir=results/tb",
         cwd=work, env=env)
