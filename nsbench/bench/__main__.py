@@ -19,8 +19,8 @@ from nsbench.bench.novelty import bench_novelty, bench_novelty_fleet, bench_seq_
 from nsbench.bench.peers import evotorch, stop_ray
 
 TASKS = {"half_cheetah": ("HalfCheetah-v5", {}), "hopper": ("Hopper-v5", {"terminate_when_unhealthy": False})}
-PARTS = ("generation", "startup", "kernels", "evaluation", "novelty", "fleet", "trackers", "mjx")
-DEFAULT_PARTS = ("generation", "startup", "kernels", "evaluation", "novelty", "fleet", "trackers")  # mjx: make bench-gpu (the gpu extra)
+PARTS = ("generation", "kernels", "evaluation", "novelty", "fleet", "trackers", "startup", "mjx")
+DEFAULT_PARTS = ("generation", "kernels", "evaluation", "novelty", "fleet", "trackers", "startup")  # mjx: make bench-gpu (the gpu extra)
 
 
 def write_json(out: Path, part: str, rows, args) -> Path:
