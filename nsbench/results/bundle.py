@@ -61,6 +61,18 @@ def read_table(path) -> tuple[pd.DataFrame, dict]:
     return table.to_pandas(), _checked(path, raw)
 
 
+def read_columns(path, columns: list[str]) -> pd.DataFrame:
+    """Some of a bundle's stored columns, pages checksummed as read_table's, its metadata checked: for
+    what needs a few figures of every run (the plan's speeds), not each run's rows."""
+    import pyarrow.parquet as pq
+
+    metadata(path)
+    try:
+        return pq.read_table(path, columns=columns, page_checksum_verification=True).to_pandas()
+    except Exception as exc:  # noqa: BLE001 -- pyarrow raises several kinds for a damaged file
+        raise BundleError(f"{path}: unreadable bundle ({type(exc).__name__}: {exc})") from exc
+
+
 def _checked(path, raw: bytes) -> dict:
     """The bundle's metadata, or one line saying what is wrong with it: a bundle is data, and every
     folder it names must lie inside the root it is unpacked into."""

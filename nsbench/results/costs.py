@@ -21,6 +21,8 @@ from nsbench.config.compose import compose_in_app
 from nsbench.results import run_folder, tables
 
 PUBLISHED = Path(__file__).resolve().parents[2] / "docs" / "results" / "quick.parquet"
+PUBLISHED_COLUMNS = ["run_dir", "run.status", "run.env_steps", "run.wall_seconds", "wall_time", "cfg.env.name",
+                     "cfg.generations", "cfg.es.population", "cfg.env.max_episode_steps"]
 
 
 @dataclass
@@ -90,11 +92,19 @@ def _published_runs(bundle_path: Path = PUBLISHED) -> pd.DataFrame:
         return pd.DataFrame(columns=["task", "env_steps", "wall_seconds", "fill"])
     from nsbench.results import bundle
 
-    runs = bundle.tidy(bundle_path, per="run")
-    runs = runs[runs["wall_seconds"].notna()]  # unknown for runs resumed before wall_time was checkpointed
-    cap = runs["generations"] * (runs["es.population"] + 1) * runs["env.max_episode_steps"]
-    return pd.DataFrame({"task": runs["env.name"], "env_steps": runs["env_steps"], "wall_seconds": runs["wall_seconds"],
-                         "fill": runs["env_steps"] / cap})
+    # the few columns a speed needs, not every run's rows re-checked (bundle.tidy): every sweep's plan
+    # line reads this, and the whole bundle took ~10 s; an estimate, never a reported number
+    rows = bundle.read_columns(bundle_path, PUBLISHED_COLUMNS)
+    rows = rows[rows["run.status"] == "complete"]
+    runs = rows.groupby("run_dir", sort=True).agg(
+        task=("cfg.env.name", "first"), env_steps=("run.env_steps", "first"), wall_seconds=("run.wall_seconds", "first"),
+        unknown=("wall_time", lambda t: t.isna().any()), generations=("cfg.generations", "first"),
+        population=("cfg.es.population", "first"), horizon=("cfg.env.max_episode_steps", "first"))
+    # unknown for runs resumed before wall_time was checkpointed: their steps without their seconds
+    runs = runs[runs["wall_seconds"].notna() & ~runs["unknown"].astype(bool)]
+    cap = runs["generations"] * (runs["population"] + 1) * runs["horizon"]
+    return pd.DataFrame({"task": runs["task"], "env_steps": runs["env_steps"], "wall_seconds": runs["wall_seconds"],
+                         "fill": runs["env_steps"] / cap}).reset_index(drop=True)
 
 
 class Speeds:

@@ -114,10 +114,25 @@ def test_a_published_run_of_unknown_wall_seconds_does_not_inflate_a_tasks_speed(
     steps without their seconds would make the task look faster than it ran."""
     from nsbench.results import bundle
 
-    runs = pd.DataFrame({"env.name": ["hopper", "hopper"], "env_steps": [1000, 10_000],
-                         "wall_seconds": [1.0, float("nan")], "generations": [1, 1], "es.population": [9, 9],
-                         "env.max_episode_steps": [1000, 1000]})
-    monkeypatch.setattr(bundle, "tidy", lambda path, per: runs)
+    # three runs of two generations as a bundle stores them (run.* and cfg.* on every row): one whole, one
+    # with wall_seconds null, one whose rows lack wall_time (resumed before it was checkpointed)
+    rows = pd.DataFrame({"run_dir": ["a", "a", "b", "b", "c", "c"], "run.status": ["complete"] * 6,
+                         "run.env_steps": [1000, 1000, 10_000, 10_000, 20_000, 20_000],
+                         "run.wall_seconds": [1.0, 1.0, float("nan"), float("nan"), 2.0, 2.0],
+                         "wall_time": [0.5, 1.0, 1.0, 2.0, float("nan"), 2.0], "cfg.env.name": ["hopper"] * 6,
+                         "cfg.generations": [2] * 6, "cfg.es.population": [9] * 6, "cfg.env.max_episode_steps": [1000] * 6})
+    monkeypatch.setattr(bundle, "read_columns", lambda path, columns: rows[columns])
     (tmp_path / "b.parquet").write_bytes(b"")
     published = costs._published_runs(tmp_path / "b.parquet")
-    assert published["env_steps"].sum() / published["wall_seconds"].sum() == pytest.approx(1000.0)
+    assert len(published) == 1 and published["env_steps"].sum() / published["wall_seconds"].sum() == pytest.approx(1000.0)
+
+
+def test_the_published_speeds_are_those_of_the_bundles_runs():
+    """The plan reads a few columns of the published bundle, not every run's rows: the same speeds."""
+    from nsbench.results import bundle
+
+    runs = bundle.tidy(costs.PUBLISHED, per="run")
+    runs = runs[runs["wall_seconds"].notna()]
+    published = costs._published_runs()
+    assert len(published) == len(runs) and published["env_steps"].sum() == runs["env_steps"].sum()
+    assert published["wall_seconds"].sum() == pytest.approx(runs["wall_seconds"].sum())
