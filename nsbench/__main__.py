@@ -38,8 +38,8 @@ def _entry() -> None:
     if set(sys.argv[1:]) & {"--help", "-h"}:  # the groups listed in a fraction of Hydra's time
         from nsbench.launch import usage
 
-        if usage.print_help():
-            return
+        if usage.own_config_folder(sys.argv[1:]) is None and usage.print_help():
+            return  # a folder of the user's own (--config-dir ...): Hydra lists its groups too
     _kernels_from_command_line(sys.argv[1:])
     if "--plan" in sys.argv[1:]:  # what a launch would cost, before it runs (nsbench/launch/plan.py)
         from nsbench.launch import plan

@@ -204,3 +204,14 @@ def test_loading_half_cheetah_prints_no_settotalmass_notice_but_other_mujoco_war
     assert proc.returncode == 0, proc.stderr
     assert "settotalmass" not in proc.stderr + proc.stdout
     assert "WARNING: another MuJoCo warning" in proc.stderr
+
+
+def test_help_with_a_config_folder_of_ones_own_lists_its_groups_too(tmp_path):
+    """--help is rendered by nsbench from conf/; with --config-dir Hydra renders it, so a user's own
+    groups are listed beside the package's."""
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "first.yaml").write_text("x: 1\n")
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "--config-dir", str(tmp_path), "--help"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "mine: first" in proc.stdout.splitlines() and "docs/manual/config.md" in proc.stdout

@@ -10,7 +10,12 @@ import os
 import string
 from pathlib import Path
 
-HELP_FLAGS = ("--help", "-h")
+CONFIG_FLAGS = ("--config-dir", "-cd", "--config-path", "-cp", "--config-name", "-cn")  # Hydra's, not ours
+
+
+def own_config_folder(argv) -> str | None:
+    """The config flag a command line gives Hydra (its groups are then not only conf/'s), or None."""
+    return next((a for a in argv if a.split("=", 1)[0] in CONFIG_FLAGS), None)
 
 
 def _hydras(group: str) -> bool:
