@@ -21,6 +21,23 @@ def run_cli(*overrides, cwd=None, check=True, timeout=600):
     return proc
 
 
+SMOKE_SWEEP = ["-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,nsr_knn", "seed=0,1"]
+
+
+def sweep_metrics(tmp_path, launcher, *args):
+    """A sweep's metrics through `launcher` (the smoke sweep unless `args`), as the comparisons of
+    launchers need them: without timings, dates, or how the jobs ran (a launcher pins one worker
+    per job), one row per (grid point, generation)."""
+    from nsbench.core.metrics import TIMING
+    from nsbench.results import run_folder, tables
+
+    d = tmp_path / launcher
+    run_cli(*(args or SMOKE_SWEEP), f"launcher={launcher}", f"hydra.sweep.dir={d}")
+    df = tables.load(d).drop(columns=[*TIMING, *run_folder.WHEN, "hydra.launcher", "workers"], errors="ignore")
+    df["point"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
+    return df.drop(columns=["run_dir"]).sort_values(["point", "generation"]).reset_index(drop=True)
+
+
 def smoke_config(**over):
     """A composed smoke config as a plain dict, without the CLI (fast unit-level runs)."""
     from nsbench.config.store import compose_config

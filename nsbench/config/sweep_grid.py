@@ -13,6 +13,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 
 PAPER_SWEEPS = ("methods", "sparsity", "seq_length", "archive_size")  # behind the paper's claims 1-5 (the report)
+DEFAULT_SUBDIR = "${hydra:job.override_dirname}"  # conf/config.yaml: a run's folder is named by its overrides
 
 
 def tasks(*lists: str) -> str:

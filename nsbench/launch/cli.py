@@ -45,7 +45,7 @@ def main(cfg: DictConfig):
     from nsbench.run import provenance
     from nsbench.run.lock import RunLocked
     from nsbench.run.runner import OtherConfigRun, run
-    from nsbench.run.stopping import Interrupted
+    from nsbench.run.stopping import Interrupted, pass_on
 
     provenance.mark_job_start()  # a run's start-up is measured from here (run.json's pieces)
     global TASK_STARTED
@@ -75,6 +75,7 @@ def main(cfg: DictConfig):
         sys.exit(2)
     except Interrupted as exc:
         print(f"nsbench: interrupted: {exc} ({run_dir})", file=sys.stderr)
+        pass_on(exc.signum)  # submitit's USR2: the job is requeued and resumes the run
         sys.exit(128 + exc.signum)
     except KeyboardInterrupt:
         print(f"nsbench: interrupted at once; the same command resumes from the last checkpoint ({run_dir})",

@@ -44,9 +44,15 @@ def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict
 
 def parallel_jobs(config) -> int:
     """How many grid points a launch runs at a time: its launcher's n_jobs (joblib: -1 = every
-    core), SLURM's array parallelism, else one (basic launcher; a fleet steps a group in one process)."""
+    core); on SLURM the tasks the partition's nodes hold at once (sinfo), at most the array's
+    parallelism; else one (basic launcher; a fleet steps a group in one process)."""
     launcher = config.hydra.get("launcher") or {}
-    n = launcher.get("n_jobs") or launcher.get("array_parallelism") or 1
+    if "Slurm" in str(launcher.get("_target_", "")):
+        from hydra_plugins.nsbench_slurm_launcher.cluster import tasks_at_a_time
+
+        fit = tasks_at_a_time(int(launcher.get("cpus_per_task") or 1), launcher.get("partition"))
+        return min(int(launcher.get("array_parallelism") or 256), fit or 256)
+    n = launcher.get("n_jobs") or 1
     return os.cpu_count() or 1 if int(n) < 0 else int(n)
 
 

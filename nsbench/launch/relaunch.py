@@ -27,16 +27,13 @@ def _hash(cfg: dict) -> str:
     return config_hash(upgrade(cfg)[0])  # as the runner computes it
 
 
-DEFAULT_SUBDIR = "${hydra:job.override_dirname}"  # conf/config.yaml: a run's folder is named by its overrides
-
-
 def other_config_runs(config: DictConfig, compose) -> list[tuple[str, str, str]]:
     """(folder, its run's hash, this launch's hash) for each grid point whose folder keeps a run
     of another config. `compose(overrides)` -> one point's plain config; one composition per
     group of points that differ only in the seed, recomposed exactly before a point is named."""
     from omegaconf import OmegaConf
 
-    from nsbench.config.sweep_grid import grid_points, is_tuning, point_names
+    from nsbench.config.sweep_grid import DEFAULT_SUBDIR, grid_points, is_tuning, point_names
 
     sweep_dir = Path(str(config.hydra.sweep.dir))
     if is_tuning(config) or not any(kept_hash(p.parent) for p in sweep_dir.glob("*/run.json")):

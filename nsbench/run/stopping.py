@@ -1,6 +1,10 @@
 """Ctrl-C (SIGINT) and SIGTERM (what `kill` and SLURM send before a kill) stop a run cleanly:
 the generation in progress is finished, a checkpoint is written, run.json says `interrupted`,
-and the same command resumes it. A second Ctrl-C stops at once (the last checkpoint stands)."""
+and the same command resumes it. A second Ctrl-C stops at once (the last checkpoint stands).
+
+Under submitit on SLURM, USR2 (sent before the time limit, or to preempt) stops the run the same
+way, and then goes on to submitit's own handler, which requeues the job: the requeued job resumes
+the run. Without this, submitit's handler raised SystemExit in the middle of a generation."""
 
 from __future__ import annotations
 
@@ -14,6 +18,7 @@ from pathlib import Path
 
 log = logging.getLogger("nsbench")
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+REQUEUE = (signal.SIGUSR2,)  # owned only where a handler of its own is set (submitit's, on SLURM)
 
 
 class Interrupted(Exception):
@@ -34,7 +39,8 @@ class StopOnSignal:
 
     def __enter__(self):
         if threading.current_thread() is threading.main_thread():  # signals go to the main thread only
-            self.saved = {s: signal.signal(s, self._asked) for s in SIGNALS}
+            requeue = [s for s in REQUEUE if callable(signal.getsignal(s))]
+            self.saved = {s: signal.signal(s, self._asked) for s in (*SIGNALS, *requeue)}
         return self
 
     def __exit__(self, *exc):
@@ -54,6 +60,14 @@ class StopOnSignal:
         if self.signum is not None:
             self.checkpoint()
             raise Interrupted(self.signum, record.generation)
+
+
+def pass_on(signum: int) -> None:
+    """After a run stopped on `signum`: the handler that owned the signal before the run (submitit's
+    USR2 handler requeues the job, then exits), where there is one."""
+    handler = signal.getsignal(signum)
+    if signum in REQUEUE and callable(handler):
+        handler(signum, None)
 
 
 def forward_to_workers() -> None:

@@ -14,16 +14,7 @@ import pytest
 from nsbench.core.metrics import TIMING
 from nsbench.results import run_folder, tables
 from nsbench.run import stopping
-from tests.helpers import ROOT, run_cli
-
-
-def sweep(tmp_path, launcher):
-    d = tmp_path / launcher
-    run_cli("-m", "budget=smoke", "rerun=off", "quiet=true", "method=es,nsr_knn", "seed=0,1",
-            f"launcher={launcher}", f"hydra.sweep.dir={d}")
-    df = tables.load(d).drop(columns=[*TIMING, *run_folder.WHEN])
-    df["point"] = df["run_dir"].str.rsplit("/", n=1).str[-1]
-    return df.drop(columns=["run_dir"]).sort_values(["point", "generation"]).reset_index(drop=True)
+from tests.helpers import ROOT, run_cli, sweep_metrics
 
 
 @pytest.mark.parametrize("launcher,module", [
@@ -35,12 +26,10 @@ def sweep(tmp_path, launcher):
 def test_launcher_matches_sequential(tmp_path, launcher, module):
     if importlib.util.find_spec(module.split(".")[0]) is None or importlib.util.find_spec(module) is None:
         pytest.skip(f"{module} not installed (pip install -e '.[{ {'local': 'local', 'submitit_local': 'slurm', 'ray': 'ray'}[launcher] }]')")
-    base = sweep(tmp_path, "basic")
-    other = sweep(tmp_path, launcher)
+    base = sweep_metrics(tmp_path, "basic")
+    other = sweep_metrics(tmp_path, launcher)
     assert len(base) == 4 * 3 and other["status"].eq("complete").all()
-    how = ["hydra.launcher", "workers"]  # how the jobs ran (a launcher pins one worker per job), not what
-    pd.testing.assert_frame_equal(base.drop(columns=how, errors="ignore"), other.drop(columns=how, errors="ignore"),
-                                  check_like=True)
+    pd.testing.assert_frame_equal(base, other, check_like=True)
 
 
 FLEET = ["-m", "env=half_cheetah", "method=es,nsr_knn", "seed=0", "budget=smoke", "rerun=off", "quiet=true",

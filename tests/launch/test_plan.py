@@ -1,8 +1,10 @@
 """A sweep's cost before it starts (--plan) and an ETA that weighs the points left by their steps."""
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -48,14 +50,32 @@ def test_a_plan_takes_the_sweeps_given_on_the_command_line(tmp_path):
     assert "half_cheetah" not in rows and "sweep: 20 grid points" in proc.stdout
 
 
-def test_a_plan_for_slurm_resolves_the_launchers_own_keys(tmp_path):
+def fake_sinfo(folder: Path, nodes: str) -> dict:
+    """An environment whose `sinfo -h -N -o '%P %c %m'` prints `nodes` (a cluster of that shape), or
+    fails where `nodes` is None (no SLURM here)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    script = folder / "sinfo"
+    script.write_text("#!/bin/sh\n" + (f"printf '{nodes}'\n" if nodes is not None else "exit 1\n"))
+    script.chmod(0o755)
+    return dict(os.environ, PATH=f"{folder}{os.pathsep}{os.environ['PATH']}")
+
+
+@pytest.mark.parametrize("nodes,cpus,at_a_time", [
+    ("cpu* 4 16000\\ncpu* 4 16000\\ngpu 64 512000\\n", 1, "8 jobs"),  # the default partition's two nodes
+    ("cpu* 4 16000\\ncpu* 4 16000\\ngpu 64 512000\\n", 3, "2 jobs"),  # one 3-CPU task fits a node
+    (None, 1, "256 jobs"),  # no SLURM answers: the array's parallelism, hydra-submitit-launcher's default
+])
+def test_a_plan_for_slurm_resolves_the_launchers_own_keys_and_counts_the_partitions_slots(tmp_path, nodes, cpus,
+                                                                                          at_a_time):
     """launcher=slurm sets workers from ${hydra:launcher.cpus_per_task}: the plan must resolve it as
-    Hydra's app does (it ended in 'HydraConfig was not set'), and counts SLURM's array parallelism."""
+    Hydra's app does (it ended in 'HydraConfig was not set'); its ETA counts the tasks the
+    partition's nodes hold at once (it said 256, SLURM's array limit, of a 2-core node)."""
     proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=methods", "budget=smoke", "env=hopper", "seed=100",
-                           "launcher=slurm", f"hydra.sweep.dir={tmp_path}", "--plan"],
-                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+                           "launcher=slurm", f"hydra.launcher.cpus_per_task={cpus}", f"hydra.sweep.dir={tmp_path / 's'}",
+                           "--plan"], cwd=ROOT, capture_output=True, text=True, timeout=300,
+                          env=fake_sinfo(tmp_path / "bin", nodes))
     assert proc.returncode == 0, proc.stderr
-    assert "sweep: 5 grid points" in proc.stdout and "256 jobs at a time" in proc.stdout
+    assert "sweep: 5 grid points" in proc.stdout and f"{at_a_time} at a time" in proc.stdout
 
 
 def test_a_bad_override_in_a_plan_is_one_line():

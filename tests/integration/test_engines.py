@@ -1,0 +1,168 @@
+"""Sweeps on a real SLURM (scripts/engines.sh slurm-up: one node, this machine; CI brings it up):
+the same numbers as launcher=basic, and faults a cluster brings (requeue, cancel, preemption)
+that end, after at most a relaunch, where an unbroken sweep ends. Skipped where no SLURM is up;
+the script's own stopping runs everywhere."""
+
+import importlib.util
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from tests.helpers import ROOT, run_cli, sweep_metrics
+
+
+def _slurm_down() -> str | None:
+    if importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None:
+        return "hydra-submitit-launcher not installed (pip install -e '.[slurm]')"
+    try:
+        ping = subprocess.run(["scontrol", "ping"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return "no SLURM here (scontrol not found): scripts/engines.sh slurm-up, as root, brings one up"
+    if "UP" not in ping.stdout:
+        return "no SLURM controller answers: scripts/engines.sh slurm-up, as root, brings one up"
+    return None
+
+
+slurm = pytest.mark.skipif(_slurm_down() is not None, reason=str(_slurm_down()))
+
+# two points long enough to be caught mid-run (a checkpoint every 2 generations)
+LONG = ["-m", "env=half_cheetah", "method=es,nsr_knn", "seed=0", "budget=smoke", "rerun=off", "quiet=true",
+        "generations=60", "checkpoint_every=2", "es.population=20"]
+NAMES = [f"env=half_cheetah,es.population=20,generations=60,method={m},seed=0" for m in ("es", "nsr_knn")]
+
+
+@slurm
+def test_a_slurm_sweep_matches_the_basic_launcher_bit_for_bit(tmp_path):
+    base, slurm = sweep_metrics(tmp_path, "basic"), sweep_metrics(tmp_path, "slurm")
+    assert len(base) == 4 * 3 and slurm["status"].eq("complete").all()
+    pd.testing.assert_frame_equal(base, slurm, check_like=True)
+
+
+@slurm
+def test_a_relaunch_of_a_finished_slurm_sweep_submits_no_job(tmp_path):
+    d = tmp_path / "sweep"
+    run_cli(*LONG[:2], "method=es", "seed=0", "budget=smoke", "rerun=off", "quiet=true", "launcher=slurm",
+            f"hydra.sweep.dir={d}")
+    jobs = sorted(p.name for p in (d / ".submitit").iterdir())
+    again = run_cli(*LONG[:2], "method=es", "seed=0", "budget=smoke", "rerun=off", "quiet=true", "launcher=slurm",
+                    f"hydra.sweep.dir={d}")
+    assert "1 of 1 grid points already complete: no job submitted" in again.stdout + again.stderr
+    assert sorted(p.name for p in (d / ".submitit").iterdir()) == jobs  # no new job's folder
+
+
+@slurm
+def test_resources_no_node_has_are_refused_before_anything_is_written(tmp_path):
+    d = tmp_path / "sweep"
+    proc = run_cli("-m", "budget=smoke", "method=es", "launcher=slurm", "hydra.launcher.cpus_per_task=4096",
+                   f"hydra.sweep.dir={d}", check=False)
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert proc.stderr.strip().splitlines()[-1].startswith(
+        "nsbench: error: hydra.launcher.cpus_per_task=4096: no node of the default partition has that many CPUs")
+    assert not d.exists()  # no sweep folder, no launches.jsonl, nothing submitted
+
+
+def _launch(d: Path) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "nsbench", *LONG, "launcher=slurm", f"hydra.sweep.dir={d}"],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def _wait(what, done, timeout=240.0):
+    deadline = time.time() + timeout
+    while not done():
+        assert time.time() < deadline, f"waited {timeout:.0f} s for {what}"
+        time.sleep(0.05)
+
+
+def _jobs(d: Path) -> dict[str, str]:
+    """{run folder name: SLURM job id} of a sweep's array tasks (the grid's order: array index)."""
+    def ids():
+        found = [p.name for p in (d / ".submitit").glob("*_*") if re.fullmatch(r"\d+_\d+", p.name)]
+        return sorted(found, key=lambda j: int(j.split("_")[1]))
+
+    _wait("the array's tasks", lambda: len(ids()) >= 2)
+    return dict(zip(NAMES, ids()))
+
+
+def _status(run_dir: Path) -> str | None:
+    try:
+        return json.loads((run_dir / "run.json").read_text())["status"]
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+@slurm
+def test_a_requeued_and_a_cancelled_job_end_bit_identical_after_one_relaunch(tmp_path):
+    """`scontrol requeue` mid-run: the job runs again and resumes its run from the checkpoint;
+    `scancel` mid-run: the run stops checkpointed, the sweep's driver reports the cancelled job,
+    and the same command resumes it. Both end where the basic launcher's sweep ends."""
+    base = sweep_metrics(tmp_path, "basic", *LONG)
+    d = tmp_path / "slurm"
+    proc = _launch(d)
+    jobs = _jobs(d)
+    for name in jobs:
+        _wait(f"{name}'s first checkpoint", lambda: (d / name / "checkpoint.pt").exists())
+    (requeued, rid), (cancelled, cid) = jobs.items()
+    subprocess.run(["scontrol", "requeue", rid], check=True)
+    subprocess.run(["scancel", cid], check=True)
+    said, _ = proc.communicate(timeout=600)
+    assert proc.returncode != 0 and "CANCELLED" in said, said[-3000:]  # the driver says which job ended so
+    assert _status(d / requeued) == "complete" and _status(d / cancelled) == "interrupted"
+    run_cli(*LONG, "launcher=slurm", f"hydra.sweep.dir={d}")
+    for name in jobs:
+        info = json.loads((d / name / "run.json").read_text())
+        assert info["status"] == "complete" and len(info["pieces"]) > 1, (name, info["pieces"])  # resumed
+    pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, "slurm", *LONG), check_like=True)
+
+
+@slurm
+def test_a_preemption_signal_ends_in_a_checkpoint_an_interrupted_run_and_a_requeued_job_that_resumes(tmp_path):
+    """submitit's USR2 (preemption, or the time limit near): once raised SystemExit mid-generation
+    and left run.json 'failed'. Now the run stops after its generation, checkpointed and
+    'interrupted', submitit requeues the job, and the requeued job resumes the run to the end."""
+    d = tmp_path / "slurm"
+    proc = _launch(d)
+    name, job = next(iter(_jobs(d).items()))
+    _wait("a checkpoint", lambda: (d / name / "checkpoint.pt").exists())
+    subprocess.run(["scancel", "--signal=USR2", job], check=True)
+    seen = set()
+    _wait("the run's interruption", lambda: seen.add(_status(d / name)) or "interrupted" in seen or "failed" in seen)
+    assert "failed" not in seen, seen
+    said, _ = proc.communicate(timeout=600)
+    assert proc.returncode == 0, said[-3000:]
+    info = json.loads((d / name / "run.json").read_text())
+    assert info["status"] == "complete" and len(info["pieces"]) == 2, info["pieces"]
+    base = sweep_metrics(tmp_path, "basic", *LONG)
+    pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, "slurm", *LONG), check_like=True)
+
+
+def test_engines_down_stops_exactly_the_recorded_pids_and_removes_stale_pid_files(tmp_path):
+    live = subprocess.Popen(["sleep", "600"])
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    (tmp_path / "slurm").mkdir()
+    (tmp_path / "slurmd.pid").write_text(f"{live.pid}\n")
+    (tmp_path / "slurm" / "slurmctld.pid").write_text(f"{dead.pid}\n")
+    other = subprocess.Popen(["sleep", "600"])  # not recorded: left alone
+    try:
+        out = subprocess.run([str(ROOT / "scripts" / "engines.sh"), "slurm-down"], capture_output=True, text=True,
+                             timeout=60, env={**os.environ, "ENGINES_DIR": str(tmp_path)})
+        assert out.returncode == 0, out.stderr
+        assert live.wait(timeout=30) is not None and other.poll() is None
+        assert f"slurmd (pid {live.pid}) stopped" in out.stderr and "slurmctld: stale pid file removed" in out.stderr
+        assert not list(tmp_path.rglob("*.pid"))
+    finally:
+        other.kill()
+        live.kill()
+
+
+def test_engines_names_what_it_does_on_a_wrong_command():
+    out = subprocess.run([str(ROOT / "scripts" / "engines.sh"), "slurm-upp"], capture_output=True, text=True)
+    assert out.returncode == 1
+    assert out.stderr.strip() == "engines: error: usage: scripts/engines.sh slurm-up|slurm-down|status (got 'slurm-upp')"
