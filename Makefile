@@ -4,6 +4,7 @@ VENV    ?= .venv
 BIN     := $(VENV)/bin
 PYTHON  := $(BIN)/python
 TORCH   ?= torch==2.13.0
+RAY_LAUNCHER ?= hydra-ray-launcher==1.2.2
 BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
@@ -11,9 +12,9 @@ ARGS    ?=
 .PHONY: run test test-slow mutation power study tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 # .venv is (re)installed only when what pip reads changed (scripts/deps_id.py: dependencies, extras,
-# entry points, packages, the torch pin), not whenever pyproject.toml is touched; every target
+# entry points, packages, the torch and Ray launcher pins), not whenever pyproject.toml is touched; every target
 # depends on $(BIN)/.installed, which also refuses a .venv whose nsbench is another clone's.
-DEPS_ID := $(shell $(PY) scripts/deps_id.py "$(TORCH)" 2>/dev/null)
+DEPS_ID := $(shell $(PY) scripts/deps_id.py "$(TORCH) $(RAY_LAUNCHER)" 2>/dev/null)
 ifeq ($(DEPS_ID),)
 $(error make: $(PY) could not read pyproject.toml (scripts/deps_id.py needs Python 3.11 or later): PY=python3.11 make ...)
 endif
@@ -37,7 +38,8 @@ $(BIN)/.deps-$(DEPS_ID): | venv-tree
 	test -x $(PYTHON) || step "virtual environment $(VENV)" $(PY) -m venv $(VENV); \
 	step "pip (upgrade)" $(PYTHON) -m pip install -q --upgrade pip; \
 	step "$(TORCH) (CPU build)" $(PYTHON) -m pip install -q "$(TORCH)"; \
-	step 'nsbench, editable, with extras test, local, slurm, gpu, tracking, tune' $(PYTHON) -m pip install -q -e ".[test,local,slurm,gpu,tracking,tune]"
+	step 'nsbench, editable, with extras test, local, slurm, ray, gpu, tracking, tune' $(PYTHON) -m pip install -q -e ".[test,local,slurm,ray,gpu,tracking,tune]"; \
+	step "$(RAY_LAUNCHER) (without its cloudpickle<3 pin: joblib needs 3)" $(PYTHON) -m pip install -q --no-deps "$(RAY_LAUNCHER)"
 	@rm -f $(BIN)/.deps-* && touch $@
 
 run: $(BIN)/.installed          ## the default job: a small real run that learns

@@ -3,11 +3,14 @@
 import importlib.util
 import sys
 
-# launcher option -> (the Hydra plugin it needs, the extra that installs it)
-LAUNCHER_PLUGINS = {"local": ("hydra_plugins.hydra_joblib_launcher", "local"),
-                    "slurm": ("hydra_plugins.hydra_submitit_launcher", "slurm"),
-                    "submitit_local": ("hydra_plugins.hydra_submitit_launcher", "slurm"),
-                    "ray": ("hydra_plugins.hydra_ray_launcher", "ray")}
+# launcher option -> (the Hydra plugin it needs, what installs it). hydra-ray-launcher pins
+# cloudpickle<3 against joblib's >=3; it runs with cloudpickle 3 (tests/integration/test_engines.py),
+# so it is installed without its pins (as the Makefile does)
+RAY = 'pip install -e ".[ray]" && pip install --no-deps "hydra-ray-launcher==1.2.2"'
+LAUNCHER_PLUGINS = {"local": ("hydra_plugins.hydra_joblib_launcher", 'pip install -e ".[local]"'),
+                    "slurm": ("hydra_plugins.hydra_submitit_launcher", 'pip install -e ".[slurm]"'),
+                    "submitit_local": ("hydra_plugins.hydra_submitit_launcher", 'pip install -e ".[slurm]"'),
+                    "ray": ("hydra_plugins.hydra_ray_launcher", RAY)}
 
 
 def _missing_launcher(argv) -> str | None:
@@ -15,10 +18,10 @@ def _missing_launcher(argv) -> str | None:
     for arg in argv:
         if arg.startswith("launcher="):
             for name in arg.split("=", 1)[1].split(","):
-                module, extra = LAUNCHER_PLUGINS.get(name, (None, None))
+                module, install = LAUNCHER_PLUGINS.get(name, (None, None))
                 if module and (importlib.util.find_spec("hydra_plugins") is None
                                or importlib.util.find_spec(module) is None):
-                    return f"launcher={name} needs its Hydra plugin: pip install -e \".[{extra}]\""
+                    return f"launcher={name} needs its Hydra plugin: {install}"
     return None
 
 

@@ -1,5 +1,5 @@
 """What pip reads from this clone, as a short hash: the Makefile reinstalls .venv only when it
-changes (a new dependency, extra, entry point or package; the torch pin), not whenever
+changes (a new dependency, extra, entry point or package; the Makefile's pins), not whenever
 pyproject.toml is touched."""
 
 import hashlib
@@ -11,12 +11,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def deps_id(torch_pin: str) -> str:
+def deps_id(pins: str) -> str:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())
     read = {"build-system": project.get("build-system"),
             "project": {k: v for k, v in project["project"].items() if k not in ("description", "readme")},
             "setuptools": project.get("tool", {}).get("setuptools"),
-            "setup.py": (ROOT / "setup.py").read_text(), "torch": torch_pin}
+            "setup.py": (ROOT / "setup.py").read_text(), "pins": pins}
     return hashlib.sha256(json.dumps(read, sort_keys=True).encode()).hexdigest()[:12]
 
 

@@ -18,7 +18,7 @@ LAYERS = [
     ["nsbench.config"],                                    # Hydra starts here
     ["nsbench.results"],                                   # pandas, Parquet
     ["nsbench.run", "nsbench.analysis"],                   # torch for checkpoints; the figures and report
-    ["nsbench.bench", "hydra_plugins"],                    # beside the package: launcher=fleet, the optuna sweeper
+    ["nsbench.bench", "hydra_plugins"],                    # beside the package: launcher=fleet and slurm, the optuna sweeper
     ["nsbench.launch"],
     ["nsbench.__main__"],
 ]
@@ -27,7 +27,7 @@ FLAT = {"nsbench", "nsbench.__main__"}  # the modules left in nsbench/ itself (a
 
 def package_of(module: str) -> str:
     """The package of the longest layer entry that names the module ("nsbench" itself: its __init__;
-    hydra_plugins: both plugins, one package)."""
+    hydra_plugins: its plugins, one package)."""
     best = max((name for layer in LAYERS for name in layer
                 if module == name or (name != "nsbench" and module.startswith(name + "."))), key=len, default=None)
     assert best is not None, f"{module} is in no layer of tests/test_architecture.py"

@@ -1,7 +1,7 @@
-"""Sweeps on a real SLURM (scripts/engines.sh slurm-up: one node, this machine; CI brings it up):
-the same numbers as launcher=basic, and faults a cluster brings (requeue, cancel, preemption)
-that end, after at most a relaunch, where an unbroken sweep ends. Skipped where no SLURM is up;
-the script's own stopping runs everywhere."""
+"""Sweeps on real engines: a one-node SLURM (scripts/engines.sh slurm-up, this machine; CI brings it
+up) and Ray (a cluster the test starts, or the launcher's own): the same numbers as
+launcher=basic, and faults a cluster brings (requeue, cancel, preemption, a dead worker) that end,
+after at most a relaunch, where an unbroken sweep ends. The SLURM tests skip where no SLURM is up."""
 
 import importlib.util
 import json
@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tests.helpers import ROOT, run_cli, sweep_metrics
+from tests.helpers import ROOT, SMOKE_SWEEP, run_cli, sweep_metrics
 
 
 def _slurm_down() -> str | None:
@@ -31,6 +31,8 @@ def _slurm_down() -> str | None:
 
 
 slurm = pytest.mark.skipif(_slurm_down() is not None, reason=str(_slurm_down()))
+ray_installed = pytest.mark.skipif(importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is None,
+                                   reason="hydra-ray-launcher not installed (make installs it)")
 
 # two points long enough to be caught mid-run (a checkpoint every 2 generations)
 LONG = ["-m", "env=half_cheetah", "method=es,nsr_knn", "seed=0", "budget=smoke", "rerun=off", "quiet=true",
@@ -68,9 +70,10 @@ def test_resources_no_node_has_are_refused_before_anything_is_written(tmp_path):
     assert not d.exists()  # no sweep folder, no launches.jsonl, nothing submitted
 
 
-def _launch(d: Path) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "nsbench", *LONG, "launcher=slurm", f"hydra.sweep.dir={d}"],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+def _launch(d: Path, launcher: str = "slurm", *more) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "nsbench", *LONG, f"launcher={launcher}", *more,
+                             f"hydra.sweep.dir={d}"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
 
 
 def _wait(what, done, timeout=240.0):
@@ -166,3 +169,61 @@ def test_engines_names_what_it_does_on_a_wrong_command():
     out = subprocess.run([str(ROOT / "scripts" / "engines.sh"), "slurm-upp"], capture_output=True, text=True)
     assert out.returncode == 1
     assert out.stderr.strip() == "engines: error: usage: scripts/engines.sh slurm-up|slurm-down|status (got 'slurm-upp')"
+
+
+@pytest.fixture
+def ray_cluster():
+    """A running one-node Ray cluster on loopback (`ray start --head --block`, in a session of its
+    own, stopped by its process group), its address; the launcher connects to it."""
+    import os
+    import signal
+    import socket
+    import tempfile
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    temp = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # Ray's sockets want a short path
+    ray = str(Path(sys.executable).with_name("ray"))
+    head = subprocess.Popen([ray, "start", "--head", "--block", f"--port={port}", "--node-ip-address=127.0.0.1",
+                             "--include-dashboard=false", "--disable-usage-stats", "--num-cpus=2",
+                             f"--temp-dir={temp}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    address = f"127.0.0.1:{port}"
+    try:
+        _wait("the Ray cluster", lambda: subprocess.run([ray, "status", f"--address={address}"],
+                                                        capture_output=True).returncode == 0, timeout=120)
+        yield address
+    finally:
+        os.killpg(head.pid, signal.SIGTERM)
+        head.wait(timeout=60)
+
+
+@ray_installed
+def test_a_ray_sweep_on_a_running_cluster_matches_the_basic_launcher(tmp_path, ray_cluster):
+    """hydra.launcher.ray.init.address=HOST:PORT, the documented recipe: it failed with
+    "object_store_memory must not be provided" (the launcher's own default of it)."""
+    base = sweep_metrics(tmp_path, "basic")
+    on_cluster = sweep_metrics(tmp_path, "ray", *SMOKE_SWEEP, f"hydra.launcher.ray.init.address={ray_cluster}")
+    assert on_cluster["status"].eq("complete").all()
+    pd.testing.assert_frame_equal(base, on_cluster, check_like=True)
+
+
+@ray_installed
+def test_a_killed_ray_worker_is_retried_and_resumes_its_run_from_the_checkpoint(tmp_path):
+    """SIGKILL of the Ray worker running a point: Ray retries the task in another worker, which
+    resumes the run from its checkpoint; the sweep ends where the basic launcher's ends."""
+    import os
+    import signal
+
+    d = tmp_path / "ray"
+    proc = _launch(d, "ray")
+    name = NAMES[0]
+    _wait("a checkpoint", lambda: (d / name / "checkpoint.pt").exists())
+    os.kill(int((d / name / ".lock").read_text()), signal.SIGKILL)
+    said, _ = proc.communicate(timeout=600)
+    assert proc.returncode == 0, said[-3000:]
+    info = json.loads((d / name / "run.json").read_text())
+    assert info["status"] == "complete" and len(info["pieces"]) == 2, info["pieces"]
+    base = sweep_metrics(tmp_path, "basic", *LONG)
+    pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, "ray", *LONG), check_like=True)

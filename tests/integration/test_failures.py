@@ -136,9 +136,16 @@ def test_a_running_point_shows_as_running_in_the_summary(tmp_path):
     assert not is_held(tmp_path / "p")
 
 
-def test_a_missing_launcher_plugin_is_one_line_with_the_pip_command(tmp_path):
-    proc = run_cli("launcher=ray", "budget=smoke", f"hydra.run.dir={tmp_path / 'r'}", check=False)
-    if "needs its Hydra plugin" not in proc.stderr:
-        pytest.skip("hydra-ray-launcher is installed here")
-    assert proc.returncode == 2 and proc.stderr.strip() == \
-        'nsbench: error: launcher=ray needs its Hydra plugin: pip install -e ".[ray]"'
+def test_a_missing_launcher_plugin_is_one_line_with_the_pip_command(monkeypatch):
+    """Where a launcher's plugin is not installed: the line that installs it (ray's without its pins)."""
+    import importlib.util
+
+    import nsbench.__main__ as entry
+
+    found = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "hydra_plugins.hydra_ray_launcher" else found(name, *a))
+    assert entry._missing_launcher(["budget=smoke", "launcher=ray"]) == (
+        'launcher=ray needs its Hydra plugin: pip install -e ".[ray]" && pip install --no-deps '
+        '"hydra-ray-launcher==1.2.2"')
+    assert entry._missing_launcher(["launcher=basic,slurm"]) is None  # installed here (make installs every extra)

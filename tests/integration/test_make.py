@@ -29,8 +29,9 @@ def test_a_touched_pyproject_does_not_reinstall_a_changed_dependency_does(tmp_pa
     bin_.mkdir(parents=True)
     (bin_ / "python").write_text("#!/bin/sh\nexit 0\n")  # a .venv without nsbench in it yet
     (bin_ / "python").chmod(0o755)
-    deps_id = subprocess.run([sys.executable, "scripts/deps_id.py", "torch==2.13.0"], cwd=work, capture_output=True,
-                             text=True, check=True).stdout.strip()
+    pins = "torch==2.13.0 hydra-ray-launcher==1.2.2"  # the Makefile's TORCH and RAY_LAUNCHER
+    deps_id = subprocess.run([sys.executable, "scripts/deps_id.py", pins], cwd=work, capture_output=True, text=True,
+                             check=True).stdout.strip()
     (bin_ / f".deps-{deps_id}").touch()
     (bin_ / ".installed").touch()
     assert "pip install" not in _make(work, "-n", "run").stdout
