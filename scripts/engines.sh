@@ -3,14 +3,18 @@
 # (tests/integration/test_engines.py) and for trying launcher=slurm before a real cluster:
 # SLURM from Debian's packages, with accounting (submitit reads a job's end from sacct).
 #
-#   scripts/engines.sh slurm-up | slurm-down | status
+#   scripts/engines.sh slurm-up | slurm-down | ray-up | ray-down | status
 #
 # slurm-up (root, Debian): installs munge, MariaDB and SLURM from Debian's packages where missing,
 # writes a single-node slurm.conf from what `slurmd -C` reports, starts munge, the database,
 # slurmdbd, slurmctld and slurmd in that order and waits until a job runs. Every daemon's PID file
 # is in $ENGINES_DIR; *-down stops exactly those PIDs and removes their files (stale ones too).
+# ray-up (any user): a one-node Ray cluster on 127.0.0.1:$RAY_PORT (6379), no dashboard, in a
+# session of its own; ray-down stops that session's processes.
 set -euo pipefail
-ENGINES_DIR=${ENGINES_DIR:-/run/nsbench-engines}
+if [ -w /run ]; then ENGINES_DIR=${ENGINES_DIR:-/run/nsbench-engines}; else ENGINES_DIR=${ENGINES_DIR:-/tmp/nsbench-engines-$(id -u)}; fi
+RAY_PORT=${RAY_PORT:-6379}
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
 CLUSTER=nsbench
 say() { echo "engines: $*" >&2; }
 die() { say "error: $*"; exit 1; }
@@ -166,9 +170,41 @@ slurm_down() {
   [ "${1:-}" = quiet ] || say "SLURM is down"
 }
 
+ray_up() {
+  local ray=${RAY:-$ROOT/.venv/bin/ray}
+  [ -x "$ray" ] || die "no $ray: make installs Ray into .venv (or RAY=/path/to/ray)"
+  if [ -f "$ENGINES_DIR/ray.pid" ] && kill -0 "$(cat "$ENGINES_DIR/ray.pid")" 2>/dev/null; then
+    say "Ray is up already (scripts/engines.sh ray-down stops it)"; return 0
+  fi
+  mkdir -p "$ENGINES_DIR/ray"
+  # --block: the head's processes stay children of this one session, which ray-down stops
+  setsid "$ray" start --head --block --port="$RAY_PORT" --node-ip-address=127.0.0.1 --include-dashboard=false \
+    --disable-usage-stats --temp-dir="$ENGINES_DIR/ray" </dev/null >"$ENGINES_DIR/ray.log" 2>&1 &
+  echo $! >"$ENGINES_DIR/ray.pid"
+  wait_for 120 Ray "$ray" status --address="127.0.0.1:$RAY_PORT"
+  say "Ray is up: launcher=ray hydra.launcher.ray.init.address=127.0.0.1:$RAY_PORT"
+}
+
+ray_down() {  # the session ray-up started: TERM, then KILL after 60 s
+  local file=$ENGINES_DIR/ray.pid pid
+  [ -f "$file" ] || { say "no Ray started by ray-up here"; return 0; }
+  pid=$(cat "$file")
+  if kill -0 -- "-$pid" 2>/dev/null; then
+    kill -TERM -- "-$pid" 2>/dev/null || true
+    for _ in $(seq 120); do kill -0 -- "-$pid" 2>/dev/null || break; sleep 0.5; done
+    kill -KILL -- "-$pid" 2>/dev/null || true
+    say "Ray (session $pid) stopped"
+  else
+    say "ray: stale pid file removed"
+  fi
+  rm -f "$file"
+}
+
 case "${1:-}" in
   slurm-up) slurm_up ;;
   slurm-down) slurm_down ;;
+  ray-up) ray_up ;;
+  ray-down) ray_down ;;
   status) sinfo 2>/dev/null || say "SLURM is not up" ;;
-  *) die "usage: scripts/engines.sh slurm-up|slurm-down|status (got '${1:-}')" ;;
+  *) die "usage: scripts/engines.sh slurm-up|slurm-down|ray-up|ray-down|status (got '${1:-}')" ;;
 esac

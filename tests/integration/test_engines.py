@@ -168,35 +168,32 @@ def test_engines_down_stops_exactly_the_recorded_pids_and_removes_stale_pid_file
 def test_engines_names_what_it_does_on_a_wrong_command():
     out = subprocess.run([str(ROOT / "scripts" / "engines.sh"), "slurm-upp"], capture_output=True, text=True)
     assert out.returncode == 1
-    assert out.stderr.strip() == "engines: error: usage: scripts/engines.sh slurm-up|slurm-down|status (got 'slurm-upp')"
+    assert out.stderr.strip() == ("engines: error: usage: scripts/engines.sh slurm-up|slurm-down|ray-up|ray-down|status "
+                                  "(got 'slurm-upp')")
 
 
 @pytest.fixture
 def ray_cluster():
-    """A running one-node Ray cluster on loopback (`ray start --head --block`, in a session of its
-    own, stopped by its process group), its address; the launcher connects to it."""
-    import os
-    import signal
+    """A running one-node Ray cluster on loopback (scripts/engines.sh ray-up), its address; the
+    launcher connects to it. ray-down leaves none of its processes."""
     import socket
     import tempfile
 
     with socket.socket() as probe:
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
-    temp = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # Ray's sockets want a short path
-    ray = str(Path(sys.executable).with_name("ray"))
-    head = subprocess.Popen([ray, "start", "--head", "--block", f"--port={port}", "--node-ip-address=127.0.0.1",
-                             "--include-dashboard=false", "--disable-usage-stats", "--num-cpus=2",
-                             f"--temp-dir={temp}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    address = f"127.0.0.1:{port}"
+    where = tempfile.mkdtemp(prefix="engines", dir="/tmp")  # Ray's sockets want a short path
+    env = {**os.environ, "ENGINES_DIR": where, "RAY_PORT": str(port), "RAY": str(Path(sys.executable).with_name("ray"))}
+    script = str(ROOT / "scripts" / "engines.sh")
+    subprocess.run([script, "ray-up"], env=env, check=True, timeout=180)
+    session = int((Path(where) / "ray.pid").read_text())
     try:
-        _wait("the Ray cluster", lambda: subprocess.run([ray, "status", f"--address={address}"],
-                                                        capture_output=True).returncode == 0, timeout=120)
-        yield address
+        yield f"127.0.0.1:{port}"
     finally:
-        os.killpg(head.pid, signal.SIGTERM)
-        head.wait(timeout=60)
+        down = subprocess.run([script, "ray-down"], env=env, capture_output=True, text=True, timeout=180)
+    assert down.returncode == 0 and f"Ray (session {session}) stopped" in down.stderr, down.stderr
+    left = subprocess.run(["pgrep", "-s", str(session)], capture_output=True, text=True).stdout.split()
+    assert not left, f"processes of the Ray session left: {left}"
 
 
 @ray_installed
