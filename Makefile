@@ -9,7 +9,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: run test test-slow mutation power study tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
+.PHONY: help run test test-slow mutation power study tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 # .venv is (re)installed only when what pip reads changed (scripts/deps_id.py: dependencies, extras,
 # entry points, packages, the torch and Ray launcher pins), not whenever pyproject.toml is touched; every target
@@ -42,6 +42,10 @@ $(BIN)/.deps-$(DEPS_ID): | venv-tree
 	step "$(RAY_LAUNCHER) (without its cloudpickle<3 pin: joblib needs 3)" $(PYTHON) -m pip install -q --no-deps "$(RAY_LAUNCHER)"
 	@rm -f $(BIN)/.deps-* && touch $@
 
+help:                           ## every target and what it does (installs nothing)
+	@awk '/^[a-zA-Z0-9 _-]+:.*## / { target = $$0; sub(/:.*/, "", target); text = $$0; sub(/.*## /, "", text); \
+	  printf "  make %-18s %s\n", target, text }' $(firstword $(MAKEFILE_LIST))
+
 run: $(BIN)/.installed          ## the default job: a small real run that learns
 	$(PYTHON) -m nsbench $(ARGS)
 
@@ -51,7 +55,7 @@ test: $(BIN)/.installed         ## the fast test suite
 test-slow: $(BIN)/.installed    ## full-length parity episodes and the memory soak
 	$(PYTHON) -m pytest -m slow $(ARGS)
 
-clean-venv:
+clean-venv:                     ## remove .venv (the next target reinstalls it)
 	rm -rf $(VENV)
 
 # The manual as a site (MkDocs + Material, mkdocs.yml) in results/site: the config reference is
@@ -106,13 +110,13 @@ tuned: $(BIN)/.installed         ## each tuned method's best configuration on th
 	$(PYTHON) -m nsbench.launch.tuning tuned --root $(RESULTS) --budget $(BUDGET) --env $(TASK) -- \
 		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true $(ARGS)
 
-fig1 fig2: $(call needs,sweep-methods)
+fig1 fig2: $(call needs,sweep-methods)  ## Fig 1 (learning curves) and Fig 2 (box plots) of the methods sweep (BUDGET, LAUNCHER)
 	$(DRAW) $@
 fig-aggregate: $(call needs,sweep-methods)   ## IQM, mean, P(X > Y) and performance profiles across tasks
 	$(DRAW) fig_aggregate
-fig3 fig4: $(call needs,sweep-sparsity)
+fig3 fig4: $(call needs,sweep-sparsity)  ## Figs 3-4: the sparsity sweep's curves and box plots
 	$(DRAW) $@
-fig5: $(call needs,sweep-seq_length sweep-archive_size)
+fig5: $(call needs,sweep-seq_length sweep-archive_size)  ## Fig 5: sequence length and archive size on Hopper
 	$(DRAW) $@
 fig-maze: $(call needs,sweep-maze)              ## the deceptive maze: 5 methods x 5 seeds, minutes on 2 cores
 	$(DRAW) fig_maze
@@ -124,7 +128,7 @@ fig-conjectures: $(call needs,sweep-conjectures)  ## the paper's two conjectures
 $(RESULTS)/bench/novelty.json: | $(BIN)/.installed
 	$(PYTHON) -m nsbench.bench --parts novelty --out $(RESULTS)/bench
 # the report's sweeps are the budget's (budget.sweeps; budget=long: methods only), run one after another
-report: $(call needs,$(BIN)/.installed $(RESULTS)/bench/novelty.json)
+report: $(call needs,$(BIN)/.installed $(RESULTS)/bench/novelty.json)  ## the claims report of the budget's sweeps (runs them first)
 	$(if $(FROM),,sweeps=$$($(PYTHON) -m nsbench.launch.sweep_summary $(BUDGET)) && $(MAKE) --no-print-directory $$sweeps)
 	$(DRAW) report
 
@@ -149,7 +153,7 @@ unpack: $(BIN)/.installed       ## the bundle's runs as run folders under $(RESU
 publish: $(BIN)/.installed      ## docs/'s figures and report regenerated from $(BUNDLE) (what CI checks)
 	$(PYTHON) -m nsbench.analysis publish --from $(BUNDLE) --docs docs --budget $(BUDGET)
 # the figures of the budget's sweeps (budget=long: fig1, fig2, fig-aggregate), then its report
-figures: $(BIN)/.installed
+figures: $(BIN)/.installed      ## every figure the budget's sweeps draw, then the report
 	figs=$$($(PYTHON) -m nsbench.launch.sweep_summary $(BUDGET) --figures) && $(MAKE) --no-print-directory $$figs report
 
 # Does nsbench reproduce the reference code? Both variants against the authors' logged runs
@@ -158,7 +162,7 @@ figures: $(BIN)/.installed
 VALIDATE_SEEDS ?= 0,1,2,3,4
 VALIDATE = $(PYTHON) -m nsbench budget=$(BUDGET) launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true seed=$(VALIDATE_SEEDS)
 generations_for = $(if $(filter smoke,$(BUDGET)),,generations=$(1))
-fig-validate: $(BIN)/.installed
+fig-validate: $(BIN)/.installed  ## nsbench against the authors' logged runs, both variants (VALIDATE_SEEDS)
 	$(if $(FROM),,$(VALIDATE) +sweep=validate_pendulum $(call generations_for,301) hydra.sweep.dir=$(RESULTS)/sweeps/validate_pendulum/$(BUDGET))
 	$(if $(FROM),,$(VALIDATE) +sweep=validate_locomotion $(call generations_for,251) hydra.sweep.dir=$(RESULTS)/sweeps/validate_locomotion/$(BUDGET))
 	$(if $(FROM),,$(VALIDATE) +sweep=validate_double_pendulum $(call generations_for,251) hydra.sweep.dir=$(RESULTS)/sweeps/validate_double_pendulum/$(BUDGET))

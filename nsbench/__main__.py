@@ -44,6 +44,12 @@ def _entry() -> None:
         if usage.own_config_folder(sys.argv[1:]) is None and usage.print_help():
             return  # a folder of the user's own (--config-dir ...): Hydra lists its groups too
     _kernels_from_command_line(sys.argv[1:])
+    from nsbench.launch import spelling
+
+    misspelt = spelling.misspelt(sys.argv[1:])
+    if misspelt:  # before Hydra, whose own hint (+key=...) names a key validation refuses
+        print(f"nsbench: error: {misspelt}", file=sys.stderr)
+        sys.exit(2)
     if "--plan" in sys.argv[1:]:  # what a launch would cost, before it runs (nsbench/launch/plan.py)
         from nsbench.launch import plan
 

@@ -7,6 +7,7 @@ together.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 from collections.abc import Mapping
 
 from nsbench.config import schema
@@ -20,7 +21,9 @@ def _walk(node: Mapping, section, prefix: str, where: str) -> None:
     names = [f.name for f in dataclasses.fields(section)]
     extra = sorted(set(node) - set(names))
     if extra:
-        fail(f"{prefix}{extra[0]}", node[extra[0]], f"not a key of {where}")
+        close = difflib.get_close_matches(extra[0], names, n=3, cutoff=0.6)
+        hint = f"; did you mean {' or '.join(prefix + c for c in close)}?" if close else ""
+        fail(f"{prefix}{extra[0]}", node[extra[0]], f"not a key of {where}{hint}")
     for f in dataclasses.fields(section):
         k = f"{prefix}{f.name}"
         if f.name not in node:

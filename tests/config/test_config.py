@@ -69,8 +69,8 @@ def test_the_methods_compose_their_novelty_and_pressure_from_the_schema():
     assert smoke_config(rerun="serve")["rerun"] == schema.defaults(schema.Rerun(mode="serve"))
 
 
-def test_an_unknown_key_is_named():
-    with pytest.raises(ConfigError, match=r"^es\.sigmaa=0\.2: not a key of es$"):
+def test_an_unknown_key_is_named_with_the_keys_it_may_have_meant():
+    with pytest.raises(ConfigError, match=r"^es\.sigmaa=0\.2: not a key of es; did you mean es\.sigma\?$"):
         validate({**smoke_config(), "es": {**smoke_config()["es"], "sigmaa": 0.2}})
     with pytest.raises(ConfigError, match=r"^colour='red': not a key of the config"):
         validate({**smoke_config(), "colour": "red"})

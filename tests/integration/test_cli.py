@@ -20,6 +20,7 @@ def test_every_method_runs_smoke_and_writes_complete_results(tmp_path, env):
         info = json.loads((d / "run.json").read_text())
         assert info["status"] == "complete" and info["generations_done"] == 3
         assert (d / "learning_curve.png").stat().st_size > 0
+        assert not (d / ".lock").exists()  # a finished run keeps no lock file
         df = tables.load(d)
         assert len(df) == 3 and df["method.name"].eq(method).all() and df["env.name"].eq(env).all()
         for col in ("generation", "env_steps", "wall_time", "centre_return", "pop_return_mean", "pop_return_max",

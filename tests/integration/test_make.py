@@ -50,3 +50,16 @@ def test_a_venv_of_another_clone_is_refused_in_one_line(tmp_path):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 2 and str(ROOT) in lines[0] and "not this clone" in lines[0], proc.stderr  # 2: make's own
     assert "nsbench" not in proc.stdout
+
+
+def test_make_help_lists_every_target_with_what_it_does_and_installs_nothing(tmp_path):
+    work = _clone_of_the_build(tmp_path)
+    out = _make(work, "help")
+    assert out.returncode == 0, out.stderr
+    listed = {name for line in out.stdout.splitlines() for name in line.split("  ")[1].split()[1:]
+              if line.startswith("  make ")}
+    phony = {name for line in (ROOT / "Makefile").read_text().splitlines() if line.startswith(".PHONY:")
+             for name in line.split(":", 1)[1].split()}
+    assert phony - {"venv-tree"} <= listed, sorted(phony - listed)
+    assert all(len(line.split(None, 2)) == 3 for line in out.stdout.splitlines())  # each with its line
+    assert not (work / ".venv").exists()

@@ -278,7 +278,8 @@ def test_a_bad_tracker_value_or_key_is_named():
     cfg = smoke_config(tracker="[wandb]")
     with pytest.raises(ConfigError, match=r"^tracker\.wandb\.mode='cloud': allowed are offline, online, disabled$"):
         validate({**cfg, "tracker": {"wandb": {**cfg["tracker"]["wandb"], "mode": "cloud"}}})
-    with pytest.raises(ConfigError, match=r"^tracker\.wandb\.projetc='x': not a key of the wandb tracker$"):
+    with pytest.raises(ConfigError, match=r"^tracker\.wandb\.projetc='x': not a key of the wandb tracker; "
+                                              r"did you mean tracker\.wandb\.project\?$"):
         validate({**cfg, "tracker": {"wandb": {**cfg["tracker"]["wandb"], "projetc": "x"}}})
     with pytest.raises(ConfigError, match=r"^tracker='aim': allowed are tensorboard, mlflow, wandb$"):
         validate({**cfg, "tracker": {"aim": {}}})
