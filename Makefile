@@ -65,6 +65,7 @@ SITE ?= $(RESULTS)/site
 docs: $(BIN)/.installed         ## the manual as a site in results/site (open results/site/index.html)
 	@$(PYTHON) -c "import mkdocs, material" 2>/dev/null || { echo "install: mkdocs, mkdocs-material"; \
 	  $(PYTHON) -m pip install -q "mkdocs==1.6.1" "mkdocs-material==9.8.2"; }
+	$(PYTHON) scripts/site_index.py   # the home page is the README (tests/test_docs.py checks it)
 	NO_MKDOCS_2_WARNING=1 $(PYTHON) -m mkdocs build --strict --clean -d $(SITE)
 config-reference: $(BIN)/.installed  ## regenerate docs/manual/config.md from the schema (tests/test_docs.py checks it)
 	$(PYTHON) -m nsbench.config.reference > docs/manual/config.md.tmp && mv docs/manual/config.md.tmp docs/manual/config.md

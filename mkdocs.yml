@@ -19,6 +19,7 @@ nav:
       - Config reference: manual/config.md
       - Sweeps and launchers: manual/sweeps.md
       - Figures and the claims report: manual/figures.md
+      - What the runs show, in numbers: manual/findings.md
       - The replica and its validation: manual/replica.md
       - The deceptive maze: manual/maze.md
       - The paper's conjectures: manual/conjectures.md

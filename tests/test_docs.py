@@ -215,3 +215,13 @@ def test_help_with_a_config_folder_of_ones_own_lists_its_groups_too(tmp_path):
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "mine: first" in proc.stdout.splitlines() and "docs/manual/config.md" in proc.stdout
+
+
+def test_the_sites_home_page_is_the_readme():
+    """docs/index.md is written from README.md (scripts/site_index.py, make docs): the two never
+    disagree (they did: 15 min against 35, another figure caption, pages left out)."""
+    out = subprocess.run([sys.executable, "scripts/site_index.py", "--check"], cwd=ROOT)
+    assert out.returncode == 0, "docs/index.md is not the README's: run python scripts/site_index.py and commit it"
+    readme, index = (ROOT / "README.md").read_text(), (ROOT / "docs" / "index.md").read_text()
+    outside = len(re.findall(r"\]\((?!https?://|#|docs/)[^)\s]+\)", readme))  # conf/, LICENSE: text on the site
+    assert "](docs/" not in index and index.count("](") == readme.count("](") - outside
