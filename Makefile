@@ -71,11 +71,11 @@ config-reference: $(BIN)/.installed  ## regenerate docs/manual/config.md from th
 	$(PYTHON) -m nsbench.config.reference > docs/manual/config.md.tmp && mv docs/manual/config.md.tmp docs/manual/config.md
 
 RUN ?= results
-browse: $(BIN)/.installed       ## open saved recordings: make browse RUN=results/sweeps/sparsity/quick
-	$(BIN)/rerun $$(find $(RUN) -name '*.rrd' | sort)
+browse: $(BIN)/.installed       ## open saved recordings: make browse RUN=results/sweeps/sparsity/quick (no display: the web viewer)
+	@scripts/browse.sh native $(RUN) $(BIN)/rerun
 
-browse-web: $(BIN)/.installed   ## the same in a web viewer on localhost (headless machines)
-	$(BIN)/rerun --serve-web --bind 127.0.0.1 $$(find $(RUN) -name '*.rrd' | sort)
+browse-web: $(BIN)/.installed   ## the same in a web viewer on 127.0.0.1 (WEB_PORT 9090, GRPC_PORT 9876) with its ssh tunnel
+	@scripts/browse.sh web $(RUN) $(BIN)/rerun
 
 # --- figures: each target runs only the sweep points without a complete result, then draws ---
 RERUN ?= off
