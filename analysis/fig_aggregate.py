@@ -58,7 +58,9 @@ def make(metrics, reference=None, final="paper"):
     left.set_yticklabels(iq["method"])
     left.set_xlabel("IQM of normalised final performance\n(random = 0; 1 = the authors' ES at the end of their runs)")
     left.set_title("IQM, stratified-bootstrap 95% interval")
-    taus = np.linspace(-0.5, 2.0, 101)
+    # tau up to the best run (at least 1, the authors' ES): a fixed 2.0 left half the axis empty
+    top = max([1.0] + [float(np.nanmax(s)) for s in mats.values() if s.size and np.isfinite(s).any()])
+    taus = np.linspace(-0.5, 1.05 * top, 101)
     for m, s in mats.items():
         if s.size:
             share, lo, hi = aggregates.performance_profile(s, taus)

@@ -18,6 +18,12 @@ SMOOTH = 10  # generations of trailing mean applied to our curves (the authors l
 
 
 COLUMNS = 4  # panels per row
+OTHER_COLORS = ("C9", "C8", "C6", "k")  # a hue that is not a method (hidden layout, autoencoder)
+
+
+def BELOW(entries: int) -> dict:  # noqa: N802 -- used like a constant: ax.legend(**BELOW(n))
+    """Legend keywords that put it under its panel's x label, outside the data, in up to 3 columns."""
+    return {"loc": "upper center", "bbox_to_anchor": (0.5, -0.2), "ncol": max(1, min(entries, 3)), "frameon": False}
 
 
 def grid(n: int, width: float = 4.2, height: float = 3.4, columns: int = COLUMNS):
@@ -81,7 +87,7 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
         ax.set_title(task_label(task))
         ax.set_xlabel("generation")
         ax.set_ylabel("centre-policy return")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, **BELOW(2))  # below the panel: inside, it covered the authors' curves
     suptitle(fig, f"{title}\nmean over seeds, 95% bootstrap band; ours: {SMOOTH}-generation trailing mean; "
              "authors: 50-iteration trailing mean as logged")
     fig.tight_layout()
@@ -116,7 +122,9 @@ def box_panel(ax, label: str, sub: pd.DataFrame, x: str, xlabel: str, hue: str |
             if vals.size == 0:
                 continue
             pos = i - 0.4 + width * (j + 0.5)
-            color = METHOD_COLOR.get(hv, f"C{j}") if hue == "method.name" else f"C{j}"  # a method's own colour
+            # a method's own colour; any other hue's from colours no method has, so that in a figure with
+            # both kinds of panel (the conjectures) one colour never means two things
+            color = METHOD_COLOR.get(hv, f"C{j}") if hue == "method.name" else OTHER_COLORS[j % len(OTHER_COLORS)]
             ax.boxplot(vals, positions=[pos], widths=width * 0.8, patch_artist=True,
                        boxprops={"facecolor": color, "alpha": 0.35}, medianprops={"color": "k"},
                        showfliers=False)
@@ -132,9 +140,9 @@ def box_panel(ax, label: str, sub: pd.DataFrame, x: str, xlabel: str, hue: str |
     ax.set_xlabel(xlabel)
     ax.set_ylabel("final performance")
     ax.set_title(label)
-    if hue:
+    if hue:  # below the panel: a legend inside covered boxes and points
         ax.legend(title={"method.name": "method", "novelty.hidden": "hidden"}.get(hue, hue), fontsize=7,
-                  title_fontsize=7, loc="best", framealpha=0.6)
+                  title_fontsize=7, **BELOW(len(hues)))
     return table
 
 

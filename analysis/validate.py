@@ -87,11 +87,13 @@ def make(metrics, reference=None):
                              "min": runs[:, at].min(), "max": runs[:, at].max(),
                              "runs": ";".join(f"{v:.1f}" for v in np.sort(runs[:, at]))})
         ax.set_title(f"{TASK_LABEL.get(task, task)}, {METHOD_LABEL.get(method, method)}")
-        ax.set_xlabel("the authors' iteration: ES updates of the logged centre")
+        ax.set_xlabel("the authors' iteration (ES updates)")
         ax.set_ylabel("return, 50-generation trailing mean")
-        ax.legend(fontsize=7)
+    if panels:  # one legend for every panel, under them: inside, it covered the curves
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle("Does nsbench reproduce the reference code? Mean over runs, band: min-max over runs", fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.tight_layout(rect=(0, 0.03, 1, 0.97))
     return fig, rank_test(inside_logs_range(pd.DataFrame(rows)))
 
 

@@ -9,8 +9,9 @@
 # writes a single-node slurm.conf from what `slurmd -C` reports, starts munge, the database,
 # slurmdbd, slurmctld and slurmd in that order and waits until a job runs. Every daemon's PID file
 # is in $ENGINES_DIR; *-down stops exactly those PIDs and removes their files (stale ones too).
-# ray-up (any user): a one-node Ray cluster on 127.0.0.1:$RAY_PORT (6379), no dashboard, in a
-# session of its own; ray-down stops that session's processes.
+# ray-up (any user): a one-node Ray cluster at 127.0.0.1:$RAY_PORT (6379), no dashboard, in a
+# session of its own; ray-down stops that session's processes. Ray binds the machine's own address
+# too (it swaps 127.0.0.1 for it), so on a shared machine keep its ports behind a firewall.
 set -euo pipefail
 if [ -w /run ]; then ENGINES_DIR=${ENGINES_DIR:-/run/nsbench-engines}; else ENGINES_DIR=${ENGINES_DIR:-/tmp/nsbench-engines-$(id -u)}; fi
 RAY_PORT=${RAY_PORT:-6379}
@@ -31,7 +32,8 @@ stop_pidfile() {  # stop_pidfile FILE NAME: TERM, then KILL after 20 s; the file
   local file=$1 name=$2 pid
   [ -f "$file" ] || return 0
   pid=$(cat "$file" 2>/dev/null || true)
-  if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null; then
+  # that daemon still, not another process that got its PID since
+  if [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null && [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = "${3:-$name}" ]; then
     kill "$pid" 2>/dev/null || true
     for _ in $(seq 40); do kill -0 "$pid" 2>/dev/null || break; sleep 0.5; done
     kill -0 "$pid" 2>/dev/null && kill -9 "$pid" 2>/dev/null || true
@@ -114,6 +116,7 @@ slurm_up() {
     say "SLURM is up already (scripts/engines.sh slurm-down stops it)"; return 0
   fi
   slurm_down quiet  # whatever a half-started earlier slurm-up left
+  rm -rf "$ENGINES_DIR/slurm/state" "$ENGINES_DIR/slurmd"  # no job of an earlier cluster comes back
   local node password
   node=$(hostname -s)
   password=$(head -c 18 /dev/urandom | base64 | tr -dc 'A-Za-z0-9')
@@ -158,10 +161,15 @@ EOF
 }
 
 slurm_down() {
+  if [ -f "$ENGINES_DIR/slurm/slurmctld.pid" ] && command -v scancel >/dev/null 2>&1; then
+    ids=$(squeue -h -o %i 2>/dev/null || true)
+    [ -z "$ids" ] || scancel --quiet --full $ids 2>/dev/null || true  # their steps (slurmstepd) end with them
+    for _ in $(seq 60); do [ -z "$(squeue -h -o %i 2>/dev/null)" ] && break; sleep 0.5; done
+  fi
   stop_pidfile "$ENGINES_DIR/slurmd.pid" slurmd
   stop_pidfile "$ENGINES_DIR/slurm/slurmctld.pid" slurmctld
   stop_pidfile "$ENGINES_DIR/slurm/slurmdbd.pid" slurmdbd
-  stop_pidfile "$ENGINES_DIR/mysql/mariadb.pid" mariadb
+  stop_pidfile "$ENGINES_DIR/mysql/mariadb.pid" mariadb mariadbd
   stop_pidfile "$ENGINES_DIR/munge/munged.pid" munged
   if [ -f "$ENGINES_DIR/firewall" ]; then  # the rule this slurm-up added, no other
     nft delete table inet nsbench_engines 2>/dev/null || true
@@ -177,6 +185,9 @@ ray_up() {
     say "Ray is up already (scripts/engines.sh ray-down stops it)"; return 0
   fi
   mkdir -p "$ENGINES_DIR/ray"
+  # Ray 2.61 authenticates by token by default and `ray start` aborts without one: a token of this
+  # machine's own (~/.ray/auth_token; drivers started here read it too), made once
+  "$ray" get-auth-token --generate >/dev/null 2>&1
   # --block: the head's processes stay children of this one session, which ray-down stops
   setsid "$ray" start --head --block --port="$RAY_PORT" --node-ip-address=127.0.0.1 --include-dashboard=false \
     --disable-usage-stats --temp-dir="$ENGINES_DIR/ray" </dev/null >"$ENGINES_DIR/ray.log" 2>&1 &

@@ -12,7 +12,7 @@ import numpy as np
 class Metric:
     name: str
     meaning: str
-    panel: str | None = None  # "returns", "novelty" or "pressure": where the curve and recorder draw it
+    panel: str | None = None  # "returns", "novelty", "pressure" or "loss": where the recorder draws it
     label: str | None = None  # legend text
 
 
@@ -27,7 +27,7 @@ METRICS = (
     Metric("novelty_mean", "mean novelty of the members (NaN without novelty)", "novelty", "novelty (mean)"),
     Metric("novelty_max", "largest novelty of the members", "novelty", "novelty (max)"),
     Metric("w", "reward pressure w used for this generation's update", "pressure", "reward pressure w"),
-    Metric("model_loss", "autoencoder loss of the last minibatch (NaN for kNN and ES)", "pressure", "AE loss"),
+    Metric("model_loss", "autoencoder loss of the last minibatch (NaN for kNN and ES)", "loss", "AE loss"),
     Metric("nonfinite_members", "members whose return or novelty was NaN/Inf (given the worst rank)"),
     Metric("best_return", "best centre return so far (what the reward pressure compares with)"),
     Metric("eval_seconds", "seconds spent evaluating the population"),
@@ -35,7 +35,8 @@ METRICS = (
 )
 COLUMNS = tuple(m.name for m in METRICS)
 TIMING = ("wall_time", "eval_seconds", "generation_seconds")  # the only metrics columns that differ between reruns
-PANELS = {p: tuple(m.name for m in METRICS if m.panel == p) for p in ("returns", "novelty", "pressure")}
+# w (0 to 1) and the AE's loss (up to thousands) on panels of their own: on one axis w looked flat
+PANELS = {p: tuple(m.name for m in METRICS if m.panel == p) for p in ("returns", "novelty", "pressure", "loss")}
 LABELS = {m.name: m.label or m.name for m in METRICS}
 
 

@@ -28,6 +28,9 @@ from nsbench.core.threads import limit_math_threads
 
 log = logging.getLogger("nsbench")
 MAX_DEATHS = 3  # worker deaths in one generation before the run stops
+# what stops a run (nsbench/run/stopping.py): SLURM's `--signal` and `scancel --signal` reach every
+# process of the job step, and a worker killed by USR2 (its default action) was a lost worker
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGUSR2)
 
 
 class WorkerLost(RuntimeError):
@@ -36,8 +39,8 @@ class WorkerLost(RuntimeError):
 
 def _worker(conn, task, kwargs):
     limit_math_threads(force=True)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # Ctrl-C and SLURM's SIGTERM reach the whole
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # group: the run decides when to stop
+    for stop in STOP_SIGNALS:  # Ctrl-C, SLURM's SIGTERM and submitit's USR2 reach the whole
+        signal.signal(stop, signal.SIG_IGN)  # group (or job step): the run decides when to stop
     from nsbench.envs.evaluator import PopulationEvaluator
 
     try:
@@ -64,12 +67,12 @@ def _death(proc) -> str:
 
 @contextlib.contextmanager
 def _forkserver_ignores_stop_signals():
-    """The forkserver (started with the first worker) inherits SIGINT and SIGTERM ignored: a
+    """The forkserver (started with the first worker) inherits SIGINT, SIGTERM and SIGUSR2 ignored: a
     SIGTERM to the whole process group (kill -TERM -PGID, SLURM) must not kill it, because then
     every worker's sentinel reads as dead, and replacing one fails. The run itself decides when
-    to stop (stopping.py); the workers ignore both signals anyway."""
+    to stop (stopping.py); the workers ignore these signals anyway."""
     main = threading.current_thread() is threading.main_thread()
-    saved = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
+    saved = {s: signal.signal(s, signal.SIG_IGN) for s in STOP_SIGNALS} if main else {}
     try:
         yield
     finally:

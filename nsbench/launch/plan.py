@@ -45,13 +45,20 @@ def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict
 def parallel_jobs(config) -> int:
     """How many grid points a launch runs at a time: its launcher's n_jobs (joblib: -1 = every
     core); on SLURM the tasks the partition's nodes hold at once (sinfo), at most the array's
-    parallelism; else one (basic launcher; a fleet steps a group in one process)."""
+    parallelism; on Ray this machine's cores over each task's CPUs (a cluster's cores are not
+    known before connecting: counted as this machine's); else one (basic launcher; a fleet steps a
+    group in one process)."""
     launcher = config.hydra.get("launcher") or {}
     if "Slurm" in str(launcher.get("_target_", "")):
         from hydra_plugins.nsbench_slurm_launcher.cluster import tasks_at_a_time
 
         fit = tasks_at_a_time(int(launcher.get("cpus_per_task") or 1), launcher.get("partition"))
         return min(int(launcher.get("array_parallelism") or 256), fit or 256)
+    if "RayLauncher" in str(launcher.get("_target_", "")):  # a task per grid point, each of remote.num_cpus
+        ray = launcher.get("ray") or {}
+        per_task = float((ray.get("remote") or {}).get("num_cpus") or 1)
+        cpus = (ray.get("init") or {}).get("num_cpus") or os.cpu_count() or 1  # a cluster's: unknown here
+        return max(1, int(cpus // per_task))
     n = launcher.get("n_jobs") or 1
     return os.cpu_count() or 1 if int(n) < 0 else int(n)
 

@@ -9,7 +9,7 @@ pyproject). Entity layout:
                             coloured by novelty (by return for ES), the centre highlighted
   /behavior/<dim>/...       each BC dimension against time: the centre and the archive, in the
                             coordinates novelty compares
-  /metrics/<name>           scalars: returns, novelty, reward pressure w, AE loss
+  /metrics/<panel>/<name>   scalars: returns, novelty, reward pressure w, AE loss (a panel each)
 """
 
 from __future__ import annotations
@@ -65,7 +65,8 @@ def blueprint(plots=(), eye=None) -> rrb.Blueprint:
             rrb.Vertical(*left, row_shares=[3, 2][: len(left)]) if left else rrb.Spatial2DView(origin="/paths"),
             rrb.Vertical(rrb.TimeSeriesView(origin="/metrics/returns", name="returns"),
                          rrb.TimeSeriesView(origin="/metrics/novelty", name="novelty"),
-                         rrb.TimeSeriesView(origin="/metrics/pressure", name="reward pressure w / AE loss")),
+                         rrb.TimeSeriesView(origin="/metrics/pressure", name="reward pressure w"),
+                         rrb.TimeSeriesView(origin="/metrics/loss", name="AE loss")),
             column_shares=[3, 2]),
         rrb.TimePanel(timeline="generation", state="collapsed", play_state="following"),
         collapse_panels=True)

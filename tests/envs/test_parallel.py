@@ -37,9 +37,11 @@ def test_a_killed_worker_is_replaced_and_its_members_recomputed(caplog):
         ev.close()
 
 
-def test_a_sigterm_to_the_process_group_leaves_the_forkserver_and_the_workers_running():
-    """kill -TERM -PGID (SLURM, the tests' Ctrl-C) reaches the forkserver too; if it died, every
-    worker would read as dead and replacing one would fail mid-generation."""
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGUSR2])
+def test_a_stop_signal_to_the_process_group_leaves_the_forkserver_and_the_workers_running(stop):
+    """kill -TERM -PGID (SLURM, the tests' Ctrl-C), and submitit's USR2 that SLURM sends to every
+    process of the job step, reach the forkserver and the workers too; had one died, every worker
+    would read as dead (or one be lost) mid-generation. The run decides when to stop."""
     from multiprocessing import forkserver
 
     params = np.random.default_rng(0).normal(scale=0.3, size=(6, PopulationEvaluator(TASK, 5).policy.n_params))
@@ -47,12 +49,14 @@ def test_a_sigterm_to_the_process_group_leaves_the_forkserver_and_the_workers_ru
     ev = ParallelEvaluator(TASK, workers=2, behavior_length=5)
     try:
         server = forkserver._forkserver._forkserver_pid
-        os.kill(server, signal.SIGTERM)
+        workers = [p.pid for p in ev.procs]
+        for pid in (server, *workers):
+            os.kill(pid, stop)
         time.sleep(0.3)
         os.kill(server, 0)  # still there (raises ProcessLookupError if not)
         out = ev.run(params, np.arange(6))
         np.testing.assert_array_equal(out.returns, alone.returns)
-        assert all(p.is_alive() for p in ev.procs)
+        assert [p.pid for p in ev.procs] == workers and all(p.is_alive() for p in ev.procs)  # none replaced
     finally:
         ev.close()
 

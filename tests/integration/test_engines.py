@@ -146,19 +146,28 @@ def test_a_preemption_signal_ends_in_a_checkpoint_an_interrupted_run_and_a_reque
 
 
 def test_engines_down_stops_exactly_the_recorded_pids_and_removes_stale_pid_files(tmp_path):
-    live = subprocess.Popen(["sleep", "600"])
+    """slurm-down stops the daemon a pid file names; a pid file whose process is gone, or whose
+    PID now belongs to another program, is removed and that program left alone."""
+    import shutil
+
+    daemon = tmp_path / "bin" / "slurmd"  # a process whose name is slurmd's
+    daemon.parent.mkdir()
+    shutil.copy(shutil.which("sleep"), daemon)
+    live = subprocess.Popen([str(daemon), "600"])
     dead = subprocess.Popen(["true"])
     dead.wait()
+    other = subprocess.Popen(["sleep", "600"])  # got the PID slurmdbd once had
     (tmp_path / "slurm").mkdir()
     (tmp_path / "slurmd.pid").write_text(f"{live.pid}\n")
     (tmp_path / "slurm" / "slurmctld.pid").write_text(f"{dead.pid}\n")
-    other = subprocess.Popen(["sleep", "600"])  # not recorded: left alone
+    (tmp_path / "slurm" / "slurmdbd.pid").write_text(f"{other.pid}\n")
     try:
         out = subprocess.run([str(ROOT / "scripts" / "engines.sh"), "slurm-down"], capture_output=True, text=True,
                              timeout=60, env={**os.environ, "ENGINES_DIR": str(tmp_path)})
         assert out.returncode == 0, out.stderr
         assert live.wait(timeout=30) is not None and other.poll() is None
-        assert f"slurmd (pid {live.pid}) stopped" in out.stderr and "slurmctld: stale pid file removed" in out.stderr
+        assert f"slurmd (pid {live.pid}) stopped" in out.stderr
+        assert "slurmctld: stale pid file removed" in out.stderr and "slurmdbd: stale pid file removed" in out.stderr
         assert not list(tmp_path.rglob("*.pid"))
     finally:
         other.kill()

@@ -25,7 +25,7 @@ from tests.helpers import ROOT, run_cli, sweep_metrics
 ])
 def test_launcher_matches_sequential(tmp_path, launcher, module):
     if importlib.util.find_spec(module.split(".")[0]) is None or importlib.util.find_spec(module) is None:
-        pytest.skip(f"{module} not installed (pip install -e '.[{ {'local': 'local', 'submitit_local': 'slurm', 'ray': 'ray'}[launcher] }]')")
+        pytest.skip(f"{module} not installed (make installs every launcher; nsbench says how: launcher={launcher})")
     base = sweep_metrics(tmp_path, "basic")
     other = sweep_metrics(tmp_path, launcher)
     assert len(base) == 4 * 3 and other["status"].eq("complete").all()

@@ -156,3 +156,15 @@ def test_the_published_speeds_are_those_of_the_bundles_runs():
     published = costs._published_runs()
     assert len(published) == len(runs) and published["env_steps"].sum() == runs["env_steps"].sum()
     assert published["wall_seconds"].sum() == pytest.approx(runs["wall_seconds"].sum())
+
+
+def test_a_plan_for_ray_counts_this_machines_cores_over_each_tasks(tmp_path):
+    """launcher=ray runs a task of remote.num_cpus per grid point: its ETA said 1 job at a time."""
+    import os
+
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=methods", "budget=smoke", "env=hopper", "seed=100",
+                           "launcher=ray", f"hydra.sweep.dir={tmp_path}", "--plan"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    n = os.cpu_count()
+    assert f"{n} job{'s' if n != 1 else ''} at a time" in proc.stdout

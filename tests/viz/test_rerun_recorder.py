@@ -29,7 +29,7 @@ def test_adapter_logs_expected_entities_per_generation(tmp_path):
     rows = entity_rows(tmp_path / "recording.rrd")
     for k in ("centre_return", "pop_return_mean", "pop_return_max"):
         assert rows[f"/metrics/returns/{k}"] == 6
-    assert rows["/metrics/pressure/w"] == 6
+    assert rows["/metrics/pressure/w"] == 6 and rows["/metrics/loss/model_loss"] == 6  # w and the loss apart
     for path in ("/behavior/bc_dim_0/population", "/behavior/bc_dim_0/centre", "/behavior/bc_dim_1/archive"):
         assert rows[path] == 3, path  # every=2: generations 0, 2, 4
     assert not any(p.startswith("/paths") or p.startswith("/bodies/g") for p in rows)  # no trace, no scene
