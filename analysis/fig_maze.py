@@ -71,7 +71,8 @@ def make(metrics: pd.DataFrame, reference=None):
     ax_a.set(title=f"(a) runs whose population has reached the goal (of {n.max()} per method)",
              xlabel="generation", ylabel="fraction of runs", ylim=(-0.03, 1.03))
     ax_a.legend(loc="upper left")
-    ax_c.set(title="(c) centre policy's return (median, IQR over seeds; > 0: at the goal)", xlabel="generation",
+    ax_c.set(title="(c) centre policy's return (median, IQR over seeds; > 0: at the goal; a method's line not "
+                   "seen lies under another's)", xlabel="generation",
              ylabel="return")
     ax_c.axhline(0, color="0.6", lw=0.8)
     for i, method in enumerate(methods):

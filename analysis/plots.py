@@ -23,7 +23,7 @@ OTHER_COLORS = ("C9", "C8", "C6", "k")  # a hue that is not a method (hidden lay
 
 def BELOW(entries: int) -> dict:  # noqa: N802 -- used like a constant: ax.legend(**BELOW(n))
     """Legend keywords that put it under its panel's x label, outside the data, in up to 3 columns."""
-    return {"loc": "upper center", "bbox_to_anchor": (0.5, -0.2), "ncol": max(1, min(entries, 3)), "frameon": False}
+    return {"loc": "upper center", "bbox_to_anchor": (0.5, -0.27), "ncol": max(1, min(entries, 3)), "frameon": False}
 
 
 def grid(n: int, width: float = 4.2, height: float = 3.4, columns: int = COLUMNS):
