@@ -173,7 +173,7 @@ $(BIN)/.bench-installed: $(BIN)/.installed
 	$(PYTHON) -m pip install -q -e ".[bench]"
 	touch $@
 
-bench: $(BIN)/.bench-installed  ## speed and memory: ratios measured side by side (README, "Performance")
+bench: $(BIN)/.bench-installed  ## speed and memory: ratios measured side by side (docs/manual/performance.md)
 	$(PYTHON) -m nsbench.bench --out $(RESULTS)/bench $(ARGS)
 $(BIN)/.mutation-installed: $(BIN)/.installed
 	$(PYTHON) -m pip install -q -e ".[mutation]"
@@ -183,7 +183,7 @@ $(BIN)/.mutation-installed: $(BIN)/.installed
 # resumes: a second run keeps the kills, traces every test again, and checks the mutants without a
 # result, those whose code changed, and every survivor again (tests/mutation/fresh.py says why).
 MUTATION_JOBS ?= 1
-mutation: $(BIN)/.mutation-installed  ## mutation score of the core modules and every survivor (README, "Tests")
+mutation: $(BIN)/.mutation-installed  ## mutation score of the core modules and every survivor (docs/manual/reliability.md)
 	$(PYTHON) -m tests.mutation.fresh
 	$(BIN)/mutmut run --max-children $(MUTATION_JOBS) > $(RESULTS)/mutation.log 2>&1 || (tail -20 $(RESULTS)/mutation.log; exit 1)
 	$(PYTHON) -m tests.mutation.score

@@ -6,4 +6,5 @@ SWEEPS = ["sparsity"]
 
 
 def make(metrics, reference=None, final="paper"):
-    return sparsity_boxes(metrics, "nsr_ae", "Fig 4: sparsity levels, NSR-AE (novelty + reward)", final)
+    return sparsity_boxes(metrics, "nsr_ae", "Fig 4: sparsity levels, NSR-AE (novelty + reward); on a task where w never leaves 1 "
+                          "every configuration runs as ES, so its boxes are alike", final)

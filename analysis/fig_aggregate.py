@@ -69,8 +69,8 @@ def make(metrics, reference=None, final="paper"):
     right.set_xlabel("normalised score tau")
     right.set_ylabel("fraction of runs with score > tau")
     right.set_title("performance profiles")
-    right.legend(fontsize=7)
-    fig.suptitle(f"Aggregates over {len(tasks)} tasks ({', '.join(map(task_label, tasks))}); rliable's estimators",
-                 fontsize=9)
+    right.legend(fontsize=7, **plots.BELOW(len(mats)))  # below: inside, it sat on the curves
+    fig.suptitle(f"Aggregates over {len(tasks)} tasks ({', '.join(map(task_label, tasks))}); rliable's estimators; "
+                 "a line not seen lies under another's", fontsize=9)
     fig.tight_layout()
     return fig, agg

@@ -44,7 +44,7 @@ def summary(reached: pd.DataFrame) -> pd.DataFrame:
 def draw_maze(ax) -> None:
     for _, x, y, hx, hy in point_maze.walls():
         ax.add_patch(Rectangle((x - hx, y - hy), 2 * hx, 2 * hy, color="0.35", zorder=3))
-    ax.add_patch(Circle(tuple(point_maze.GOAL), point_maze.GOAL_RADIUS, color="tab:green", alpha=0.5, zorder=2))
+    ax.add_patch(Circle(tuple(point_maze.GOAL), point_maze.GOAL_RADIUS, color="gold", alpha=0.7, zorder=2))  # no method is gold
     ax.plot([0], [0], marker="*", color="black", markersize=10, zorder=4)
     ax.set_xlim(-5.3, 5.3)
     ax.set_ylim(-4.3, 7.3)
@@ -71,8 +71,8 @@ def make(metrics: pd.DataFrame, reference=None):
     ax_a.set(title=f"(a) runs whose population has reached the goal (of {n.max()} per method)",
              xlabel="generation", ylabel="fraction of runs", ylim=(-0.03, 1.03))
     ax_a.legend(loc="upper left")
-    ax_c.set(title="(c) centre policy's return (median, IQR over seeds; > 0: at the goal; a method's line not "
-                   "seen lies under another's)", xlabel="generation",
+    ax_c.set(title="(c) centre's return (median, IQR over seeds; > 0: at the goal;\na line not seen lies under "
+                   "another's)", xlabel="generation",
              ylabel="return")
     ax_c.axhline(0, color="0.6", lw=0.8)
     for i, method in enumerate(methods):
@@ -84,7 +84,7 @@ def make(metrics: pd.DataFrame, reference=None):
             p = np.concatenate(points)
             ax.scatter(p[:, 0], p[:, 1], s=1.5, alpha=0.25, color=METHOD_COLORS.get(method), lw=0, zorder=1)
         ax.set_title(f"(b) {METHOD_LABELS.get(method, method)}: where episodes ended", fontsize=10)
-    fig.suptitle("The deceptive maze: the straight way to the goal (green) ends at the cup's wall; "
+    fig.suptitle("The deceptive maze: the straight way to the goal (gold) ends at the cup's wall; "
                  "start: black star", fontsize=12)
     fig.tight_layout()
     return fig, summary(reached)

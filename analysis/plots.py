@@ -89,7 +89,7 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
         ax.set_ylabel("centre-policy return")
         ax.legend(fontsize=7, **BELOW(2))  # below the panel: inside, it covered the authors' curves
     suptitle(fig, f"{title}\nmean over seeds, 95% bootstrap band; ours: {SMOOTH}-generation trailing mean; "
-             "authors: 50-iteration trailing mean as logged")
+             "authors: 50-iteration trailing mean as logged; a line not seen lies under another's")
     fig.tight_layout()
     return fig, pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
 

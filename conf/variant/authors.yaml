@@ -1,6 +1,6 @@
 # @package _global_
 # The authors' code (rajcscw/novelty-guided-rl at 612a1c7) as it ran, all at once, defects
-# included (each named below and in the README's "paper text vs authors' code" table). The
+# included (each named below and in docs/manual/replica.md's "paper text and the authors' code" table). The
 # novelty keys come from variant_novelty/<kind>/authors.yaml, per-task settings from
 # variant_task/authors_<env>.yaml.
 variant:
