@@ -115,7 +115,9 @@ def test_a_requeued_and_a_cancelled_job_end_bit_identical_after_one_relaunch(tmp
     subprocess.run(["scontrol", "requeue", rid], check=True)
     subprocess.run(["scancel", cid], check=True)
     said, _ = proc.communicate(timeout=600)
-    assert proc.returncode != 0 and "CANCELLED" in said, said[-3000:]  # the driver says which job ended so
+    # the driver names the job that ended early (sacct says CANCELLED, or FAILED where the run's
+    # own exit 143 after its checkpoint came first: a race of SLURM's, both seen)
+    assert proc.returncode != 0 and cid in said, said[-3000:]
     assert _status(d / requeued) == "complete" and _status(d / cancelled) == "interrupted"
     run_cli(*LONG, "launcher=slurm", f"hydra.sweep.dir={d}")
     for name in jobs:
