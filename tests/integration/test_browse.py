@@ -34,7 +34,8 @@ def test_browse_without_a_display_serves_the_web_viewer_on_loopback_and_says_whe
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     viewer = subprocess.Popen([str(ROOT / "scripts" / "browse.sh"), "native", str(tmp_path), RERUN],
                               env={**env, "WEB_PORT": str(web), "GRPC_PORT": str(grpc)},
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                              start_new_session=True)  # its group: rerun's wrapper and the viewer it starts
     try:
         line = viewer.stdout.readline().strip()
         assert line == (f"browse: no display here, so the web viewer: 1 recording(s) at http://localhost:{web}/?url="
@@ -47,12 +48,12 @@ def test_browse_without_a_display_serves_the_web_viewer_on_loopback_and_says_whe
         assert _listening(web) == {"127.0.0.1"} and _listening(grpc) == {"127.0.0.1"}
         assert urllib.request.urlopen(f"http://127.0.0.1:{web}/", timeout=30).status == 200
     finally:
-        viewer.send_signal(signal.SIGINT)  # Ctrl-C, as the line says
+        os.killpg(viewer.pid, signal.SIGINT)  # Ctrl-C, as the line says, to the group as a terminal sends it
         try:
             rest, _ = viewer.communicate(timeout=30)
         except subprocess.TimeoutExpired:
-            viewer.kill()
-            rest, _ = viewer.communicate()
+            os.killpg(viewer.pid, signal.SIGKILL)
+            rest, _ = viewer.communicate(timeout=30)
     assert "analytics" not in rest.lower() and " INFO " not in rest  # nothing but the one line
 
 
