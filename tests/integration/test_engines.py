@@ -93,6 +93,17 @@ def _jobs(d: Path) -> dict[str, str]:
     return dict(zip(NAMES, ids()))
 
 
+def _ends_resumed_once_as_basic(tmp_path, proc, run_dir: Path, launcher: str) -> None:
+    """The sweep's driver ends well, the run was resumed once (two pieces), and the sweep's metrics
+    are the basic launcher's."""
+    said, _ = proc.communicate(timeout=600)
+    assert proc.returncode == 0, said[-3000:]
+    info = json.loads((run_dir / "run.json").read_text())
+    assert info["status"] == "complete" and len(info["pieces"]) == 2, info["pieces"]
+    base = sweep_metrics(tmp_path, "basic", *LONG)
+    pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, launcher, *LONG), check_like=True)
+
+
 def _status(run_dir: Path) -> str | None:
     try:
         return json.loads((run_dir / "run.json").read_text())["status"]
@@ -139,12 +150,7 @@ def test_a_preemption_signal_ends_in_a_checkpoint_an_interrupted_run_and_a_reque
     seen = set()
     _wait("the run's interruption", lambda: seen.add(_status(d / name)) or "interrupted" in seen or "failed" in seen)
     assert "failed" not in seen, seen
-    said, _ = proc.communicate(timeout=600)
-    assert proc.returncode == 0, said[-3000:]
-    info = json.loads((d / name / "run.json").read_text())
-    assert info["status"] == "complete" and len(info["pieces"]) == 2, info["pieces"]
-    base = sweep_metrics(tmp_path, "basic", *LONG)
-    pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, "slurm", *LONG), check_like=True)
+    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "slurm")
 
 
 def test_engines_down_stops_exactly_the_recorded_pids_and_removes_stale_pid_files(tmp_path):
@@ -229,9 +235,4 @@ def test_a_killed_ray_worker_is_retried_and_resumes_its_run_from_the_checkpoint(
     name = NAMES[0]
     _wait("a checkpoint", lambda: (d / name / "checkpoint.pt").exists())
     os.kill(int((d / name / ".lock").read_text()), signal.SIGKILL)
-    said, _ = proc.communicate(timeout=600)
-    assert proc.returncode == 0, said[-3000:]
-    info = json.loads((d / name / "run.json").read_text())
-    assert info["status"] == "complete" and len(info["pieces"]) == 2, info["pieces"]
-    base = sweep_metrics(tmp_path, "basic", *LONG)
-    pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, "ray", *LONG), check_like=True)
+    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "ray")
