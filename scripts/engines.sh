@@ -103,7 +103,7 @@ StorageType=accounting_storage/mysql
 StorageHost=localhost
 StorageUser=slurm
 StoragePass=$password
-StorageLoc=slurm_acct_db
+StorageLoc=nsbench_engines_acct
 EOF
   chown slurm:slurm /etc/slurm/slurmdbd.conf
   chmod 600 /etc/slurm/slurmdbd.conf
@@ -135,11 +135,15 @@ slurm_up() {
   setsid runuser -u mysql -- mariadbd --skip-networking --socket=/run/mysqld/mysqld.sock \
     --pid-file="$ENGINES_DIR/mysql/mariadb.pid" --log-error="$ENGINES_DIR/mysql/mariadb.log" </dev/null >/dev/null 2>&1 &
   wait_for 60 MariaDB mariadb --socket=/run/mysqld/mysqld.sock -e "select 1"
+  # a database of its own, new at every slurm-up: job ids start again at 1 (the state is
+  # cleared), and an earlier cluster's record of job 4_0 made submitit's driver take a new 4_0,
+  # just submitted, for finished
   mariadb --socket=/run/mysqld/mysqld.sock <<EOF
-CREATE DATABASE IF NOT EXISTS slurm_acct_db;
+DROP DATABASE IF EXISTS nsbench_engines_acct;
+CREATE DATABASE nsbench_engines_acct;
 CREATE USER IF NOT EXISTS 'slurm'@'localhost';
 ALTER USER 'slurm'@'localhost' IDENTIFIED BY '$password';
-GRANT ALL ON slurm_acct_db.* TO 'slurm'@'localhost';
+GRANT ALL ON nsbench_engines_acct.* TO 'slurm'@'localhost';
 EOF
 
   # slurmdbd (22.05) binds its port on every address and has no option to bind one: the
