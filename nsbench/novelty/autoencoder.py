@@ -20,11 +20,12 @@ import torch
 from torch import nn
 
 from nsbench.core.records import mirrored_order
+from nsbench.novelty.adam import Adam
 from nsbench.novelty.archive import FIFOArchive, FirstArchive
 from nsbench.novelty.base import MASKS, TrainedScorerState
 
 
-def _stacked_state(params: list[torch.Tensor], optimizers: list[torch.optim.Adam]) -> dict:
+def _stacked_state(params: list[torch.Tensor], optimizers: list[Adam]) -> dict:
     """R optimisers' Adam state (moments per element, one step count: batch_key keeps it one)
     as the state of one Adam over the stacked parameters."""
     per_model = [[opt.state.get(p) for p in opt.param_groups[0]["params"]] for opt in optimizers]
@@ -153,7 +154,7 @@ class AENovelty(TrainedScorerState):
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(int(seed))
             self.model = KSparseAutoencoder(self.dim, hidden, sparsity, mask).double()
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
+        self.optimizer = Adam(self.model.parameters(), lr=self.lr)
         self.archive = (FIFOArchive if archive_policy == "fifo" else FirstArchive)(archive_size, self.dim)
 
     def _error(self, x: torch.Tensor, params: list[torch.Tensor], batch_union: bool) -> torch.Tensor:
@@ -233,13 +234,13 @@ class AENovelty(TrainedScorerState):
         if n == 0:
             return [None] * len(scorers)
         params = AENovelty._stacked_parameters(scorers)
-        optimizer = torch.optim.Adam(params, lr=first.lr)
+        optimizer = Adam(params, lr=first.lr)
         if not first.reset_optimizer:
             optimizer.state.update(_stacked_state(params, [s.optimizer for s in scorers]))
         data = [torch.as_tensor(s.archive.ordered() if s.batch_order == "fixed" else s.archive.data) for s in scorers]
         for passes in zip(*(s._passes(n) for s in scorers)):  # every scorer's draws from its own generator
             if first.reset_per_pass:
-                optimizer = torch.optim.Adam(params, lr=first.lr)
+                optimizer = Adam(params, lr=first.lr)
             for idx in zip(*passes):
                 x = torch.stack([rows[i] for rows, i in zip(data, idx)])  # only the minibatches are copied
                 loss = first._error(x, params, batch_union=first.model.mask == "authors").mean(dim=1)

@@ -23,6 +23,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from nsbench.novelty.adam import Adam
 from nsbench.novelty.archive import FIFOArchive
 from nsbench.novelty.base import TrainedScorerState
 
@@ -71,7 +72,7 @@ class SeqAENovelty(TrainedScorerState):
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(int(seed))
             self.model = SequenceAutoencoder(self.point_dim, int(hidden)).double()
-        self.optimizer = torch.optim.Adam(self.model.parameters(), lr=self.lr)
+        self.optimizer = Adam(self.model.parameters(), lr=self.lr)
         self.archive = FIFOArchive(archive_size, self.dim + 1)  # each row: the behaviour, then its real points
 
     def real_points(self, n: int, steps: np.ndarray | None) -> np.ndarray:
