@@ -127,7 +127,7 @@ def test_tests_mirror_the_packages():
     packages = {name.split(".")[1] for layer in LAYERS for name in layer if name.count(".") == 1}
     assert folders - {"integration", "mutation"} <= packages, sorted(folders - packages)
     top = sorted(p.name for p in (ROOT / "tests").glob("test_*.py"))
-    assert top == ["test_architecture.py", "test_docs.py"], top
+    assert top == ["test_architecture.py", "test_doc_commands.py", "test_docs.py"], top
 
 
 @pytest.mark.parametrize("module,path", sorted(MODULES.items()), **IDS)

@@ -8,7 +8,12 @@ from pathlib import Path
 
 import pandas as pd
 
+from nsbench.config.sweep_grid import is_tuning
 from nsbench.results.costs import Point, Speeds, compose_sweep, duration, rates_before, this_sweep
+
+
+COLUMNS = ["task", "points", "complete", "running", "left", "env steps at most", "run time", "start-up per run",
+           "speed from"]
 
 
 def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict | None = None):
@@ -30,7 +35,7 @@ def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict
                      "run time": duration(None if None in secs else sum(secs)),
                      "start-up per run": duration(sp.startup[task]) if task in sp.startup else "not measured",
                      "speed from": sp.source.get(task, "no run of this task measured yet")})
-    table = pd.DataFrame(rows)
+    table = pd.DataFrame(rows, columns=COLUMNS)  # a tuning study before its first trial: no row
     todo = [p for p in points if st[p.name] != "complete"]
     wall = sum(sp.seconds(p) or 0.0 for p in todo) / max(1, parallel)
     unknown = sorted({p.task for p in todo if sp.seconds(p) is None})
@@ -63,16 +68,38 @@ def parallel_jobs(config) -> int:
     return os.cpu_count() or 1 if int(n) < 0 else int(n)
 
 
+def _config_dir(args: list[str]) -> tuple[list[str], str | None]:
+    """The overrides and the folder of Hydra's --config-dir / -cd (its two spellings: a separate
+    argument or =); Hydra's other config flags are refused in one line."""
+    out, folder, it = [], None, iter(args)
+    for a in it:
+        flag, eq, value = a.partition("=")
+        if flag in ("--config-dir", "-cd"):
+            folder = value if eq else next(it, None)
+            if not folder:
+                raise ValueError(f"{flag}: needs a folder")
+        elif flag in ("--config-path", "-cp", "--config-name", "-cn"):
+            raise ValueError(f"{flag}: --plan composes nsbench's config.yaml; it takes --config-dir FOLDER, not {flag}")
+        else:
+            out.append(a)
+    return out, folder
+
+
 def main(argv) -> int:
     """python -m nsbench OVERRIDES --plan: the sweep's grid points, what is done, the env steps and
     time the rest will take; trains nothing."""
-    overrides = [a for a in argv if a not in ("--plan", "-m", "--multirun")]
-    config, points = compose_sweep(overrides)
+    overrides, config_dir = _config_dir([a for a in argv if a not in ("--plan", "-m", "--multirun")])
+    config, points = compose_sweep(overrides, config_dir)
     sweep_dir = Path(config.hydra.sweep.dir)
     parallel = parallel_jobs(config)
     table, summary = plan_table(sweep_dir, points, parallel)
     print(f"plan for {sweep_dir}:")
-    print(table.to_string(index=False))
+    if len(table):
+        print(table.to_string(index=False))
     print(summary)
+    if is_tuning(config):  # its points are the trials Optuna asks for, one after another
+        trials = int(config.hydra.sweeper.get("trials") or 0)
+        print(f"(a tuning study: {trials} trials declared (hydra.sweeper.trials), {len(points)} of them run so far; "
+              "each costs about what one run of this config costs)")
     print("(nothing was run: the same command without --plan launches it)")
     return 0

@@ -214,8 +214,9 @@ def eta_seconds(points: list[Point], sp: Speeds, state: dict, parallel: float) -
     return left / max(parallel, 1.0)
 
 
-def compose_sweep(overrides):
-    """A sweep's composed config (Hydra's node included) and its grid points with their step caps."""
+def compose_sweep(overrides, config_dir: str | None = None):
+    """A sweep's composed config (Hydra's node included) and its grid points with their step caps;
+    config_dir: a folder of the user's own searched beside conf/ (the command line's --config-dir)."""
     from hydra import compose, initialize_config_dir
     from hydra.core.hydra_config import HydraConfig
     from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -226,13 +227,15 @@ def compose_sweep(overrides):
     # compose() takes one value per key: a command line's sweeps (env=a,b seed=range(5)) are put back
     # among the overrides the grid reads (sweep_grid.grid_points), after the one-value ones are composed
     parsed = OverridesParser.create().parse_overrides(list(overrides))
-    single = [o.input_line for o in parsed if not o.is_sweep_override()]
+    # Hydra's --config-dir is a search path entry: given with every composition, each point's too
+    searched = [f"hydra.searchpath=[file://{Path(config_dir).resolve()}]"] if config_dir else []
+    single = searched + [o.input_line for o in parsed if not o.is_sweep_override()]
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         config = compose(config_name="config", overrides=single, return_hydra_config=True)
         with open_dict(config):
             config.hydra.overrides.task = [o.input_line for o in parsed if not o.get_key_element().startswith("hydra.")]
         HydraConfig.instance().set_config(config)  # ${hydra:...} in a launcher's keys (slurm: workers) resolves
-        return config, point_costs(config, compose_in_app)
+        return config, point_costs(config, lambda point: compose_in_app(searched + list(point)))
 
 
 def run_seconds(overrides) -> dict:

@@ -168,3 +168,32 @@ def test_a_plan_for_ray_counts_this_machines_cores_over_each_tasks(tmp_path):
     assert proc.returncode == 0, proc.stderr
     n = os.cpu_count()
     assert f"{n} job{'s' if n != 1 else ''} at a time" in proc.stdout
+
+
+def test_a_plan_composes_with_a_config_folder_of_ones_own(tmp_path):
+    """--config-dir (either spelling) adds the user's folder to every composition, each point's too;
+    Hydra's other config flags are refused in one line (the plan composes nsbench's config.yaml)."""
+    (tmp_path / "mine" / "method").mkdir(parents=True)
+    (tmp_path / "mine" / "method" / "ns_half.yaml").write_text(
+        "# @package _global_\ndefaults:\n  - /novelty: knn\n  - /pressure: novelty\nmethod:\n  name: ns_half\n")
+    d = tmp_path / "sweep"
+    for flag in (["--config-dir", str(tmp_path / "mine")], [f"--config-dir={tmp_path / 'mine'}"]):
+        proc = subprocess.run([sys.executable, "-m", "nsbench", *flag, "-m", "method=ns_half,es", "budget=smoke",
+                               f"hydra.sweep.dir={d}", "--plan"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        assert "sweep: 2 grid points (0 complete, 0 running, 2 left)" in proc.stdout
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "-cn", "other", "--plan"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 2 and proc.stderr.strip().splitlines()[-1] == (
+        "nsbench: error: -cn: --plan composes nsbench's config.yaml; it takes --config-dir FOLDER, not -cn")
+    assert not d.exists()
+
+
+def test_a_plan_of_a_tuning_study_before_its_first_trial_says_the_trials_declared(tmp_path):
+    """A tuning study's points are the trials Optuna asks for: before the first, none (the plan
+    once failed there with KeyError 'complete')."""
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+tune=es", "env=inverted_pendulum", "budget=smoke",
+                           "hydra.sweeper.trials=7", f"hydra.sweep.dir={tmp_path / 'study'}", "--plan"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "(a tuning study: 7 trials declared (hydra.sweeper.trials), 0 of them run so far;" in proc.stdout
