@@ -13,7 +13,7 @@ if [ ${#files[@]} -eq 0 ]; then
   echo "browse: no recording (*.rrd) under RUN=$run; a run writes one with rerun=save (the default)" >&2
   exit 2
 fi
-export RERUN_ANALYTICS=0  # no analytics banner
+export CI=1  # no analytics banner on a first run: rerun has no variable of its own for it, CI=1 turns analytics off
 why=""
 if [ "$mode" = native ]; then
   if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then

@@ -31,7 +31,8 @@ def _listening(port: int) -> set[str]:
 def test_browse_without_a_display_serves_the_web_viewer_on_loopback_and_says_where(tmp_path):
     run_cli("budget=smoke", "generations=2", f"hydra.run.dir={tmp_path / 'run'}")
     web, grpc = _free_port(), _free_port()
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "XDG_CONFIG_HOME", "CI")}
+    env["HOME"] = str(tmp_path / "home")  # a first run of rerun: where it would print its analytics banner
     viewer = subprocess.Popen([str(ROOT / "scripts" / "browse.sh"), "native", str(tmp_path), RERUN],
                               env={**env, "WEB_PORT": str(web), "GRPC_PORT": str(grpc)},
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
