@@ -85,7 +85,9 @@ def _check(command: str, cwd: Path, env: dict) -> str | None:
         targets, variables = _make_database()
         unknown = [w for w in words[1:] if "=" not in w and w not in targets]
         unset = [w.split("=")[0] for w in words[1:] if "=" in w and w.split("=")[0] not in variables]
-        return f"make: no target {unknown}, no variable {unset}" if unknown or unset else None
+        # a file it reads must be there (FROM=docs/results/quick.parquet); results/... a run makes
+        absent = [w for w in words[1:] if w.startswith("FROM=") and not (ROOT / w.split("=", 1)[1]).exists()]
+        return f"make: no target {unknown}, no variable {unset}, no file {absent}" if unknown or unset or absent else None
     if command.startswith("python -m pytest"):
         missing = [w for w in words[3:] if not w.startswith("-") and not (ROOT / w.split("::")[0]).exists()]
         return f"no such test file: {missing}" if missing else None
@@ -126,6 +128,16 @@ def test_every_command_of_the_readme_and_the_manual_works_as_typed(setup, comman
         if problem:
             wrong[command] = problem
     assert not wrong, f"{where}: " + "\n".join(f"{c}\n    {p}" for c, p in wrong.items())
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_a_page_whose_commands_need_the_environment_says_how_to_activate_it(page):
+    """`python -m nsbench` fails on a fresh clone (No module named nsbench) unless .venv is active:
+    a page that types bare `python` or `nsbench` says so (the README types .venv/bin/python), but
+    for a block that installs nsbench itself first (pip install: a cluster's own environment)."""
+    bare = [line for block in BLOCK.findall(page.read_text(encoding="utf-8")) if "pip install" not in block
+            for line in block.splitlines() if re.match(r"(python -m|nsbench)\b", line.strip())]
+    assert not bare or "source .venv/bin/activate" in page.read_text(encoding="utf-8"), bare[:3]
 
 
 def test_the_commands_found_cover_every_page_that_has_commands():
