@@ -26,7 +26,7 @@ def test_a_misspelt_key_or_option_is_named_with_what_it_may_have_meant(arg, line
 @pytest.mark.parametrize("argv", [
     ["es.sigma=0.1", "env=hopper,half_cheetah", "seed=range(3)", "method=nsr_ae", "novelty.k=5"],
     ["+es.extra=1", "~plot", "++seed=2", "hydra.run.dir=x", "tracker=[tensorboard]", "--plan", "-m"],
-    ["--config-dir", "my_conf", "method=my_own"],  # a config folder of one's own: its groups are not conf/'s
+    ["--config-name", "other", "es.anything=1"],  # another primary config: its keys are not nsbench's
     ["env=${oc.env:TASK}", "kernels=native", "budget.sweeps=methods"],
 ])
 def test_right_keys_and_what_is_checked_elsewhere_pass(argv):
@@ -39,3 +39,14 @@ def test_the_command_line_says_it_in_one_line_and_runs_nothing(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == "nsbench: error: es.sigm=0.1: not a key of es; did you mean es.sigma?"
     assert not (tmp_path / "r").exists()
+
+
+def test_a_config_folder_of_ones_own_adds_its_options_and_keeps_the_check(tmp_path):
+    """--config-dir: the folder's methods are options beside conf/'s; a misspelt key is still named
+    (the README's own-method example runs with --config-dir)."""
+    (tmp_path / "method").mkdir()
+    (tmp_path / "method" / "ns_half.yaml").write_text("# @package _global_\nmethod:\n  name: ns_half\n")
+    for flag in (["--config-dir", str(tmp_path)], [f"--config-dir={tmp_path}"], ["-cd", str(tmp_path)]):
+        assert misspelt([*flag, "method=ns_half", "budget=smoke"]) is None
+        assert misspelt([*flag, "method=ns_half", "es.sigm=0.1"]) == "es.sigm=0.1: not a key of es; did you mean es.sigma?"
+        assert misspelt([*flag, "method=ns_hal"]).startswith("method=ns_hal: ns_hal is not an option of method")
