@@ -15,8 +15,9 @@ def _model(seed: int) -> torch.nn.Module:
     return torch.nn.Sequential(torch.nn.Linear(5, 4), torch.nn.Sigmoid(), torch.nn.Linear(4, 5)).double()
 
 
-def _train(model, opt, steps: int, seed: int = 1) -> list[float]:
-    g = torch.Generator().manual_seed(seed)
+def _train(model, opt, steps: int, g: torch.Generator | None = None) -> list[float]:
+    """steps Adam steps on minibatches drawn from g (a fresh one from seed 1 if none): the losses."""
+    g = g if g is not None else torch.Generator().manual_seed(1)
     losses = []
     for _ in range(steps):
         x = torch.randn(7, 5, dtype=torch.float64, generator=g)
@@ -61,25 +62,16 @@ def test_a_state_dict_resumes_in_either_class_to_the_unbroken_numbers(source, ta
     unbroken = _model(0)
     whole = _train(unbroken, make[source](unbroken.parameters(), lr=0.02), 20)
 
+    g = torch.Generator().manual_seed(1)
     first = _model(0)
     opt = make[source](first.parameters(), lr=0.02)
-    head = _train(first, opt, 12)
+    head = _train(first, opt, 12, g)
     saved = opt.state_dict()
     second = _model(5)
     second.load_state_dict(first.state_dict())
     resumed = make[target](second.parameters(), lr=0.9)  # the saved lr wins, as in torch
     resumed.load_state_dict(saved)
-    g = torch.Generator().manual_seed(1)
-    for _ in range(12):  # the unbroken run's minibatches after its 12th step
-        torch.randn(7, 5, dtype=torch.float64, generator=g)
-    tail = []
-    for _ in range(8):
-        x = torch.randn(7, 5, dtype=torch.float64, generator=g)
-        loss = ((second(x) - x) ** 2).mean()
-        resumed.zero_grad()
-        loss.backward()
-        resumed.step()
-        tail.append(float(loss.detach()))
+    tail = _train(second, resumed, 8, g)  # the unbroken run's minibatches after its 12th step
     assert head + tail == whole and _same(second, unbroken)
 
 
