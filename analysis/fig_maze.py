@@ -1,7 +1,7 @@
 """The maze figure (make fig-maze): is ES trapped where novelty escapes? (a) the fraction of runs
-whose population has reached the goal, by generation; (b) where every evaluated member's episode
-ended, over the maze's walls, one panel per method (the picture of the novelty-search papers);
-(c) the centre policy's return. A return above 0 means the goal was reached (envs/point_maze.py)."""
+whose population has reached the goal, by generation; (b) the centre policy's return (above 0: the
+goal was reached, envs/point_maze.py); (c) where every evaluated member's episode ended, over the
+maze's walls, one panel per method (the picture of the novelty-search papers)."""
 
 from __future__ import annotations
 
@@ -68,10 +68,11 @@ def make(metrics: pd.DataFrame, reference=None):
         ax_c.plot(med.index, med.values, color=METHOD_COLORS.get(method), label=METHOD_LABELS.get(method, method))
         ax_c.fill_between(med.index, lo.values, hi.values, color=METHOD_COLORS.get(method), alpha=0.15)
     n = reached.groupby("method.name")["run_dir"].nunique()
-    ax_a.set(title=f"(a) runs whose population has reached the goal (of {n.max()} per method)",
+    ax_a.set(title=f"(a) runs whose population has reached the goal (of {n.max()} per method;\na line not seen lies "
+                   "under another's)",
              xlabel="generation", ylabel="fraction of runs", ylim=(-0.03, 1.03))
     ax_a.legend(loc="upper left")
-    ax_c.set(title="(c) centre's return (median, IQR over seeds; > 0: at the goal;\na line not seen lies under "
+    ax_c.set(title="(b) centre's return (median, IQR over seeds; > 0: at the goal;\na line not seen lies under "
                    "another's)", xlabel="generation",
              ylabel="return")
     ax_c.axhline(0, color="0.6", lw=0.8)
@@ -83,7 +84,7 @@ def make(metrics: pd.DataFrame, reference=None):
         if points:
             p = np.concatenate(points)
             ax.scatter(p[:, 0], p[:, 1], s=1.5, alpha=0.25, color=METHOD_COLORS.get(method), lw=0, zorder=1)
-        ax.set_title(f"(b) {METHOD_LABELS.get(method, method)}: where episodes ended", fontsize=10)
+        ax.set_title(f"(c) {METHOD_LABELS.get(method, method)}: where episodes ended", fontsize=10)
     fig.suptitle("The deceptive maze: the straight way to the goal (gold) ends at the cup's wall; "
                  "start: black star", fontsize=12)
     fig.tight_layout()
