@@ -9,6 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from nsbench.config.sweep_grid import is_tuning
+from nsbench.launch.usage import config_flags
 from nsbench.results.costs import Point, Speeds, compose_sweep, duration, rates_before, this_sweep
 
 
@@ -68,27 +69,12 @@ def parallel_jobs(config) -> int:
     return os.cpu_count() or 1 if int(n) < 0 else int(n)
 
 
-def _config_dir(args: list[str]) -> tuple[list[str], str | None]:
-    """The overrides and the folder of Hydra's --config-dir / -cd (its two spellings: a separate
-    argument or =); Hydra's other config flags are refused in one line."""
-    out, folder, it = [], None, iter(args)
-    for a in it:
-        flag, eq, value = a.partition("=")
-        if flag in ("--config-dir", "-cd"):
-            folder = value if eq else next(it, None)
-            if not folder:
-                raise ValueError(f"{flag}: needs a folder")
-        elif flag in ("--config-path", "-cp", "--config-name", "-cn"):
-            raise ValueError(f"{flag}: --plan composes nsbench's config.yaml; it takes --config-dir FOLDER, not {flag}")
-        else:
-            out.append(a)
-    return out, folder
-
-
 def main(argv) -> int:
     """python -m nsbench OVERRIDES --plan: the sweep's grid points, what is done, the env steps and
     time the rest will take; trains nothing."""
-    overrides, config_dir = _config_dir([a for a in argv if a not in ("--plan", "-m", "--multirun")])
+    overrides, config_dir, primary = config_flags([a for a in argv if a not in ("--plan", "-m", "--multirun")])
+    if primary:
+        raise ValueError(f"{primary}: --plan composes nsbench's config.yaml; it takes --config-dir FOLDER, not {primary}")
     config, points = compose_sweep(overrides, config_dir)
     sweep_dir = Path(config.hydra.sweep.dir)
     parallel = parallel_jobs(config)

@@ -8,7 +8,7 @@ import dataclasses
 import difflib
 import functools
 
-from nsbench.launch.usage import CONFIG_FLAGS
+from nsbench.launch.usage import config_flags
 
 CHECKED_ELSEWHERE = ("hydra", "tracker")  # Hydra's own keys; the trackers' sinks (config/validate.py)
 
@@ -43,18 +43,6 @@ def options_of(folder: str | None = None) -> dict[str, list[str]]:
             if "/" not in group and group not in CHECKED_ELSEWHERE}
 
 
-def _config_dir(argv) -> tuple[bool, str | None]:
-    """(whether the command line changes Hydra's primary config, the --config-dir / -cd folder)."""
-    folder, args = None, list(argv)
-    for i, a in enumerate(args):
-        flag, eq, value = a.partition("=")
-        if flag in ("--config-dir", "-cd"):
-            folder = value if eq else (args[i + 1] if i + 1 < len(args) else None)
-        elif flag in CONFIG_FLAGS:
-            return True, folder
-    return False, folder
-
-
 def suggestion(name: str, names: list[str], prefix: str = "") -> str:
     """"did you mean X or Y?" for the nearest names, or where the keys are listed."""
     close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
@@ -68,7 +56,7 @@ def misspelt(argv) -> str | None:
     and `++` overrides (validation names an added key), flags, and command lines that change Hydra's
     primary config (--config-path, --config-name). With --config-dir, the folder's groups and options
     count beside conf/'s. A group's option is checked too (`env=hopperr`: did you mean env=hopper?)."""
-    other_primary, folder = _config_dir(argv)
+    _, folder, other_primary = config_flags(argv)
     if other_primary:
         return None
     keys = None

@@ -13,6 +13,23 @@ from pathlib import Path
 CONFIG_FLAGS = ("--config-dir", "-cd", "--config-path", "-cp", "--config-name", "-cn")  # Hydra's, not ours
 
 
+def config_flags(argv) -> tuple[list[str], str | None, str | None]:
+    """(the other arguments, the folder of Hydra's --config-dir / -cd (a separate argument or =),
+    the first flag that changes Hydra's primary config (--config-path/-cp/--config-name/-cn) or None)."""
+    rest, folder, primary, it = [], None, None, iter(argv)
+    for a in it:
+        flag, eq, value = a.partition("=")
+        if flag in ("--config-dir", "-cd"):
+            folder = value if eq else next(it, None)
+        elif flag in CONFIG_FLAGS:
+            primary = primary or flag
+            if not eq:
+                next(it, None)
+        else:
+            rest.append(a)
+    return rest, folder, primary
+
+
 def own_config_folder(argv) -> str | None:
     """The config flag a command line gives Hydra (its groups are then not only conf/'s), or None."""
     return next((a for a in argv if a.split("=", 1)[0] in CONFIG_FLAGS), None)
