@@ -63,12 +63,12 @@ def make(metrics, reference=None, final="paper"):
     taus = np.linspace(-0.5, 1.05 * top, 101)
     for m, s in mats.items():
         if s.size:
-            share, lo, hi = aggregates.performance_profile(s, taus)
+            share, _, _ = aggregates.performance_profile(s, taus)
             right.plot(taus, share, color=METHOD_COLOR.get(m), label=METHOD_LABEL.get(m, m))
-            right.fill_between(taus, lo, hi, color=METHOD_COLOR.get(m), alpha=0.15, linewidth=0)
     right.set_xlabel("normalised score tau")
     right.set_ylabel("fraction of runs with score > tau")
-    right.set_title("performance profiles")
+    # no bands: five overlapping translucent ones mixed into colours no method has
+    right.set_title("performance profiles\n(their bootstrap bands overlap: not drawn)", fontsize=10)
     right.legend(fontsize=7, **plots.BELOW(len(mats)))  # below: inside, it sat on the curves
     fig.suptitle(f"Aggregates over {len(tasks)} tasks ({', '.join(map(task_label, tasks))}); rliable's estimators; "
                  "a line not seen lies under another's", fontsize=9)

@@ -11,7 +11,7 @@ import pandas as pd
 from matplotlib.gridspec import GridSpec
 from matplotlib.patches import Circle, Rectangle
 
-from nsbench.analysis import plots  # noqa: F401  (the Agg backend)
+from nsbench.analysis import plots  # the Agg backend and draw_bands
 from nsbench.analysis.data import METHOD_COLOR as METHOD_COLORS
 from nsbench.analysis.data import METHOD_LABEL as METHOD_LABELS
 from nsbench.envs import point_maze
@@ -59,6 +59,7 @@ def make(metrics: pd.DataFrame, reference=None):
     fig = plt.figure(figsize=(17, 8.2))
     gs = GridSpec(2, 10, figure=fig, height_ratios=[1, 1.15])
     ax_a, ax_c = fig.add_subplot(gs[0, :5]), fig.add_subplot(gs[0, 5:])
+    bands = []
     for method in methods:
         runs = reached[reached["method.name"] == method]
         frac = runs.groupby("generation")["reached"].mean()
@@ -66,7 +67,8 @@ def make(metrics: pd.DataFrame, reference=None):
         curve = runs.groupby("generation")["centre_return"]
         med, lo, hi = curve.median(), curve.quantile(0.25), curve.quantile(0.75)
         ax_c.plot(med.index, med.values, color=METHOD_COLORS.get(method), label=METHOD_LABELS.get(method, method))
-        ax_c.fill_between(med.index, lo.values, hi.values, color=METHOD_COLORS.get(method), alpha=0.15)
+        bands.append((med.index, lo.values, hi.values, METHOD_COLORS.get(method)))
+    plots.draw_bands(ax_c, bands)
     n = reached.groupby("method.name")["run_dir"].nunique()
     ax_a.set(title=f"(a) runs whose population has reached the goal (of {n.max()} per method;\na line not seen lies "
                    "under another's)",

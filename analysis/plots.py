@@ -9,6 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.colors import to_rgb  # noqa: E402
 
 from nsbench.analysis import stats  # noqa: E402
 from nsbench.analysis.data import METHOD_COLOR, METHOD_LABEL, TASK_ORDER, task_label  # noqa: E402
@@ -58,6 +60,7 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
     for ax, task in zip(axes, paper + extra):
         sub = metrics[metrics["env.name"] == task]
         max_gen = 0
+        bands = []
         for method in methods:
             m = sub[sub["method.name"] == method]
             if m.empty:
@@ -69,9 +72,10 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
             max_gen = max(max_gen, int(gens.max()))
             color = METHOD_COLOR.get(method)
             ax.plot(gens, mean, color=color, label=f"{METHOD_LABEL.get(method, method)} (n={len(wide)})")
-            ax.fill_between(gens, lo, hi, color=color, alpha=0.2, linewidth=0)
+            bands.append((gens, lo, hi, color))
             rows.append(pd.DataFrame({"source": "nsbench", "env": task, "method": method, "generation": gens,
                                       "mean": mean, "ci_low": lo, "ci_high": hi, "n_seeds": len(wide)}))
+        draw_bands(ax, bands)
         if reference is not None:
             for method in methods:
                 r = reference[(reference["env"] == task) & (reference["method"] == method)
@@ -92,6 +96,21 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
              "authors: 50-iteration trailing mean as logged; a line not seen lies under another's")
     fig.tight_layout()
     return fig, pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
+
+
+def draw_bands(ax, bands: list[tuple]) -> None:
+    """Bands, each (x, lo, hi, colour), as opaque tints of their colour under thin edges in it, the
+    widest first. Translucent fills mixed where they overlapped, and identical runs (NSR until its
+    w leaves 1 is ES) stacked three into a brown that is no method's colour; an opaque tint hides
+    what lies under it, so every band's edges are drawn over all the tints (opaque too: stacked
+    translucent edges mixed)."""
+    bands = sorted(bands, key=lambda b: -np.nanmean(np.asarray(b[2], float) - np.asarray(b[1], float)))
+    for x, lo, hi, color in bands:
+        tint = 0.2 * np.asarray(to_rgb(color)) + 0.8
+        ax.fill_between(np.asarray(x), lo, hi, color=tint, linewidth=0, zorder=1)
+    for x, lo, hi, color in bands:  # a collection, not lines: legends and ax.get_lines() keep the means only
+        edges = [np.column_stack([np.asarray(x, float), np.asarray(e, float)]) for e in (lo, hi)]
+        ax.add_collection(LineCollection(edges, colors=[color], linewidths=0.6, zorder=1.5))
 
 
 def box_panels(panels: list[tuple[str, pd.DataFrame, str, str]], hue: str | None,

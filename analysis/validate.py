@@ -69,6 +69,7 @@ def make(metrics, reference=None):
     for i, (task, method) in enumerate(panels):
         ax = axes[i]
         last = max((curves[k][0].max() for k in curves if k[:2] == (task, method) and k[2] != "logs"), default=0)
+        bands = []
         for source, (label, color, style) in SOURCES.items():
             if (task, method, source) not in curves:
                 continue
@@ -76,7 +77,7 @@ def make(metrics, reference=None):
             keep = its <= max(last, 1)
             its, runs = its[keep], runs[:, keep]
             ax.plot(its, runs.mean(0), color=color, linestyle=style, label=f"{label} (n={len(runs)})")
-            ax.fill_between(its, runs.min(0), runs.max(0), color=color, alpha=0.15, linewidth=0)
+            bands.append((its, runs.min(0), runs.max(0), color))
             for c in CHECKPOINTS[task]:
                 hit = np.flatnonzero(its == c)
                 if not hit.size:  # this source's runs stop before the checkpoint: no row, not a nearby one
@@ -86,6 +87,7 @@ def make(metrics, reference=None):
                              "n_runs": len(runs), "mean": runs[:, at].mean(),
                              "min": runs[:, at].min(), "max": runs[:, at].max(),
                              "runs": ";".join(f"{v:.1f}" for v in np.sort(runs[:, at]))})
+        plots.draw_bands(ax, bands)
         ax.set_title(f"{TASK_LABEL.get(task, task)}, {METHOD_LABEL.get(method, method)}")
         ax.set_xlabel("the authors' iteration (ES updates)")
         ax.set_ylabel("return, 50-generation trailing mean")

@@ -49,9 +49,25 @@ def has_display() -> bool:
     return sys.platform in ("darwin", "win32") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+# the scalar views on the right, top to bottom (entity, title). Each view holds one scale: novelty's
+# max runs to 100x its mean, w spans 0-1 and the AE's loss thousands. No legend: one drawn inside a
+# plot covers its lines, so the returns' title names the colours
+SERIES_COLORS = {"centre_return": [255, 80, 80], "pop_return_max": [40, 170, 150], "pop_return_mean": [120, 120, 220]}
+SCALAR_VIEWS = (("/metrics/returns", "returns: centre policy (red), population max (green) and mean (blue)"),
+                ("/metrics/novelty/novelty_mean", "novelty, population mean"),
+                ("/metrics/novelty/novelty_max", "novelty, population max"),
+                ("/metrics/pressure", "reward pressure w"),
+                ("/metrics/loss", "AE loss, last minibatch"))
+
+
+def _scalar_view(entity: str, title: str) -> rrb.TimeSeriesView:
+    return rrb.TimeSeriesView(origin=entity, name=title, plot_legend=rrb.PlotLegend(visible=False),
+                              axis_y=rrb.ScalarAxis(range=(0.0, 1.05)) if entity.endswith("pressure") else None)
+
+
 def blueprint(plots=(), eye=None) -> rrb.Blueprint:
     """The 3-D view first (when there are bodies: eye is its camera), the against-time plots
-    under it, the scalars on the right."""
+    under it two to a row (each keeps 16:9, so wider cells draw them larger), the scalars on the right."""
     panels = [rrb.Spatial2DView(origin=path, name=title) for path, title in plots]
     left = []
     if eye is not None:
@@ -59,14 +75,11 @@ def blueprint(plots=(), eye=None) -> rrb.Blueprint:
                                       name="the agent: each recorded generation's centre, its best member in blue "
                                            "(timeline episode_step plays them)"))
     if panels:
-        left.append(rrb.Grid(*panels))
+        left.append(rrb.Grid(*panels, grid_columns=2))
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(*left, row_shares=[3, 2][: len(left)]) if left else rrb.Spatial2DView(origin="/paths"),
-            rrb.Vertical(rrb.TimeSeriesView(origin="/metrics/returns", name="returns"),
-                         rrb.TimeSeriesView(origin="/metrics/novelty", name="novelty"),
-                         rrb.TimeSeriesView(origin="/metrics/pressure", name="reward pressure w"),
-                         rrb.TimeSeriesView(origin="/metrics/loss", name="AE loss")),
+            rrb.Vertical(*left, row_shares=[1, 1][: len(left)]) if left else rrb.Spatial2DView(origin="/paths"),
+            rrb.Vertical(*(_scalar_view(*v) for v in SCALAR_VIEWS)),
             column_shares=[3, 2]),
         rrb.TimePanel(timeline="generation", state="collapsed", play_state="following"),
         collapse_panels=True)
@@ -182,7 +195,8 @@ class RerunRecorder:
     def _static(self) -> None:
         for panel, names in PANELS.items():
             for k in names:
-                self.rec.log(f"/metrics/{panel}/{k}", rr.SeriesLines(names=[k]), static=True)
+                self.rec.log(f"/metrics/{panel}/{k}", rr.SeriesLines(names=[k], colors=SERIES_COLORS.get(k)),
+                             static=True)
 
     def wants_qpos(self, g: int) -> bool:
         """Asked by the trainer: generation g's episodes are replayed in 3-D."""

@@ -162,3 +162,29 @@ def test_every_auto_draws_about_a_hundred_generations_whatever_the_run_length(tm
     assert rec.every == every
     replays = replay_generations(generations, 8)
     assert replays[0] == 0 and replays[-1] == generations - 1 and len(replays) == min(8, generations)
+
+
+def test_each_scalar_view_holds_one_scale_and_no_legend_over_its_lines():
+    """In the README's screenshot novelty's mean lay flat under its max (100x larger) and the
+    legends covered lines: every metric is drawn by exactly one view, the two novelty series by
+    different ones, and no view draws a legend inside its plot."""
+    import rerun.blueprint as rrb
+
+    from nsbench.core.metrics import PANELS
+    from nsbench.viz.rerun_recorder import blueprint
+
+    views = []
+
+    def walk(container):
+        for item in getattr(container, "contents", None) or []:
+            if isinstance(item, rrb.TimeSeriesView):
+                views.append(item)
+            walk(item)
+
+    walk(blueprint([("/paths/torso_x_m", "torso x (m)")]).root_container)
+    drawn_by = {f"/metrics/{panel}/{k}": [str(v.origin) for v in views
+                                          if f"/metrics/{panel}/{k}".startswith(str(v.origin))]
+                for panel, names in PANELS.items() for k in names}
+    assert all(len(v) == 1 for v in drawn_by.values()), drawn_by
+    assert drawn_by["/metrics/novelty/novelty_mean"] != drawn_by["/metrics/novelty/novelty_max"]
+    assert all(list(v.properties["PlotLegend"].visible.as_arrow_array().to_pylist()) == [False] for v in views)
