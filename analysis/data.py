@@ -88,6 +88,7 @@ class Results:
         self.root = Path(root)
         self.bundle = Path(bundle_path) if bundle_path else None
         self._rows = None
+        self._tidy: dict[tuple, pd.DataFrame] = {}  # a bundle's tidy frames, by (sweep, budget, behaviors)
         self.strict = strict
         self.left_out: dict[str, str] = {}  # run folder -> why it was left out as damaged
 
@@ -113,9 +114,13 @@ class Results:
 
     def runs(self, sweep: str, budget: str, behaviors: bool = False) -> pd.DataFrame:
         """Every complete run of a sweep's folder at a budget, one row per generation."""
-        if self.bundle:
-            return bundle.tidy_rows(self._bundle_rows(), "generation", behaviors, under=self.folder(sweep, budget),
-                                    strict=self.strict, left_out=self.left_out)
+        if self.bundle:  # a bundle does not change under a reader: each folder tidied once (publish asks ~20 times)
+            key = (sweep, budget, behaviors)
+            if key not in self._tidy:
+                self._tidy[key] = bundle.tidy_rows(self._bundle_rows(), "generation", behaviors,
+                                                   under=self.folder(sweep, budget), strict=self.strict,
+                                                   left_out=self.left_out)
+            return self._tidy[key].copy()
         d = self.root / self.folder(sweep, budget)
         return tables.load(d, per="generation", behaviors=behaviors, strict=self.strict, left_out=self.left_out) \
             if d.exists() else pd.DataFrame()

@@ -163,7 +163,9 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
                 summary["wall_seconds"] = float("nan")  # resumed before wall_time was checkpointed: the last piece's only
             frames.append(pd.DataFrame([{**meta, **summary}]))
             continue
-        rows = rows.assign(**meta)
+        # the run's fields as one frame beside its rows: assign(**meta) inserted ~75 columns one at a
+        # time per run, most of a bundle's load (the same values and dtypes)
+        rows = pd.concat([rows, pd.DataFrame(meta, index=rows.index)], axis=1)
         if behaviors:
             rows[END_POINTS] = _end_points(g)
         frames.append(rows)
