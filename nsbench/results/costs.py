@@ -199,9 +199,10 @@ def duration(seconds: float | None) -> str:
 def eta_seconds(points: list[Point], sp: Speeds, state: dict, parallel: float) -> float | None:
     """Remaining wall time: the points not complete, each by its expected steps and its task's
     speed (where a task has none yet, the median speed of those measured), over the jobs running
-    at a time."""
+    at a time, and never less than the longest point left (256 slots do not make a 39-minute run
+    take 6)."""
     fallback = statistics.median(sp.rate.values()) if sp.rate else None
-    left = 0.0
+    left = longest = 0.0
     for p in points:
         if state.get(p.name) == "complete":
             continue
@@ -211,7 +212,8 @@ def eta_seconds(points: list[Point], sp: Speeds, state: dict, parallel: float) -
                 return None
             s = sp.expected_steps(p) / fallback
         left += s
-    return left / max(parallel, 1.0)
+        longest = max(longest, s)
+    return max(left / max(parallel, 1.0), longest)
 
 
 def compose_sweep(overrides, config_dir: str | None = None):
@@ -235,7 +237,31 @@ def compose_sweep(overrides, config_dir: str | None = None):
         with open_dict(config):
             config.hydra.overrides.task = [o.input_line for o in parsed if not o.get_key_element().startswith("hydra.")]
         HydraConfig.instance().set_config(config)  # ${hydra:...} in a launcher's keys (slurm: workers) resolves
-        return config, point_costs(config, lambda point: compose_in_app(searched + list(point)))
+        check_seeds(config)
+        return config, point_costs(config, lambda point: _validated(searched + list(point)))
+
+
+def _validated(overrides) -> dict:
+    """A point's plain config, refused as its run would refuse it (config/validate.py): a plan of a
+    command that cannot launch must not say it would."""
+    from nsbench.config.validate import validate
+
+    cfg = compose_in_app(overrides)
+    validate(cfg)
+    return cfg
+
+
+def check_seeds(config) -> None:
+    """Every seed= of the grid checked as a run checks `seed`: point_costs composes a group once,
+    without its seed (the one key that differs within a group)."""
+    import dataclasses
+
+    from nsbench.config import schema
+    from nsbench.config.sweep_grid import grid_points
+
+    check = next(f for f in dataclasses.fields(schema.Run) if f.name == "seed").metadata["check"]
+    for value in sorted({o.split("=", 1)[1] for point in grid_points(config) for o in point if o.startswith("seed=")}):
+        check("seed", int(value) if value.lstrip("-").isdigit() else value)
 
 
 def run_seconds(overrides) -> dict:

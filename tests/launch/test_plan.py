@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -83,6 +84,30 @@ def test_a_bad_override_in_a_plan_is_one_line():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
     assert proc.stderr.startswith("nsbench: error:") and "nosuch" in proc.stderr
+
+
+@pytest.mark.parametrize("overrides, says", [
+    (["es.sigma=-1"], "es.sigma=-1: must be > 0"),
+    (["es.population=7"], "es.population=7: must be even with es.mirrored=true"),
+    (["+es.sigm=0.1"], "es.sigm=0.1: not a key of es; did you mean es.sigma?"),
+    (["-m", "seed=0,1,-2"], "seed=-2: must be an integer >= 0"),
+])
+def test_a_plan_refuses_what_a_run_would_refuse(tmp_path, overrides, says):
+    """A plan of a command that cannot launch once said "the same command without --plan
+    launches it": every point's config is validated as its run validates it."""
+    from nsbench.config import ConfigError
+    from nsbench.launch import plan
+
+    with pytest.raises(ConfigError, match=re.escape(says)):
+        plan.main([*overrides, "budget=smoke", f"hydra.sweep.dir={tmp_path}", "--plan"])
+
+
+def test_the_eta_is_never_less_than_the_longest_point_left():
+    """256 SLURM slots for 70 points: the sweep takes as long as its longest run, not the sum over 256."""
+    points = [costs.Point(f"seed={i}", "a", "mujoco", "", 1000) for i in range(70)]
+    sp = costs.Speeds(pd.DataFrame([{"name": "x", "task": "a", "env_steps": 1000, "wall_seconds": 100.0}]), {}, points)
+    assert costs.eta_seconds(points, sp, {}, parallel=256) == pytest.approx(100.0)
+    assert costs.eta_seconds(points, sp, {}, parallel=7) == pytest.approx(70 * 100.0 / 7)
 
 
 def test_the_eta_weighs_the_points_left_by_their_steps():
