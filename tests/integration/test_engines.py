@@ -40,9 +40,21 @@ LONG = ["-m", "env=half_cheetah", "method=es,nsr_knn", "seed=0", "budget=smoke",
 NAMES = [f"env=half_cheetah,es.population=20,generations=60,method={m},seed=0" for m in ("es", "nsr_knn")]
 
 
+# what the engines must reproduce: the basic launcher's sweeps, run once for the module (three tests
+# compare with LONG's, two with the smoke sweep's; each is deterministic)
+@pytest.fixture(scope="module")
+def basic_long(tmp_path_factory):
+    return sweep_metrics(tmp_path_factory.mktemp("base_long"), "basic", *LONG)
+
+
+@pytest.fixture(scope="module")
+def basic_smoke(tmp_path_factory):
+    return sweep_metrics(tmp_path_factory.mktemp("base_smoke"), "basic")
+
+
 @slurm
-def test_a_slurm_sweep_matches_the_basic_launcher_bit_for_bit(tmp_path):
-    base, slurm = sweep_metrics(tmp_path, "basic"), sweep_metrics(tmp_path, "slurm")
+def test_a_slurm_sweep_matches_the_basic_launcher_bit_for_bit(tmp_path, basic_smoke):
+    base, slurm = basic_smoke, sweep_metrics(tmp_path, "slurm")
     assert len(base) == 4 * 3 and slurm["status"].eq("complete").all()
     pd.testing.assert_frame_equal(base, slurm, check_like=True)
 
@@ -93,14 +105,13 @@ def _jobs(d: Path) -> dict[str, str]:
     return dict(zip(NAMES, ids()))
 
 
-def _ends_resumed_once_as_basic(tmp_path, proc, run_dir: Path, launcher: str) -> None:
+def _ends_resumed_once_as_basic(tmp_path, proc, run_dir: Path, launcher: str, base: pd.DataFrame) -> None:
     """The sweep's driver ends well, the run was resumed once (two pieces), and the sweep's metrics
     are the basic launcher's."""
     said, _ = proc.communicate(timeout=600)
     assert proc.returncode == 0, said[-3000:]
     info = json.loads((run_dir / "run.json").read_text())
     assert info["status"] == "complete" and len(info["pieces"]) == 2, info["pieces"]
-    base = sweep_metrics(tmp_path, "basic", *LONG)
     pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, launcher, *LONG), check_like=True)
 
 
@@ -112,11 +123,11 @@ def _status(run_dir: Path) -> str | None:
 
 
 @slurm
-def test_a_requeued_and_a_cancelled_job_end_bit_identical_after_one_relaunch(tmp_path):
+def test_a_requeued_and_a_cancelled_job_end_bit_identical_after_one_relaunch(tmp_path, basic_long):
     """`scontrol requeue` mid-run: the job runs again and resumes its run from the checkpoint;
     `scancel` mid-run: the run stops checkpointed, the sweep's driver reports the cancelled job,
     and the same command resumes it. Both end where the basic launcher's sweep ends."""
-    base = sweep_metrics(tmp_path, "basic", *LONG)
+    base = basic_long
     d = tmp_path / "slurm"
     proc = _launch(d)
     jobs = _jobs(d)
@@ -138,7 +149,8 @@ def test_a_requeued_and_a_cancelled_job_end_bit_identical_after_one_relaunch(tmp
 
 
 @slurm
-def test_a_preemption_signal_ends_in_a_checkpoint_an_interrupted_run_and_a_requeued_job_that_resumes(tmp_path):
+def test_a_preemption_signal_ends_in_a_checkpoint_an_interrupted_run_and_a_requeued_job_that_resumes(tmp_path,
+                                                                                                   basic_long):
     """submitit's USR2 (preemption, or the time limit near): once raised SystemExit mid-generation
     and left run.json 'failed'. Now the run stops after its generation, checkpointed and
     'interrupted', submitit requeues the job, and the requeued job resumes the run to the end."""
@@ -150,7 +162,7 @@ def test_a_preemption_signal_ends_in_a_checkpoint_an_interrupted_run_and_a_reque
     seen = set()
     _wait("the run's interruption", lambda: seen.add(_status(d / name)) or "interrupted" in seen or "failed" in seen)
     assert "failed" not in seen, seen
-    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "slurm")
+    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "slurm", basic_long)
 
 
 def test_engines_down_stops_exactly_the_recorded_pids_and_removes_stale_pid_files(tmp_path):
@@ -214,17 +226,17 @@ def ray_cluster():
 
 
 @ray_installed
-def test_a_ray_sweep_on_a_running_cluster_matches_the_basic_launcher(tmp_path, ray_cluster):
+def test_a_ray_sweep_on_a_running_cluster_matches_the_basic_launcher(tmp_path, ray_cluster, basic_smoke):
     """hydra.launcher.ray.init.address=HOST:PORT, the documented recipe: it failed with
     "object_store_memory must not be provided" (the launcher's own default of it)."""
-    base = sweep_metrics(tmp_path, "basic")
+    base = basic_smoke
     on_cluster = sweep_metrics(tmp_path, "ray", *SMOKE_SWEEP, f"hydra.launcher.ray.init.address={ray_cluster}")
     assert on_cluster["status"].eq("complete").all()
     pd.testing.assert_frame_equal(base, on_cluster, check_like=True)
 
 
 @ray_installed
-def test_a_killed_ray_worker_is_retried_and_resumes_its_run_from_the_checkpoint(tmp_path):
+def test_a_killed_ray_worker_is_retried_and_resumes_its_run_from_the_checkpoint(tmp_path, basic_long):
     """SIGKILL of the Ray worker running a point: Ray retries the task in another worker, which
     resumes the run from its checkpoint; the sweep ends where the basic launcher's ends."""
     import os
@@ -235,4 +247,4 @@ def test_a_killed_ray_worker_is_retried_and_resumes_its_run_from_the_checkpoint(
     name = NAMES[0]
     _wait("a checkpoint", lambda: (d / name / "checkpoint.pt").exists())
     os.kill(int((d / name / ".lock").read_text()), signal.SIGKILL)
-    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "ray")
+    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "ray", basic_long)
