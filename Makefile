@@ -9,7 +9,7 @@ BUDGET  ?= quick
 LAUNCHER ?= local
 ARGS    ?=
 
-.PHONY: help run test test-slow mutation power study tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
+.PHONY: help install run test test-slow mutation power study tune tuned bench bench-gpu figures fig1 fig2 fig3 fig4 fig5 fig-aggregate fig-maze fig-conjectures fig-tuning fig-validate report pack unpack publish config-reference browse browse-web clean-venv
 
 # .venv is (re)installed only when what pip reads changed (scripts/deps_id.py: dependencies, extras,
 # entry points, packages, the torch and Ray launcher pins), not whenever pyproject.toml is touched; every target
@@ -45,6 +45,8 @@ $(BIN)/.deps-$(DEPS_ID): | venv-tree
 help:                           ## every target and what it does (installs nothing)
 	@awk '/^[a-zA-Z0-9 _-]+:.*## / { target = $$0; sub(/:.*/, "", target); text = $$0; sub(/.*## /, "", text); \
 	  printf "  make %-18s %s\n", target, text }' $(firstword $(MAKEFILE_LIST))
+
+install: $(BIN)/.installed      ## .venv with nsbench and every extra, nothing run (every target installs it first)
 
 run: $(BIN)/.installed          ## the default job: a small real run that learns
 	$(PYTHON) -m nsbench $(ARGS)
@@ -111,11 +113,11 @@ tuned: $(BIN)/.installed         ## each tuned method's best configuration on th
 	$(PYTHON) -m nsbench.launch.tuning tuned --root $(RESULTS) --budget $(BUDGET) --env $(TASK) -- \
 		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true $(ARGS)
 
-fig1 fig2: $(call needs,sweep-methods)  ## Fig 1 (learning curves) and Fig 2 (box plots) of the methods sweep (BUDGET, LAUNCHER)
+fig1 fig2: $(call needs,sweep-methods)  ## Figs 1-2: the methods sweep's learning curves, pure novelty and with reward (BUDGET, LAUNCHER)
 	$(DRAW) $@
 fig-aggregate: $(call needs,sweep-methods)   ## IQM, mean, P(X > Y) and performance profiles across tasks
 	$(DRAW) fig_aggregate
-fig3 fig4: $(call needs,sweep-sparsity)  ## Figs 3-4: the sparsity sweep's curves and box plots
+fig3 fig4: $(call needs,sweep-sparsity)  ## Figs 3-4: the sparsity sweep's box plots, NS-AE and NSR-AE
 	$(DRAW) $@
 fig5: $(call needs,sweep-seq_length sweep-archive_size)  ## Fig 5: sequence length and archive size on Hopper
 	$(DRAW) $@
@@ -139,7 +141,7 @@ LOOK ?=
 PILOTS ?= docs/results/quick.parquet docs/results/long.parquet
 power: $(BIN)/.installed         ## per claim row the seeds for 80% power, the two-look threshold, the cost
 	$(PYTHON) -m nsbench.analysis power --protocol conf/protocol/$(STUDY).yaml $(foreach p,$(PILOTS),--pilot $(p))
-study: $(BIN)/.installed         ## the runs conf/protocol/$(STUDY).yaml declares, up to LOOK (ARGS=--plan: the cost)
+study: $(BIN)/.installed         ## the runs conf/protocol/STUDY.yaml declares, up to LOOK (ARGS=--plan: the cost)
 	$(PYTHON) -m nsbench.analysis study --protocol conf/protocol/$(STUDY).yaml $(if $(LOOK),--look $(LOOK)) -- \
 		launcher=$(LAUNCHER) rerun=$(RERUN) quiet=true $(ARGS)
 

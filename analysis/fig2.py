@@ -9,5 +9,5 @@ METHODS = ["es", "nsr_knn", "nsr_ae"]
 
 def make(metrics, reference=None):
     return plots.learning_curves(metrics, METHODS, tasks_in(metrics),
-                                 "Fig 2: novelty + reward with adaptive pressure (NSR is ES until its w first "
-                                 "leaves 1, so its line lies on ES's)", reference)
+                                 "Fig 2: novelty + reward, adaptive pressure (NSR runs as ES until its w "
+                                 "first leaves 1)", reference)

@@ -73,7 +73,7 @@ def make(metrics: pd.DataFrame, reference=None):
     ax_a.set(title=f"(a) runs whose population has reached the goal (of {n.max()} per method;\na line not seen lies "
                    "under another's)",
              xlabel="generation", ylabel="fraction of runs", ylim=(-0.03, 1.03))
-    ax_a.legend(loc="upper left")
+    ax_a.legend(fontsize=9, **plots.BELOW(len(methods)))  # outside the data, as in every figure
     ax_c.set(title="(b) centre's return (median, IQR over seeds; > 0: at the goal;\na line not seen lies under "
                    "another's)", xlabel="generation",
              ylabel="return")

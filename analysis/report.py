@@ -251,8 +251,8 @@ def render(budget: str, claim_tables: list, agg: pd.DataFrame | None, cost: pd.D
     lines += pressure_section(pressure, _md)
     if both is not None and len(both):
         lines += ["## The paper's text and the authors' code, side by side", "",
-                  "Each comparison's verdict with `variant=paper` and with `variant=authors` (README, \"The paper's "
-                  "text and the authors' code\"): a claim that holds under one only depends on that behaviour.", "",
+                  "Each comparison's verdict with `variant=paper` and with `variant=authors` (docs/manual/replica.md, "
+                  "\"The paper's text and the authors' code\"): a claim that holds under one only depends on that behaviour.", "",
                   _md(both), ""]
     if aggregate is not None and len(aggregate[0]):
         lines += ["## Aggregates across tasks and seeds (rliable's estimators)", "",

@@ -8,8 +8,8 @@ parameters in and plain arrays out. They leave signals to the run (which stops c
 the generation in progress) and end quietly when the run is gone.
 
 Processes rather than the MuJoCo batch's own threads: with threads, the policy forward and the
-numpy kernels run serially between the parallel physics steps (measured slower; see the README's
-"Performance" section for the figures).
+numpy kernels run serially between the parallel physics steps (measured slower; the figures are in
+docs/manual/performance.md).
 """
 
 from __future__ import annotations
