@@ -35,7 +35,8 @@ def make(metrics, reference=None, final="paper", studies=None):
                         label=f"{METHOD_LABEL[method]} ({len(m)} trials)")
             table += [{"panel": "curve", "task": env, "method": method, "trial": int(t), "value": v, "best so far": b}
                       for t, v, b in zip(m["trial"], m["value"], m["best so far"])]
-        row[0].set(xlabel="trial", ylabel="best objective so far (seed 1000)", title=f"(a) {task_label(env)}: tuning\n(a line not seen lies under another's)")
+        row[0].set(xlabel="trial", ylabel="best objective so far (seed 1000)",
+                   title=f"(a) {task_label(env)}: tuning\n(a line not seen lies under another's)")
         row[0].legend(fontsize=7, **plots.BELOW(3))  # below the panel: inside, it covered the curves
         sub = f[f["env.name"] == env].assign(settings=lambda d: settings_of(d["run_dir"]))
         sub = sub[sub["method.name"].isin(PAPER_METHODS)]

@@ -98,6 +98,11 @@ def learning_curves(metrics: pd.DataFrame, methods: list[str], tasks: list[str],
     return fig, pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
 
 
+def tint(color) -> np.ndarray:
+    """A band's fill: its colour a fifth of the way from white."""
+    return 0.2 * np.asarray(to_rgb(color)) + 0.8
+
+
 def draw_bands(ax, bands: list[tuple]) -> None:
     """Bands, each (x, lo, hi, colour), as opaque tints of their colour under thin edges in it, the
     widest first. Translucent fills mixed where they overlapped, and identical runs (NSR until its
@@ -106,8 +111,7 @@ def draw_bands(ax, bands: list[tuple]) -> None:
     translucent edges mixed)."""
     bands = sorted(bands, key=lambda b: -np.nanmean(np.asarray(b[2], float) - np.asarray(b[1], float)))
     for x, lo, hi, color in bands:
-        tint = 0.2 * np.asarray(to_rgb(color)) + 0.8
-        ax.fill_between(np.asarray(x), lo, hi, color=tint, linewidth=0, zorder=1)
+        ax.fill_between(np.asarray(x), lo, hi, color=tint(color), linewidth=0, zorder=1)
     for x, lo, hi, color in bands:  # a collection, not lines: legends and ax.get_lines() keep the means only
         edges = [np.column_stack([np.asarray(x, float), np.asarray(e, float)]) for e in (lo, hi)]
         ax.add_collection(LineCollection(edges, colors=[color], linewidths=0.6, zorder=1.5))

@@ -53,16 +53,16 @@ def has_display() -> bool:
 # max runs to 100x its mean, w spans 0-1 and the AE's loss thousands. No legend: one drawn inside a
 # plot covers its lines, so the returns' title names the colours
 SERIES_COLORS = {"centre_return": [255, 80, 80], "pop_return_max": [40, 170, 150], "pop_return_mean": [120, 120, 220]}
-SCALAR_VIEWS = (("/metrics/returns", "returns: centre policy (red), population max (green) and mean (blue)"),
-                ("/metrics/novelty/novelty_mean", "novelty, population mean"),
-                ("/metrics/novelty/novelty_max", "novelty, population max"),
-                ("/metrics/pressure", "reward pressure w"),
-                ("/metrics/loss", "AE loss, last minibatch"))
+SCALAR_VIEWS = (("/metrics/returns", "returns: centre policy (red), population max (green) and mean (blue)", None),
+                ("/metrics/novelty/novelty_mean", "novelty, population mean", None),
+                ("/metrics/novelty/novelty_max", "novelty, population max", None),
+                ("/metrics/pressure", "reward pressure w", (0.0, 1.05)),  # w's whole range, however flat
+                ("/metrics/loss", "AE loss, last minibatch", None))
 
 
-def _scalar_view(entity: str, title: str) -> rrb.TimeSeriesView:
+def _scalar_view(entity: str, title: str, y_range) -> rrb.TimeSeriesView:
     return rrb.TimeSeriesView(origin=entity, name=title, plot_legend=rrb.PlotLegend(visible=False),
-                              axis_y=rrb.ScalarAxis(range=(0.0, 1.05)) if entity.endswith("pressure") else None)
+                              axis_y=rrb.ScalarAxis(range=y_range) if y_range else None)
 
 
 def blueprint(plots=(), eye=None) -> rrb.Blueprint:

@@ -155,9 +155,8 @@ def test_aggregate_figure_normalises_by_random_and_the_authors_es():
 def test_identical_runs_bands_show_the_top_methods_colour_not_a_mix():
     """NSR is ES until its w leaves 1: three identical bands. Translucent fills stacked them into a
     brown no method has; a pixel inside the band must be the tint of one method's colour."""
-    from matplotlib.colors import to_rgb
-
     from nsbench.analysis.data import METHOD_COLOR
+    from nsbench.analysis.plots import tint
 
     df = synthetic_curves(tasks=("hopper",), methods=("es", "nsr_knn", "nsr_ae"))
     df["centre_return"] = df["seed"] * 10.0 + df["generation"]  # the same runs for every method: a wide band
@@ -168,6 +167,6 @@ def test_identical_runs_bands_show_the_top_methods_colour_not_a_mix():
     gen, value = 10, 10 + 3.0  # inside the band (mean 20, seeds 0-20), away from the mean line and the edges
     x, y = ax.transData.transform((gen, value))
     pixel = rgba[int(round(fig.canvas.get_width_height()[1] - y)), int(round(x))]
-    tints = {m: 0.2 * np.asarray(to_rgb(c)) + 0.8 for m, c in METHOD_COLOR.items()}
+    tints = {m: tint(c) for m, c in METHOD_COLOR.items()}
     assert min(np.abs(pixel - t).max() for t in tints.values()) < 0.02, f"band pixel {pixel} is no method's tint"
     assert all(c.get_alpha() in (None, 1.0) for c in ax.collections), "a translucent band mixes with the others"
