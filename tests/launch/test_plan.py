@@ -172,6 +172,26 @@ def test_a_published_run_of_unknown_wall_seconds_does_not_inflate_a_tasks_speed(
     assert len(published) == 1 and published["env_steps"].sum() / published["wall_seconds"].sum() == pytest.approx(1000.0)
 
 
+def _complete_run(d: Path, task: str, steps: int, seconds: float) -> None:
+    (d / ".hydra").mkdir(parents=True)
+    (d / "run.json").write_text(json.dumps({"status": "complete", "env_steps": steps, "wall_seconds": seconds}))
+    (d / ".hydra" / "config.yaml").write_text(f"env: {{name: {task}, max_episode_steps: 10}}\ngenerations: 1\nes: {{population: 9}}\n")
+
+
+def test_speeds_from_other_sweeps_are_read_only_within_the_results_layout(tmp_path, monkeypatch):
+    """results/sweeps/<sweep>/<budget>: its neighbours' runs give a task's speed. A sweep folder of
+    one's own has no neighbours: its grandparent was searched to the bottom (from /tmp/x, the whole
+    file system; in the test suite every earlier test's runs, minutes per sweep)."""
+    monkeypatch.setattr(costs, "_published_runs", lambda: pd.DataFrame(columns=["task", "env_steps", "wall_seconds",
+                                                                                  "fill"]))
+    _complete_run(tmp_path / "results" / "sweeps" / "methods" / "quick" / "a", "walker", 900, 3.0)
+    here = tmp_path / "results" / "sweeps" / "sparsity" / "quick"
+    assert costs.rates_before(here)["walker"]["rate"] == pytest.approx(300.0)
+    assert costs.rates_before(here)["walker"]["source"] == "other sweeps here (1 runs)"
+    _complete_run(tmp_path / "mine" / "other" / "b", "walker", 900, 3.0)  # not nsbench's layout
+    assert costs.rates_before(tmp_path / "mine" / "sweep") == {}
+
+
 def test_the_published_speeds_are_those_of_the_bundles_runs():
     """The plan reads a few columns of the published bundle, not every run's rows: the same speeds."""
     from nsbench.results import bundle
