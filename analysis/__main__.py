@@ -41,6 +41,9 @@ def bundle_main(argv) -> None:
     p.add_argument("sources", nargs="+", help="results roots (e.g. results) or bundles to add")
     p.add_argument("-o", "--out", required=True, help="the bundle (*.parquet); an existing one is added to")
     p.add_argument("--fresh", action="store_true", help="replace an existing bundle instead of adding to it")
+    p.add_argument("--replace", action="store_true",
+                   help="a run of the sources takes the place of the bundle's run in its folder (a re-run: same "
+                        "config and seed, say under other kernels); the bundle's other runs and records are kept")
     p.add_argument("--include", action="append", default=[],
                    help="only run folders matching this glob, relative to the root (repeatable), e.g. 'sweeps/*/quick/*'")
     m = sub.add_parser("merge", help="several bundles into one")
@@ -72,7 +75,10 @@ def bundle_main(argv) -> None:
         outputs.error(f"-o {out}: a bundle's name ends in {bundle.SUFFIX}")
     try:
         if args.command == "pack":
-            path = packing.pack(args.sources, out, onto=not args.fresh, include=args.include)
+            if args.replace and args.fresh:
+                outputs.error("--replace and --fresh: --replace swaps runs inside an existing bundle, --fresh starts "
+                              "a new one; give one")
+            path = packing.pack(args.sources, out, onto=not args.fresh, include=args.include, replace=args.replace)
         elif args.command == "merge":
             path = packing.merge(args.bundles, out)
         else:

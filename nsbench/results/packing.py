@@ -270,15 +270,40 @@ def _gather(sources, include=()) -> tuple[list, list]:
     return runs, metas
 
 
-def pack(sources, out, onto: bool = True, include=()) -> Path:
+def _replaced(kept: list, new: list) -> list:
+    """The bundle's runs (`kept`) less those a re-run in `new` takes the place of: one run folder,
+    the same config and seed (other kernels, say); a folder re-run under another config is refused."""
+    by_folder = {rows["run_dir"].iloc[0]: _identity(rows)[:2] for _, rows in new}
+    out = []
+    for source, rows in kept:
+        folder = rows["run_dir"].iloc[0]
+        if folder not in by_folder:
+            out.append((source, rows))
+        elif _identity(rows)[:2] != by_folder[folder]:
+            (h, seed), (h2, seed2) = _identity(rows)[:2], by_folder[folder]
+            raise BundleError(f"--replace: {folder} is config_hash={h} seed={seed} in {source} and config_hash={h2} "
+                              f"seed={seed2} in the re-run: a re-run has its run's config and seed")
+        else:
+            warnings.warn(f"replaced by its re-run: {folder} ({kernels_text(rows)})", stacklevel=3)
+    return out
+
+
+def pack(sources, out, onto: bool = True, include=(), replace: bool = False) -> Path:
     """Every complete run of the folders (and bundles) in `sources` into the bundle `out`; an
     existing `out` is merged in first when `onto`. `include`: glob patterns of run folders
-    relative to their root (e.g. "sweeps/*/quick/*"); none: every run."""
+    relative to their root (e.g. "sweeps/*/quick/*"); none: every run. `replace`: a source's run
+    takes the place of the bundle's run in the same folder (a re-run of it: the same config and
+    seed), where the two would otherwise be refused as two runs of one grid point."""
     sources = list(sources)
+    if replace and not Path(out).exists():
+        raise BundleError(f"--replace: {out}: no such bundle to replace runs in")
     onto = onto and Path(out).exists()
     if onto:
         sources = [out, *sources]
     runs, metas = _gather(sources, include)
+    if replace:  # the bundle's runs come first (sources[0])
+        n = sum(1 for source, _ in runs if source == str(Path(out)))
+        runs = _replaced(runs[:n], runs[n:]) + runs[n:]
     if onto:  # a bench result packed onto the bundle is a re-measurement: it replaces the bundle's
         newer = {name for meta in metas[1:] for name in meta.get("bench", {})}
         metas[0] = {**metas[0], "bench": {n: t for n, t in metas[0].get("bench", {}).items() if n not in newer}}

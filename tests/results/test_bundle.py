@@ -4,6 +4,7 @@ bundle unpacked on a fresh machine lets a relaunched sweep skip what it holds.""
 
 import hashlib
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -191,6 +192,37 @@ def test_one_run_on_another_cpus_kernels_is_a_result_of_its_own(roots, tmp_path)
     assert both["run.kernels.blas"].nunique() == 2
     with pytest.raises(bundle.BundleError, match=r"holds two different runs: one run on two CPUs' kernels"):
         packing.pack([a, elsewhere(tmp_path / "same_folder", run)], tmp_path / "clash.parquet")
+
+
+def test_a_rerun_on_other_kernels_replaces_its_run_and_the_bundle_keeps_the_rest(roots, tmp_path):
+    """pack --replace: a published run re-run under other kernels (issue 48's pinned re-runs) takes
+    its run's place, in the same folder; the bundle's other runs and its records stay as they were.
+    A "re-run" under another config is refused, and the bundle is left unchanged."""
+    a, _ = roots
+    run = "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0"
+    published = packing.pack([a], tmp_path / "published.parquet")
+    rerun = _copy_with_metrics(a, tmp_path / "rerun", lambda df: df.assign(centre_return=df["centre_return"] + 1.0))
+    info = json.loads((rerun / run / "run.json").read_text())
+    (rerun / run / "run.json").write_text(json.dumps({**info, "kernels": {**info["kernels"], "policy": "other"}}))
+    before = pd.read_parquet(published)
+    with pytest.warns(UserWarning, match=r"replaced by its re-run: " + re.escape(run)):
+        packing.pack([rerun], published, include=[run], replace=True)
+    after = pd.read_parquet(published)
+    assert sorted(after["run_dir"].unique()) == sorted(before["run_dir"].unique())
+    mine = after[after["run_dir"] == run]
+    assert (mine["centre_return"].to_numpy() == before.loc[before["run_dir"] == run, "centre_return"].to_numpy() + 1).all()
+    assert mine["run.kernels.policy"].eq("other").all()
+    others = after["run_dir"] != run
+    pd.testing.assert_frame_equal(after[others].reset_index(drop=True),
+                                  before[before["run_dir"] != run][after.columns].reset_index(drop=True))
+    assert bundle.metadata(published)["grids"] == packing.read_table(tmp_path / "published.parquet")[1]["grids"]
+
+    info = json.loads((rerun / run / "run.json").read_text())
+    (rerun / run / "run.json").write_text(json.dumps({**info, "config_hash": "0" * 16}))
+    kept = _digest(published)
+    with pytest.raises(bundle.BundleError, match=r"--replace: .*is config_hash=.* a re-run has its run's config"):
+        packing.pack([rerun], published, include=[run], replace=True)
+    assert _digest(published) == kept
 
 
 def test_an_unpacked_bundle_lets_a_relaunched_sweep_skip_its_runs(roots, tmp_path):
