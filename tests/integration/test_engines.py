@@ -38,6 +38,9 @@ ray_installed = pytest.mark.skipif(importlib.util.find_spec("hydra_plugins.hydra
 LONG = ["-m", "env=half_cheetah", "method=es,nsr_knn", "seed=0", "budget=smoke", "rerun=off", "quiet=true",
         "generations=60", "checkpoint_every=2", "es.population=20"]
 NAMES = [f"env=half_cheetah,es.population=20,generations=60,method={m},seed=0" for m in ("es", "nsr_knn")]
+# LONG's first point alone: the Ray test kills one worker, and a second point beside it only competed
+# for the two cores (the suite's longest test, ~400 s under load)
+FIRST = [a if not a.startswith("method=") else "method=es" for a in LONG]
 
 
 # what the engines must reproduce: the basic launcher's sweeps, run once for the module (three tests
@@ -82,8 +85,8 @@ def test_resources_no_node_has_are_refused_before_anything_is_written(tmp_path):
     assert not d.exists()  # no sweep folder, no launches.jsonl, nothing submitted
 
 
-def _launch(d: Path, launcher: str = "slurm", *more) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "nsbench", *LONG, f"launcher={launcher}", *more,
+def _launch(d: Path, launcher: str = "slurm", *more, sweep=LONG) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "nsbench", *sweep, f"launcher={launcher}", *more,
                              f"hydra.sweep.dir={d}"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True)
 
@@ -105,14 +108,19 @@ def _jobs(d: Path) -> dict[str, str]:
     return dict(zip(NAMES, ids()))
 
 
-def _ends_resumed_once_as_basic(tmp_path, proc, run_dir: Path, launcher: str, base: pd.DataFrame) -> None:
+def _ends_resumed_once_as_basic(tmp_path, proc, run_dir: Path, launcher: str, base: pd.DataFrame,
+                                sweep=LONG) -> None:
     """The sweep's driver ends well, the run was resumed once (two pieces), and the sweep's metrics
-    are the basic launcher's."""
+    are the basic launcher's (its rows of the points `sweep` has)."""
     said, _ = proc.communicate(timeout=600)
     assert proc.returncode == 0, said[-3000:]
     info = json.loads((run_dir / "run.json").read_text())
     assert info["status"] == "complete" and len(info["pieces"]) == 2, info["pieces"]
-    pd.testing.assert_frame_equal(base, sweep_metrics(tmp_path, launcher, *LONG), check_like=True)
+    got = sweep_metrics(tmp_path, launcher, *sweep)
+    base = base[base["point"].isin(set(got["point"]))].reset_index(drop=True)
+    others = sorted(set(base.columns) - set(got.columns))  # the other points' own metrics, empty in these rows
+    assert len(base) and base[others].isna().all().all(), others
+    pd.testing.assert_frame_equal(base.drop(columns=others), got, check_like=True)
 
 
 def _status(run_dir: Path) -> str | None:
@@ -243,8 +251,8 @@ def test_a_killed_ray_worker_is_retried_and_resumes_its_run_from_the_checkpoint(
     import signal
 
     d = tmp_path / "ray"
-    proc = _launch(d, "ray")
+    proc = _launch(d, "ray", sweep=FIRST)
     name = NAMES[0]
     _wait("a checkpoint", lambda: (d / name / "checkpoint.pt").exists())
     os.kill(int((d / name / ".lock").read_text()), signal.SIGKILL)
-    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "ray", basic_long)
+    _ends_resumed_once_as_basic(tmp_path, proc, d / name, "ray", basic_long, sweep=FIRST)
