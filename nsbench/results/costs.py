@@ -152,12 +152,14 @@ def rates_before(sweep_dir: Path) -> dict:
     """Per task, {rate, fill, source} from the complete runs of other sweeps under the same
     results/sweeps folder (where the sweep lies in that layout), else from the published bundle
     (measured on the machine that made it)."""
-    sweep_dir = Path(sweep_dir).resolve()
+    sweep_dir = Path(sweep_dir).absolute()
     root = sweep_dir.parent.parent  # results/sweeps/<sweep>/<budget> -> results/sweeps
-    # only within nsbench's own layout: a hydra.sweep.dir of one's own (/tmp/x, a test's folder) has
-    # no known neighbours, and its grandparent searched to the bottom was the file system's root
-    others = [p for p in root.glob("*/*") if p.is_dir() and p.resolve() != sweep_dir] \
-        if root.name == "sweeps" and root.exists() else []
+    # only within nsbench's own layout (results/sweeps/..., the tuned evaluations' sweeps/tuned/<budget>/
+    # <env>/<method> too): a hydra.sweep.dir of one's own (/tmp/x, a test's folder) has no known
+    # neighbours, and its grandparent searched to the bottom was the file system's root
+    inside = any(p.name == "sweeps" for p in (root, *root.parents))
+    others = [p for p in root.glob("*/*") if p.is_dir() and p.resolve() != sweep_dir.resolve()] \
+        if inside and root.exists() else []
     out = {}
     for label, runs in (("published bundle, another machine", _published_runs()),
                         ("other sweeps here", _complete_runs(others))):

@@ -211,7 +211,7 @@ def _write(frames: list[pd.DataFrame], meta: dict, out: Path) -> Path:
         if df[c].dtype == object and c not in ("end_points", "end_returns"):
             kinds = {type(v) for v in df[c] if v is not None and not (isinstance(v, float) and np.isnan(v))}
             if len(kinds) > 1:
-                df[c] = [None if v is None else str(v) for v in df[c]]
+                df[c] = [None if v is None or (isinstance(v, float) and np.isnan(v)) else str(v) for v in df[c]]
     table = pa.Table.from_pandas(df, preserve_index=False)
     table = table.replace_schema_metadata({META_KEY: json.dumps(meta, sort_keys=True).encode()})
     out = Path(out)
@@ -274,6 +274,12 @@ def _replaced(kept: list, new: list) -> list:
     """The bundle's runs (`kept`) less those a re-run in `new` takes the place of: one run folder,
     the same config and seed (other kernels, say); a folder re-run under another config is refused."""
     by_folder = {rows["run_dir"].iloc[0]: _identity(rows)[:2] for _, rows in new}
+    missing = sorted(set(by_folder) - {rows["run_dir"].iloc[0] for _, rows in kept})
+    if missing:
+        raise BundleError(f"--replace: {missing[0]} (and {len(missing) - 1} more) is not in the bundle: --replace only "
+                          "swaps runs it holds; pack new runs without it" if len(missing) > 1 else
+                          f"--replace: {missing[0]} is not in the bundle: --replace only swaps runs it holds; pack new "
+                          "runs without it")
     out = []
     for source, rows in kept:
         folder = rows["run_dir"].iloc[0]
@@ -301,9 +307,11 @@ def pack(sources, out, onto: bool = True, include=(), replace: bool = False) -> 
     if onto:
         sources = [out, *sources]
     runs, metas = _gather(sources, include)
-    if replace:  # the bundle's runs come first (sources[0])
+    if replace:  # the bundle's runs come first (sources[0]); its records are the published ones, kept as
+        # they are (a re-run's own launch, e.g. one task of the sweep, is not how the sweep was launched)
         n = sum(1 for source, _ in runs if source == str(Path(out)))
         runs = _replaced(runs[:n], runs[n:]) + runs[n:]
+        metas = metas[:1]
     if onto:  # a bench result packed onto the bundle is a re-measurement: it replaces the bundle's
         newer = {name for meta in metas[1:] for name in meta.get("bench", {})}
         metas[0] = {**metas[0], "bench": {n: t for n, t in metas[0].get("bench", {}).items() if n not in newer}}

@@ -188,8 +188,13 @@ def test_speeds_from_other_sweeps_are_read_only_within_the_results_layout(tmp_pa
     here = tmp_path / "results" / "sweeps" / "sparsity" / "quick"
     assert costs.rates_before(here)["walker"]["rate"] == pytest.approx(300.0)
     assert costs.rates_before(here)["walker"]["source"] == "other sweeps here (1 runs)"
+    tuned = tmp_path / "results" / "sweeps" / "tuned" / "quick"  # launch/tuning.py: tuned/<budget>/<env>/<method>
+    _complete_run(tuned / "hopper" / "es" / "c", "hopper", 800, 2.0)
+    assert costs.rates_before(tuned / "hopper" / "ns_ae")["hopper"]["rate"] == pytest.approx(400.0)
     _complete_run(tmp_path / "mine" / "other" / "b", "walker", 900, 3.0)  # not nsbench's layout
     assert costs.rates_before(tmp_path / "mine" / "sweep") == {}
+    _complete_run(tmp_path / "home" / "b" / "c", "walker", 900, 3.0)  # a folder named sweeps, below its root
+    assert costs.rates_before(tmp_path / "home" / "sweeps" / "x") == {}
 
 
 def test_the_published_speeds_are_those_of_the_bundles_runs():

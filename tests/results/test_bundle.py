@@ -204,7 +204,7 @@ def test_a_rerun_on_other_kernels_replaces_its_run_and_the_bundle_keeps_the_rest
     rerun = _copy_with_metrics(a, tmp_path / "rerun", lambda df: df.assign(centre_return=df["centre_return"] + 1.0))
     info = json.loads((rerun / run / "run.json").read_text())
     (rerun / run / "run.json").write_text(json.dumps({**info, "kernels": {**info["kernels"], "policy": "other"}}))
-    before = pd.read_parquet(published)
+    before, meta = pd.read_parquet(published), bundle.metadata(published)
     with pytest.warns(UserWarning, match=r"replaced by its re-run: " + re.escape(run)):
         packing.pack([rerun], published, include=[run], replace=True)
     after = pd.read_parquet(published)
@@ -215,7 +215,11 @@ def test_a_rerun_on_other_kernels_replaces_its_run_and_the_bundle_keeps_the_rest
     others = after["run_dir"] != run
     pd.testing.assert_frame_equal(after[others].reset_index(drop=True),
                                   before[before["run_dir"] != run][after.columns].reset_index(drop=True))
-    assert bundle.metadata(published)["grids"] == packing.read_table(tmp_path / "published.parquet")[1]["grids"]
+    assert bundle.metadata(published) == meta  # the bundle's grids (how its sweeps were launched) and studies
+
+    (rerun / "sweeps" / "maze").rename(rerun / "sweeps" / "maze_again")  # a run the bundle does not hold
+    with pytest.raises(bundle.BundleError, match=r"--replace: sweeps/maze_again/.* is not in the bundle"):
+        packing.pack([rerun], published, include=["sweeps/maze_again/*"], replace=True)
 
     info = json.loads((rerun / run / "run.json").read_text())
     (rerun / run / "run.json").write_text(json.dumps({**info, "config_hash": "0" * 16}))
