@@ -276,10 +276,9 @@ def _replaced(kept: list, new: list) -> list:
     by_folder = {rows["run_dir"].iloc[0]: _identity(rows)[:2] for _, rows in new}
     missing = sorted(set(by_folder) - {rows["run_dir"].iloc[0] for _, rows in kept})
     if missing:
-        raise BundleError(f"--replace: {missing[0]} (and {len(missing) - 1} more) is not in the bundle: --replace only "
-                          "swaps runs it holds; pack new runs without it" if len(missing) > 1 else
-                          f"--replace: {missing[0]} is not in the bundle: --replace only swaps runs it holds; pack new "
-                          "runs without it")
+        more = f" (and {len(missing) - 1} more)" if len(missing) > 1 else ""
+        raise BundleError(f"--replace: {missing[0]}{more} is not in the bundle: --replace only swaps runs it holds; "
+                          "pack new runs without it")
     out = []
     for source, rows in kept:
         folder = rows["run_dir"].iloc[0]
@@ -303,7 +302,7 @@ def pack(sources, out, onto: bool = True, include=(), replace: bool = False) -> 
     sources = list(sources)
     if replace and not Path(out).exists():
         raise BundleError(f"--replace: {out}: no such bundle to replace runs in")
-    onto = onto and Path(out).exists()
+    onto = (onto or replace) and Path(out).exists()  # replacing swaps runs inside the bundle
     if onto:
         sources = [out, *sources]
     runs, metas = _gather(sources, include)
