@@ -48,7 +48,7 @@ def replay(bundle, generations: int = 3, include=(), limit: int | None = None, l
            recorded: str | None = None) -> pd.DataFrame:
     """One row per replayed run: the kernels it recorded, and whether its first generations agree here."""
     from nsbench.results.bundle import read_table
-    from nsbench.results.packing import kernels_text
+    from nsbench.results.identity import kernels_text
     from nsbench.run.runner import run
 
     df, _ = read_table(bundle)
