@@ -196,21 +196,26 @@ def _from_folder(root: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]]
     return runs, {"grids": grids, "bench": bench, "studies": _studies(root, include)}
 
 
-def _from_bundle(path: Path) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
-    """A bundle's runs; one whose rows disagree with its run.json is named and left out, never repacked
-    under fresh page checksums."""
+def _from_bundle(path: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
+    """A bundle's runs (those `include` matches, by run_dir); one whose rows disagree with its run.json is
+    named and left out, never repacked under fresh page checksums."""
     from nsbench.results.bundle import tidy_rows
 
     df, meta = read_table(path)
     whole = set(tidy_rows(df, per="run")["run_dir"]) if len(df) else set()
-    runs = [(str(path), g.reset_index(drop=True)) for name, g in df.groupby("run_dir", sort=True) if name in whole]
+    runs = [(str(path), g.reset_index(drop=True)) for name, g in df.groupby("run_dir", sort=True) if name in whole and _included(name, include)]
+    if include:  # its records of the sweep folders left out go too
+        meta = {**meta, **{key: {k: v for k, v in meta.get(key, {}).items() if _included(k + "/", include)}
+                           for key in ("grids", "studies") if key in meta}}
     return runs, meta
 
 
-def _gather(sources, include=()) -> tuple[list, list]:
+def _gather(sources, include=(), whole=None) -> tuple[list, list]:
+    """Runs and records of every source; `include` filters them all but the bundle `whole` (packed onto)."""
     runs, metas = [], []
     for s in sources:
-        r, m = _from_bundle(Path(s)) if is_bundle(s) else _from_folder(Path(s), include)
+        chosen = () if whole is not None and Path(s) == Path(whole) else include
+        r, m = _from_bundle(Path(s), chosen) if is_bundle(s) else _from_folder(Path(s), chosen)
         runs += r
         metas.append(m)
     return runs, metas
@@ -219,7 +224,8 @@ def _gather(sources, include=()) -> tuple[list, list]:
 def pack(sources, out, onto: bool = True, include=(), replace: bool = False) -> Path:
     """Every complete run of the folders (and bundles) in `sources` into the bundle `out`; an
     existing `out` is merged in first when `onto`. `include`: glob patterns of run folders
-    relative to their root (e.g. "sweeps/*/quick/*"); none: every run. `replace`: a source's run
+    relative to their root (e.g. "sweeps/*/quick/*"), of folders and bundles alike (the bundle packed
+    onto is kept whole); none: every run. `replace`: a source's run
     takes the place of the bundle's run in the same folder (a re-run of it: the same config and
     seed), where the two would otherwise be refused as two runs of one grid point."""
     sources = list(sources)
@@ -228,7 +234,7 @@ def pack(sources, out, onto: bool = True, include=(), replace: bool = False) -> 
     onto = (onto or replace) and Path(out).exists()  # replacing swaps runs inside the bundle
     if onto:
         sources = [out, *sources]
-    runs, metas = _gather(sources, include)
+    runs, metas = _gather(sources, include, whole=out if onto else None)
     if replace:  # the bundle's runs come first (sources[0]); its records are the published ones, kept as
         # they are (a re-run's own launch, e.g. one task of the sweep, is not how the sweep was launched)
         n = sum(1 for source, _ in runs if source == str(Path(out)))

@@ -363,3 +363,21 @@ def test_replay_agrees_with_runs_made_here_and_names_where_one_differs(roots, tm
                                           "sweeps/methods/smoke/env=inverted_pendulum,method=ns_ae,seed=0": False}
     row = by_run.loc["sweeps/methods/smoke/env=inverted_pendulum,method=ns_ae,seed=0"]
     assert (row["first_difference"], row["columns"]) == (1, "novelty_mean")
+
+
+def test_include_picks_runs_from_a_bundle_as_from_its_folders_and_keeps_the_bundle_packed_onto(roots, tmp_path):
+    """--include filters a bundle source's runs and sweep records as it filters a folder's, so one sweep
+    can be taken out of a published bundle; the bundle being added to is never filtered."""
+    a, b = roots
+    whole = packing.pack([a], tmp_path / "whole.parquet")
+    from_folder = packing.pack([a], tmp_path / "folder.parquet", include=["sweeps/maze/*"])
+    from_bundle = packing.pack([whole], tmp_path / "bundle.parquet", include=["sweeps/maze/*"])
+    packed, folder = tables.load(from_bundle, per="generation"), tables.load(from_folder, per="generation")
+    pd.testing.assert_frame_equal(packed[folder.columns], folder)  # the whole bundle's other columns: empty here
+    assert packed.drop(columns=folder.columns).isna().all().all()
+    assert set(tables.load(from_bundle, per="run")["run_dir"].str.split("/").str[1]) == {"maze"}
+    assert list(bundle.read_table(from_bundle)[1]["grids"]) == ["sweeps/maze/smoke"]
+
+    packing.pack([b], from_bundle, include=["sweeps/methods/*"])  # onto: the maze run stays
+    kept = tables.load(from_bundle, per="run")["run_dir"].str.split("/").str[1]
+    assert sorted(kept) == ["maze", "methods", "methods"]
