@@ -45,7 +45,8 @@ def bundle_main(argv) -> None:
                    help="a run of the sources takes the place of the bundle's run in its folder (a re-run: same "
                         "config and seed, say under other kernels); the bundle's other runs and records are kept")
     p.add_argument("--include", action="append", default=[],
-                   help="only run folders matching this glob, relative to the root (repeatable), e.g. 'sweeps/*/quick/*'")
+                   help="only run folders matching this glob, relative to the root or bundle (repeatable), e.g. "
+                        "'sweeps/*/quick/*'; the bundle added to is kept whole")
     m = sub.add_parser("merge", help="several bundles into one")
     m.add_argument("bundles", nargs="+")
     m.add_argument("-o", "--out", required=True)
