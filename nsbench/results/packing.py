@@ -232,8 +232,8 @@ def pack(sources, out, onto: bool = True, include=(), replace: bool = False) -> 
     if replace and not Path(out).exists():
         raise BundleError(f"--replace: {out}: no such bundle to replace runs in")
     onto = (onto or replace) and Path(out).exists()  # replacing swaps runs inside the bundle
-    if onto:
-        sources = [out, *sources]
+    if onto:  # the bundle first, once, however a source spells its path
+        sources = [out, *(s for s in sources if Path(s).resolve() != Path(out).resolve())]
     runs, metas = _gather(sources, include, whole=out if onto else None)
     if replace:  # the bundle's runs come first (sources[0]); its records are the published ones, kept as
         # they are (a re-run's own launch, e.g. one task of the sweep, is not how the sweep was launched)

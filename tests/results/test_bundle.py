@@ -381,3 +381,18 @@ def test_include_picks_runs_from_a_bundle_as_from_its_folders_and_keeps_the_bund
     packing.pack([b], from_bundle, include=["sweeps/methods/*"])  # onto: the maze run stays
     kept = tables.load(from_bundle, per="run")["run_dir"].str.split("/").str[1]
     assert sorted(kept) == ["maze", "methods", "methods"]
+
+
+def test_the_bundle_named_again_as_a_source_is_read_once_as_the_bundle(roots, tmp_path):
+    """`pack sub/../x.parquet -o x.parquet --replace` is the bundle itself, not re-runs of all its runs."""
+    import warnings
+
+    a, _ = roots
+    whole = packing.pack([a], tmp_path / "whole.parquet")
+    before = _digest(whole)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        (tmp_path / "sub").mkdir()
+        packing.pack([tmp_path / "sub" / ".." / "whole.parquet"], whole, replace=True)
+    assert not [w for w in caught if "replaced" in str(w.message)]
+    assert _digest(whole) == before
