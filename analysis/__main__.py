@@ -2,9 +2,9 @@
                     validate,report}
                     [--from BUNDLE.parquet | --root DIR | --results DIR ...] [--budget B] [--out DIR]
                     [--variant paper|authors] [--final paper|authors]
-       python -m nsbench.analysis pack ROOT [ROOT|BUNDLE ...] -o BUNDLE.parquet [--fresh]
+       python -m nsbench.analysis pack ROOT [ROOT|BUNDLE ...] -o BUNDLE.parquet [--fresh | --replace] [--include GLOB]
        python -m nsbench.analysis merge A.parquet B.parquet ... -o C.parquet
-       python -m nsbench.analysis unpack BUNDLE.parquet [-o ROOT]
+       python -m nsbench.analysis unpack BUNDLE.parquet [-o ROOT] [--leave-out-recorded KERNELS]
        python -m nsbench.analysis publish [--from docs/results/quick.parquet] [--docs docs]
        python -m nsbench.analysis power --protocol P.yaml --pilot A.parquet ... | study --protocol P.yaml [--look K]
 
@@ -53,6 +53,9 @@ def bundle_main(argv) -> None:
     u = sub.add_parser("unpack", help="a bundle's runs as run folders (a relaunched sweep then skips them)")
     u.add_argument("bundle")
     u.add_argument("-o", "--out", default="results", help="results root to write into (default: results)")
+    u.add_argument("--leave-out-recorded", metavar="KERNELS", default=None,
+                   help="runs whose recorded kernels contain this (e.g. unknown, AVX512) are not written, so a "
+                        "relaunched sweep computes them again here")
     pub = sub.add_parser("publish", help="docs/'s figures and report regenerated from the published bundle")
     pub.add_argument("--from", dest="bundle", default=PUBLISHED_BUNDLE)
     pub.add_argument("--docs", default="docs")
@@ -83,8 +86,9 @@ def bundle_main(argv) -> None:
         elif args.command == "merge":
             path = packing.merge(args.bundles, out)
         else:
-            n = unpacking.unpack(args.bundle, out)
-            print(f"unpack: {n} run folders written under {out}")
+            n = unpacking.unpack(args.bundle, out, leave_out=args.leave_out_recorded)
+            left = f" (runs recorded as {args.leave_out_recorded!r} left out)" if args.leave_out_recorded else ""
+            print(f"unpack: {n} run folders written under {out}{left}")
             return
     except (bundle.BundleError, ValueError) as exc:
         outputs.error(str(exc))

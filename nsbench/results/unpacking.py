@@ -12,13 +12,16 @@ import numpy as np
 from nsbench.core.metrics import COLUMNS
 from nsbench.results import integrity, run_folder
 from nsbench.results.bundle import BENCH_FILES, as_metrics_csv, inside, read_table
+from nsbench.results.identity import kernels_text
 from nsbench.results.run_folder import BEHAVIORS_FILE, LAUNCHES_FILE
 
 
-def unpack(path, root) -> int:
+def unpack(path, root, leave_out: str | None = None) -> int:
     """Run folders under `root` again (config, metrics.csv, run.json, behaviors.npz), so that a
     relaunched sweep on a fresh machine skips what the bundle already holds. Existing folders
-    are left alone. Returns how many run folders were written."""
+    are left alone. `leave_out`: runs whose recorded kernels (identity.kernels_text) contain it
+    ("unknown", "AVX512") are not written, so the relaunched sweep computes them again here, under
+    this machine's kernels. Returns how many run folders were written."""
     import yaml
 
     from nsbench.core.atomic import atomic_write_text
@@ -28,7 +31,7 @@ def unpack(path, root) -> int:
     written = 0
     for run_dir, g in df.groupby("run_dir", sort=True):
         d = root / inside(path, run_dir)
-        if (d / run_folder.RUN_FILE).exists():
+        if (d / run_folder.RUN_FILE).exists() or (leave_out is not None and leave_out in kernels_text(g)):
             continue
         info = json.loads(g["run_json"].iloc[0])
         rows = g[[c for c in COLUMNS if c in g]].reset_index(drop=True)

@@ -15,6 +15,7 @@ import pandas as pd
 import pytest
 
 from nsbench.core.final import final_performance
+from nsbench.core.metrics import COLUMNS, TIMING
 from nsbench.results import bundle, integrity, packing, run_folder, tables, unpacking
 from tests.helpers import ROOT, run_cli
 
@@ -241,6 +242,31 @@ def test_an_unpacked_bundle_lets_a_relaunched_sweep_skip_its_runs(roots, tmp_pat
     original = packing.pack([a], tmp_path / "a_methods.parquet", include=["sweeps/methods/*"])
     pd.testing.assert_frame_equal(tables.load(repacked), tables.load(original))
 
+
+
+def test_unpack_can_leave_out_runs_of_unrecorded_kernels_so_the_relaunch_computes_them_here(roots, tmp_path):
+    """`unpack --leave-out-recorded unknown`: the runs made before run.json recorded kernels are not
+    written, so the relaunched sweep re-runs exactly those, pinned, and skips the rest."""
+    a, _ = roots
+    old = tmp_path / "old"
+    shutil.copytree(a, old)
+    es = next(d for d in run_folder.run_dirs(old / "sweeps/methods/smoke") if "method=es" in d.name)
+    info = json.loads((es / run_folder.RUN_FILE).read_text())
+    del info["kernels"]  # as the runs of 2026-12-15 and 18 were written
+    (es / run_folder.RUN_FILE).write_text(json.dumps(info))
+    path = packing.pack([old], tmp_path / "old.parquet")
+    fresh = tmp_path / "fresh"
+    out = _analysis("unpack", path, "-o", fresh, "--leave-out-recorded", "unknown")
+    assert out.returncode == 0 and "unpack: 2 run folders written" in out.stdout, out.stderr
+    assert not (fresh / es.relative_to(old)).exists()
+    proc = run_cli(*SWEEP, "method=es,ns_ae", "budget.method_seeds=0", f"hydra.sweep.dir={fresh}/sweeps/methods/smoke")
+    text = proc.stdout + proc.stderr
+    assert text.count("already complete") == 1 and text.count("complete: final performance") == 1
+    again = json.loads((fresh / es.relative_to(old) / run_folder.RUN_FILE).read_text())
+    assert again["kernels"]["policy"] == "pinned"
+    cols = [c for c in COLUMNS if c not in TIMING]
+    rerun, first = (pd.read_csv(d / run_folder.METRICS_FILE)[cols] for d in (fresh / es.relative_to(old), a / es.relative_to(old)))
+    pd.testing.assert_frame_equal(rerun, first)  # here, the same numbers again
 
 def _analysis(*args):
     return subprocess.run([sys.executable, "-m", "nsbench.analysis", *map(str, args)], cwd=ROOT,
