@@ -44,12 +44,11 @@ def verify(path: Path, info: dict) -> pd.DataFrame:
         raw = path.read_bytes()
     except OSError as exc:
         raise DamagedRun(f"{path}: unreadable ({exc.strerror or exc})") from exc
-    sealed = info.get(SEAL)
-    if sealed:
-        if hashlib.sha256(raw).hexdigest() != sealed.get("sha256"):
-            raise DamagedRun(f"{path}: not the file the run wrote (its SHA-256 differs from run.json's {SEAL})")
-    elif raw and not raw.endswith(b"\n"):
+    if raw and not raw.endswith(b"\n"):  # the likeliest damage (a partial copy) named as such, sealed or not
         raise DamagedRun(f"{path}: its last line is cut (no line end)")
+    sealed = info.get(SEAL)
+    if sealed and hashlib.sha256(raw).hexdigest() != sealed.get("sha256"):
+        raise DamagedRun(f"{path}: not the file the run wrote (its SHA-256 differs from run.json's {SEAL})")
     try:
         df = pd.read_csv(io.BytesIO(raw))
     except (ValueError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:

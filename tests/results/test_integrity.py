@@ -69,7 +69,7 @@ def test_a_cut_last_line_is_left_out_naming_the_run_and_strict_fails(runs, legac
     (bad / "metrics.csv").write_bytes(raw[: len(raw) - 20])  # a partial copy: the end of the last line lost
     df, left, said = _load(runs)
     assert df["run_dir"].tolist() == [str(runs / "seed=0")]
-    assert list(left) == [str(bad)] and ("line is cut" if legacy else "SHA-256") in left[str(bad)]
+    assert list(left) == [str(bad)] and "its last line is cut" in left[str(bad)]  # named as what it is, sealed or not
     assert len(said) == 1 and str(bad / "metrics.csv") in said[0] and "\n" not in said[0]
     with pytest.raises(integrity.DamagedRun, match="seed=1/metrics.csv"):
         tables.load(runs, strict=True)
