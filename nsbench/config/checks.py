@@ -134,5 +134,7 @@ class GymId:
     def __call__(self, key, v):
         import gymnasium as gym
 
+        import nsbench.envs.tasks  # noqa: F401  registers nsbench's own tasks (the maze) by name only
+
         if v not in gym.registry:
             fail(key, v, "not a registered gymnasium id (e.g. Hopper-v5, HalfCheetah-v5)")

@@ -247,3 +247,13 @@ def test_a_plan_of_a_tuning_study_before_its_first_trial_says_the_trials_declare
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "(a tuning study: 7 trials declared (hydra.sweeper.trials), 0 of them run so far;" in proc.stdout
+
+
+def test_a_plan_of_the_maze_sweep_knows_nsbenchs_own_task(tmp_path):
+    """The maze is registered by nsbench, not by gymnasium: the plan's config check must see it
+    without a run having imported the task table first."""
+    proc = subprocess.run([sys.executable, "-m", "nsbench", "+sweep=maze", "budget=smoke", "rerun=off",
+                           f"hydra.sweep.dir={tmp_path}", "--plan"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "sweep: 25 grid points (0 complete, 0 running, 25 left)" in proc.stdout
