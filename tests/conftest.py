@@ -1,4 +1,13 @@
 """Loaded by pytest before any test module: nsbench first, so its kernel policy (nsbench/core/kernels.py)
 is set before numpy and torch load, and runs made inside the test process are pinned as a user's are."""
 
+import os
+
 import nsbench  # noqa: F401
+
+
+def pytest_xdist_auto_num_workers(config):
+    """`-n auto`: one worker more than the cores this process may use. A fifth of the suite's time the
+    workers wait on processes of their own (a SLURM or Ray cluster starting, a job being requeued, a
+    launcher's jobs), and with one worker per core those cores sat idle (158% CPU of 200%)."""
+    return len(os.sched_getaffinity(0)) + 1
