@@ -30,6 +30,9 @@ from nsbench.results import integrity, run_folder
 FORMAT = 1
 SUFFIX = ".parquet"
 BENCH_FILES = {"novelty": "bench/novelty.json"}  # bench results a report reads, relative to the root
+# which bench files `unpack` wrote, from which bundle, with their SHA-256: a bundle's measurement is not
+# one made here, and packs only into the bundle it came from (nsbench/results/packing.py)
+UNPACKED_BENCH = "bench/unpacked.json"
 META_KEY = b"nsbench"
 END_POINTS = "end_points"  # tidy frames: each generation's (members + centre, d) end points, or None
 

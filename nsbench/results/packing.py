@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from nsbench.results import run_folder, tables
-from nsbench.results.bundle import BENCH_FILES, FORMAT, META_KEY, BundleError, is_bundle, read_table
+from nsbench.results.bundle import BENCH_FILES, FORMAT, META_KEY, UNPACKED_BENCH, BundleError, is_bundle, read_table
 from nsbench.results.identity import deduplicate, replaced
 from nsbench.results.run_folder import BEHAVIORS_FILE, LAUNCHES_FILE, DamagedRun
 
@@ -176,7 +176,28 @@ def _included(rel: str, include) -> bool:
     return not include or any(fnmatch.fnmatchcase(rel, pattern) for pattern in include)
 
 
-def _from_folder(root: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
+def _bench(root: Path, out) -> dict:
+    """The bench results measured under the root. One `unpack` wrote from a bundle, still as it wrote it,
+    goes only back into that bundle: packed into another (a quick bundle's timings into the paper
+    bundle, whose report judges claim 6 from them) it is named and left out."""
+    import hashlib
+
+    unpacked = json.loads((root / UNPACKED_BENCH).read_text()) if (root / UNPACKED_BENCH).exists() else {}
+    bench = {}
+    for name, rel in BENCH_FILES.items():
+        if not (root / rel).exists():
+            continue
+        text, came = (root / rel).read_text(), unpacked.get(rel)
+        if (came and came["sha256"] == hashlib.sha256(text.encode()).hexdigest()
+                and (out is None or Path(came["bundle"]) != Path(out).resolve())):
+            warnings.warn(f"left out {root / rel}: unpacked from {came['bundle']}, not measured here "
+                          f"(run make bench to measure it here)", stacklevel=3)
+            continue
+        bench[name] = text
+    return bench
+
+
+def _from_folder(root: Path, include=(), out=None) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
     root = Path(root)
     if not root.is_dir():
         raise BundleError(f"{root}: no such results folder")
@@ -188,12 +209,8 @@ def _from_folder(root: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]]
                 runs.append((str(root), _run_rows(root, d)))
         except DamagedRun as exc:  # never published: named, left out, the rest packed
             warnings.warn(f"left out, damaged: {exc}", stacklevel=2)
-    bench = {}
-    for name, rel in BENCH_FILES.items():
-        if (root / rel).exists():
-            bench[name] = (root / rel).read_text()
     grids = {k: v for k, v in _grids(root).items() if _included(k + "/", include)}
-    return runs, {"grids": grids, "bench": bench, "studies": _studies(root, include)}
+    return runs, {"grids": grids, "bench": _bench(root, out), "studies": _studies(root, include)}
 
 
 def _from_bundle(path: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]], dict]:
@@ -210,12 +227,12 @@ def _from_bundle(path: Path, include=()) -> tuple[list[tuple[str, pd.DataFrame]]
     return runs, meta
 
 
-def _gather(sources, include=(), whole=None) -> tuple[list, list]:
+def _gather(sources, include=(), whole=None, out=None) -> tuple[list, list]:
     """Runs and records of every source; `include` filters them all but the bundle `whole` (packed onto)."""
     runs, metas = [], []
     for s in sources:
         chosen = () if whole is not None and Path(s) == Path(whole) else include
-        r, m = _from_bundle(Path(s), chosen) if is_bundle(s) else _from_folder(Path(s), chosen)
+        r, m = _from_bundle(Path(s), chosen) if is_bundle(s) else _from_folder(Path(s), chosen, out)
         runs += r
         metas.append(m)
     return runs, metas
@@ -234,7 +251,7 @@ def pack(sources, out, onto: bool = True, include=(), replace: bool = False) -> 
     onto = (onto or replace) and Path(out).exists()  # replacing swaps runs inside the bundle
     if onto:  # the bundle first, once, however a source spells its path
         sources = [out, *(s for s in sources if Path(s).resolve() != Path(out).resolve())]
-    runs, metas = _gather(sources, include, whole=out if onto else None)
+    runs, metas = _gather(sources, include, whole=out if onto else None, out=out)
     if replace:  # the bundle's runs come first (sources[0]); its records are the published ones, kept as
         # they are (a re-run's own launch, e.g. one task of the sweep, is not how the sweep was launched)
         n = sum(1 for source, _ in runs if source == str(Path(out)))

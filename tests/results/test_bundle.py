@@ -370,6 +370,30 @@ def test_a_bench_result_packed_onto_a_bundle_replaces_its_own_but_two_bundles_st
         packing.merge([other, third], tmp_path / "merged.parquet")
 
 
+def test_bench_timings_unpacked_from_one_bundle_are_not_packed_into_another(roots, tmp_path):
+    """A root unpacked from the quick bundle holds its bench/ timings for reports; packing that root
+    into the paper bundle must not carry them there as if measured with the paper's runs. They go
+    back into the bundle they came from, and a re-measurement (make bench) goes anywhere."""
+    a, b = roots
+    quick_root = tmp_path / "quick_root"
+    shutil.copytree(a, quick_root)
+    (quick_root / "bench").mkdir(exist_ok=True)
+    (quick_root / "bench/novelty.json").write_text('{"rows": "quick"}')
+    quick = packing.pack([quick_root], tmp_path / "quick.parquet")
+    here = tmp_path / "here"
+    unpacking.unpack(quick, here)
+    assert (here / "bench/novelty.json").read_text() == '{"rows": "quick"}'  # a report from the folder reads it
+    shutil.copytree(b, here, dirs_exist_ok=True)  # this machine's own runs beside the unpacked ones
+    with pytest.warns(UserWarning, match=r"left out .*bench/novelty.json: unpacked from .*quick.parquet"):
+        paper = packing.pack([here], tmp_path / "paper.parquet")
+    assert bundle.metadata(paper)["bench"] == {}
+    packing.pack([here], quick)  # back into its own bundle: the same timings, kept
+    assert bundle.metadata(quick)["bench"]["novelty"] == '{"rows": "quick"}'
+    (here / "bench/novelty.json").write_text('{"rows": "measured here"}')
+    packing.pack([here], paper)
+    assert bundle.metadata(paper)["bench"]["novelty"] == '{"rows": "measured here"}'
+
+
 def test_replay_agrees_with_runs_made_here_and_names_where_one_differs(roots, tmp_path):
     """python -m nsbench.launch.replay reruns a bundle's first generations under this process's kernels:
     the runs made here agree; a run whose rows differ (as another CPU's would) is named, with the
