@@ -3,9 +3,12 @@ is set before numpy and torch load, and runs made inside the test process are pi
 
 import os
 
+import pytest
+
 import nsbench  # noqa: F401
 
 
+@pytest.hookimpl(optionalhook=True)  # pytest without xdist (scripts/gpu_check.sh's parity step) has no such hook
 def pytest_xdist_auto_num_workers(config):
     """`-n auto`: one worker more than the cores this process may use. A fifth of the suite's time the
     workers wait on processes of their own (a SLURM or Ray cluster starting, a job being requeued, a
