@@ -351,14 +351,18 @@ def test_one_run_folder_holding_two_different_runs_is_an_error(roots, tmp_path):
         packing.pack([a, other], tmp_path / "both.parquet")
 
 
+def _with_bench(source: Path, root: Path, timings: str) -> Path:
+    """A copy of the results root `source` whose bench measured `timings`."""
+    shutil.copytree(source, root)
+    (root / "bench").mkdir(exist_ok=True)
+    (root / "bench/novelty.json").write_text(timings)
+    return root
+
+
 def test_a_bench_result_packed_onto_a_bundle_replaces_its_own_but_two_bundles_still_conflict(roots, tmp_path):
     """make bench re-measures: packing the root onto the bundle keeps the newer timings; merging
     two bundles whose timings differ is still an error (neither is newer)."""
-    a, _ = roots
-    root = tmp_path / "root"
-    shutil.copytree(a, root)
-    (root / "bench").mkdir(exist_ok=True)
-    (root / "bench/novelty.json").write_text('{"rows": "first"}')
+    root = _with_bench(roots[0], tmp_path / "root", '{"rows": "first"}')
     path = packing.pack([root], tmp_path / "b.parquet")
     (root / "bench/novelty.json").write_text('{"rows": "again"}')
     packing.pack([root], path)
@@ -374,16 +378,11 @@ def test_bench_timings_unpacked_from_one_bundle_are_not_packed_into_another(root
     """A root unpacked from the quick bundle holds its bench/ timings for reports; packing that root
     into the paper bundle must not carry them there as if measured with the paper's runs. They go
     back into the bundle they came from, and a re-measurement (make bench) goes anywhere."""
-    a, b = roots
-    quick_root = tmp_path / "quick_root"
-    shutil.copytree(a, quick_root)
-    (quick_root / "bench").mkdir(exist_ok=True)
-    (quick_root / "bench/novelty.json").write_text('{"rows": "quick"}')
-    quick = packing.pack([quick_root], tmp_path / "quick.parquet")
+    quick = packing.pack([_with_bench(roots[0], tmp_path / "quick_root", '{"rows": "quick"}')], tmp_path / "quick.parquet")
     here = tmp_path / "here"
     unpacking.unpack(quick, here)
     assert (here / "bench/novelty.json").read_text() == '{"rows": "quick"}'  # a report from the folder reads it
-    shutil.copytree(b, here, dirs_exist_ok=True)  # this machine's own runs beside the unpacked ones
+    shutil.copytree(roots[1], here, dirs_exist_ok=True)  # this machine's own runs beside the unpacked ones
     with pytest.warns(UserWarning, match=r"left out .*bench/novelty.json: unpacked from .*quick.parquet"):
         paper = packing.pack([here], tmp_path / "paper.parquet")
     assert bundle.metadata(paper)["bench"] == {}
