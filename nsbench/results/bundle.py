@@ -17,6 +17,7 @@ the writer's version, and pandas' string type decides a column's Parquet type).
 
 from __future__ import annotations
 
+import hashlib
 import json
 import warnings
 from pathlib import Path
@@ -36,6 +37,16 @@ UNPACKED_BENCH = "bench/unpacked.json"
 META_KEY = b"nsbench"
 END_POINTS = "end_points"  # tidy frames: each generation's (members + centre, d) end points, or None
 
+
+
+def unpacked_bench(root) -> dict:
+    """`unpack`'s record under the root: {bench file: {"bundle": its path, "sha256": of its text}}."""
+    path = Path(root) / UNPACKED_BENCH
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def text_digest(text: str) -> str:
+    return hashlib.sha256(text.encode()).hexdigest()
 
 def is_bundle(path) -> bool:
     return str(path).endswith(SUFFIX)

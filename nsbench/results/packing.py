@@ -16,7 +16,8 @@ import numpy as np
 import pandas as pd
 
 from nsbench.results import run_folder, tables
-from nsbench.results.bundle import BENCH_FILES, FORMAT, META_KEY, UNPACKED_BENCH, BundleError, is_bundle, read_table
+from nsbench.results.bundle import (BENCH_FILES, FORMAT, META_KEY, BundleError, is_bundle, read_table, text_digest,
+                                    unpacked_bench)
 from nsbench.results.identity import deduplicate, replaced
 from nsbench.results.run_folder import BEHAVIORS_FILE, LAUNCHES_FILE, DamagedRun
 
@@ -180,15 +181,12 @@ def _bench(root: Path, out) -> dict:
     """The bench results measured under the root. One `unpack` wrote from a bundle, still as it wrote it,
     goes only back into that bundle: packed into another (a quick bundle's timings into the paper
     bundle, whose report judges claim 6 from them) it is named and left out."""
-    import hashlib
-
-    unpacked = json.loads((root / UNPACKED_BENCH).read_text()) if (root / UNPACKED_BENCH).exists() else {}
-    bench = {}
+    unpacked, bench = unpacked_bench(root), {}
     for name, rel in BENCH_FILES.items():
         if not (root / rel).exists():
             continue
         text, came = (root / rel).read_text(), unpacked.get(rel)
-        if (came and came["sha256"] == hashlib.sha256(text.encode()).hexdigest()
+        if (came and came["sha256"] == text_digest(text)
                 and (out is None or Path(came["bundle"]) != Path(out).resolve())):
             warnings.warn(f"left out {root / rel}: unpacked from {came['bundle']}, not measured here "
                           f"(run make bench to measure it here)", stacklevel=3)

@@ -3,7 +3,6 @@ a fresh machine skips the runs the bundle holds (make unpack)."""
 
 from __future__ import annotations
 
-import hashlib
 import json
 import warnings
 from pathlib import Path
@@ -12,7 +11,8 @@ import numpy as np
 
 from nsbench.core.metrics import COLUMNS
 from nsbench.results import integrity, run_folder
-from nsbench.results.bundle import BENCH_FILES, UNPACKED_BENCH, as_metrics_csv, inside, read_table
+from nsbench.results.bundle import (BENCH_FILES, UNPACKED_BENCH, as_metrics_csv, inside, read_table, text_digest,
+                                    unpacked_bench)
 from nsbench.results.identity import kernels_text
 from nsbench.results.run_folder import BEHAVIORS_FILE, LAUNCHES_FILE
 
@@ -68,12 +68,12 @@ def unpack(path, root, leave_out: str | None = None) -> int:
             log.parent.mkdir(parents=True, exist_ok=True)
             log.write_text("".join(json.dumps({"points": grid["points"], "overrides": o.split(" ") if o else []}) + "\n"
                                    for o in (grid["overrides"] or [""])))
-    unpacked = json.loads((root / UNPACKED_BENCH).read_text()) if (root / UNPACKED_BENCH).exists() else {}
+    unpacked = unpacked_bench(root)
     for name, rel in BENCH_FILES.items():  # for a report from this folder; marked as the bundle's, not made here
         text = meta["bench"].get(name)
         if text is not None and not (root / rel).exists():
             (root / rel).parent.mkdir(parents=True, exist_ok=True)
             (root / rel).write_text(text)
-            unpacked[rel] = {"bundle": str(Path(path).resolve()), "sha256": hashlib.sha256(text.encode()).hexdigest()}
+            unpacked[rel] = {"bundle": str(Path(path).resolve()), "sha256": text_digest(text)}
             atomic_write_text(root / UNPACKED_BENCH, json.dumps(unpacked, indent=1, sort_keys=True) + "\n")
     return written
