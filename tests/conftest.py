@@ -7,6 +7,11 @@ import pytest
 
 import nsbench  # noqa: F401
 
+# Ray starts its task workers at nice 15 (its RAY_worker_niceness default, for the raylet's sake). In
+# the suite's session they compete with the other test workers at nice 0 and get a few percent of a
+# core: the killed-Ray-worker test took 567 s beside two busy processes, 77 s at 0 (docs/manual/performance.md).
+os.environ.setdefault("RAY_worker_niceness", "0")
+
 
 @pytest.hookimpl(optionalhook=True)  # pytest without xdist (scripts/gpu_check.sh's parity step) has no such hook
 def pytest_xdist_auto_num_workers(config):
