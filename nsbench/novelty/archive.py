@@ -6,8 +6,8 @@ import numpy as np
 
 
 class FIFOArchive:
-    """Keeps the `capacity` most recent rows; `.data` is a view in no particular order
-    (order does not matter to kNN or to minibatch sampling)."""
+    """Keeps the `capacity` most recent rows; `.data` is a view in ring order (the slot each row was
+    written to), which a checkpoint keeps: the AE's minibatches are drawn by index into it."""
 
     def __init__(self, capacity: int, dim: int):
         if capacity < 1:
@@ -40,11 +40,16 @@ class FIFOArchive:
         return np.roll(self._buf, -self._head, axis=0)
 
     def state_dict(self) -> dict:
-        return {"rows": self.ordered()}
+        return {"rows": self.ordered(), "head": self._head}
 
     def load_state_dict(self, state: dict) -> None:
+        """The rows back in the slots they lay in. A checkpoint without "head" (written before
+        2026-12-25) restores them oldest first, as it always did: that run resumes as it would have."""
         self._head, self._count = 0, 0
         self.add(state["rows"])
+        head = int(state.get("head", 0))
+        if self._count == self.capacity and head:
+            self._buf, self._head = np.roll(self._buf, head, axis=0), head
 
 
 class FirstArchive(FIFOArchive):

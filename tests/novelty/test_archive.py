@@ -43,6 +43,22 @@ def test_a_checkpoint_restores_the_rows_in_order_and_what_comes_next(cls):
     np.testing.assert_array_equal(a.ordered(), b.ordered())
 
 
+@pytest.mark.parametrize("generations", [1, 2, 3, 4])  # 3 rows each into 4 slots: head 3, 2, 1, 0
+def test_a_checkpoint_restores_the_rows_where_they_lay(generations):
+    """`.data` as it lay before the checkpoint: the AE draws its minibatches by index into it, so rows
+    restored in another order would be other minibatches (a resumed run on other numbers)."""
+    a = FIFOArchive(4, 2)
+    for g in range(generations):
+        a.add(rows(3 * g, 3))
+    added = 3 * generations
+    b = FIFOArchive(4, 2)
+    b.load_state_dict(a.state_dict())
+    np.testing.assert_array_equal(b.data, a.data)
+    a.add(rows(added, 3))
+    b.add(rows(added, 3))
+    np.testing.assert_array_equal(b.data, a.data)
+
+
 def test_a_capacity_below_one_is_refused_naming_it():
     with pytest.raises(ValueError) as e:
         FIFOArchive(0, 3)

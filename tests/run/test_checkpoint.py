@@ -110,7 +110,11 @@ def test_atomic_files_get_the_mode_a_plain_open_would(tmp_path, umask):
     {"method": "nsr_ae", "es.obs_norm": "true", "pressure.patience": 1},
     {"method": "ns_ae", "variant": "authors", "env": "inverted_pendulum"},
     {"method": "nsr_seq_ae", "pressure.patience": 1, "novelty.archive_size": 40},  # Hopper falls: masked points
-], ids=["knn-normaliser-zero_until_k", "ae-normaliser-pressure", "authors-variant", "seq_ae-pressure"])
+    # 14 rows by the checkpoint into 10 slots: the ring buffer's head mid-way, and the AE's minibatch
+    # indices pick rows by where they lie (a resume that laid them oldest first trained on others)
+    {"method": "ns_ae", "novelty.archive_size": 10},
+], ids=["knn-normaliser-zero_until_k", "ae-normaliser-pressure", "authors-variant", "seq_ae-pressure",
+        "ae-wrapped-archive"])
 def test_a_resume_restores_every_stateful_part(tmp_path, over):
     """Stop after 2 generations, checkpoint, build a fresh trainer from the config and resume: the
     rest of the run equals an unbroken one (the observation normaliser, the archive and its
