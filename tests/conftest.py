@@ -9,7 +9,7 @@ import nsbench  # noqa: F401
 
 # Ray starts its task workers at nice 15 (its RAY_worker_niceness default, for the raylet's sake). In
 # the suite's session they compete with the other test workers at nice 0 and get a few percent of a
-# core: the killed-Ray-worker test took 567 s beside two busy processes, 77 s at 0 (docs/manual/performance.md).
+# core: the killed-Ray-worker test took 567 s beside two busy loops, 77 s at 0; in the suite 277 s, now 57 s.
 os.environ.setdefault("RAY_worker_niceness", "0")
 
 
