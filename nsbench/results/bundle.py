@@ -38,7 +38,6 @@ META_KEY = b"nsbench"
 END_POINTS = "end_points"  # tidy frames: each generation's (members + centre, d) end points, or None
 
 
-
 def unpacked_bench(root) -> dict:
     """`unpack`'s record under the root: {bench file: {"bundle": its path, "sha256": of its text}}."""
     path = Path(root) / UNPACKED_BENCH
@@ -47,6 +46,7 @@ def unpacked_bench(root) -> dict:
 
 def text_digest(text: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
+
 
 def is_bundle(path) -> bool:
     return str(path).endswith(SUFFIX)
