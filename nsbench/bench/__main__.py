@@ -67,7 +67,7 @@ def run_kernels(args) -> list[dict]:
         print(f"{r['method']:<8} pinned {r['pinned_s']:.3f}s, native {r['native_s']:.3f}s: "
               f"pinned/native {r['pinned_over_native']:.3f}")
     native, pinned = r0["native_kernels"], r0["pinned_kernels"]
-    given_up = [f"{k} {native[k]} -> {pinned[k]}" for k in ("blas", "numpy_simd", "torch_cpu", "mkl_cbwr")
+    given_up = [f"{k} {native.get(k)} -> {pinned.get(k)}" for k in ("blas", "numpy_simd", "torch_cpu", "mkl_cbwr")
                 if native.get(k) != pinned.get(k)]
     print(f"# what pinning changes on this CPU ({native.get('cpu')}): {'; '.join(given_up) or 'nothing'}"
           + ("" if "AVX512" in str(native) else " (no AVX-512 here: what it would give up is not measured)"))

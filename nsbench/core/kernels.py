@@ -47,9 +47,9 @@ KERNEL_VARIABLES = (*PINNED["x86_64-v3"], *CLEARED, *THREAD_VARIABLES)  # what a
 MARK_VARIABLE = "NSBENCH_KERNELS_SET"  # {variable: [its value before nsbench, the value nsbench set]}
 WARNED_VARIABLE = "NSBENCH_KERNELS_WARNED"  # why pinned could not be had, once said in this launch
 PINNED_NUMPY = (2, 4)  # the first numpy whose dispatch targets are named X86_V3, X86_V4, ...
-# the recorded keys that decide the arithmetic (the CPU's name does not): a run's identity in a
-# bundle, and what a resume compares (policy and mkl_cbwr recorded since kernels=pinned)
-ARITHMETIC = ("machine", "blas", "numpy_simd", "torch_cpu", "policy", "mkl_cbwr")
+# the recorded keys that decide the arithmetic (the CPU's name does not): a run's identity in a bundle,
+# what a resume compares (policy, mkl_cbwr since kernels=pinned); torch's only for runs with a torch model
+ARITHMETIC, TORCH_KEYS = ("machine", "blas", "numpy_simd", "torch_cpu", "policy", "mkl_cbwr"), ("torch_cpu", "mkl_cbwr")
 
 
 class KernelWarning(UserWarning):
@@ -90,13 +90,10 @@ def _unpinnable(fam: str | None) -> str | None:
     return None
 
 
-def _loaded_otherwise(fam: str, everything: bool = False) -> list[str]:
-    """The kernels that libraries already imported (everything=True: numpy and torch, importing
-    them) chose otherwise than the pinned set."""
+def _loaded_otherwise(fam: str) -> list[str]:
+    """The kernels that libraries already imported chose otherwise than the pinned set (torch's only
+    where torch is loaded: a run that trains no torch model never imports it)."""
     want, found = EXPECTED[fam], []
-    if everything:
-        import numpy  # noqa: F401
-        import torch  # noqa: F401
     if "numpy" in sys.modules:
         if blas() != want["blas"]:
             found.append(f"numpy's BLAS ({blas()})")
@@ -205,9 +202,11 @@ def verify() -> str:
     """The policy in effect, checked against what the libraries report now that they are loaded:
     a numpy on another BLAS (conda's MKL, a distribution's OpenBLAS without run-time dispatch) or
     a library that ignored its variable computes with other kernels, so the run is recorded as
-    native, with what differed. Imports numpy and torch (a run loads both anyway)."""
+    native, with what differed. Imports numpy; torch is checked where loaded, never imported for it."""
     if policy() == "pinned":
-        otherwise = _loaded_otherwise(_state["family"], everything=True)
+        import numpy  # noqa: F401
+
+        otherwise = _loaded_otherwise(_state["family"])
         if otherwise:
             _fall_back(f"the libraries did not take the pinned kernels: {'; '.join(otherwise)}")
     return _state["policy"]
@@ -272,8 +271,9 @@ def label(recorded: dict | None) -> str:
         return "not recorded (before 2026-12-18)"
     if recorded.get("policy") == "pinned":
         return f"pinned ({recorded.get('family')})"
-    return (f"native ({recorded.get('blas')}, numpy {recorded.get('numpy_simd')}, torch {recorded.get('torch_cpu')}"
-            + (f", MKL {recorded['mkl_cbwr']})" if recorded.get("mkl_cbwr") else ")"))
+    parts = [recorded.get("blas"), f"numpy {recorded.get('numpy_simd')}"] + [  # torch's: an ES or kNN run has none
+        f"{name} {recorded[k]}" for name, k in (("torch", "torch_cpu"), ("MKL", "mkl_cbwr")) if recorded.get(k)]
+    return f"native ({', '.join(str(p) for p in parts)})"
 
 
 def apply_from_environment() -> None:
@@ -288,11 +288,13 @@ def apply_from_environment() -> None:
 
 
 def kernels() -> dict:
-    """This process's kernel policy and choices, as `run.json` records them ("unpinned": why a
-    pinned policy could not be had, where it could not)."""
+    """This process's kernel policy and choices, as `run.json` records them ("unpinned": why pinned
+    could not be had). torch's (TORCH_KEYS) only where torch is loaded: an ES or kNN run never imports it."""
     found = {"policy": verify(), "family": _state["family"], "machine": platform.machine(), "cpu": cpu_model(),
-             "blas": blas(), "numpy_simd": numpy_simd(), "torch_cpu": torch_cpu(), "mkl_cbwr": _state["mkl_cbwr"],
-             "onednn_isa": os.environ.get("ONEDNN_MAX_CPU_ISA") or "ALL"}
+             "blas": blas(), "numpy_simd": numpy_simd()}
+    if "torch" in sys.modules:
+        found.update(torch_cpu=torch_cpu(), mkl_cbwr=_state["mkl_cbwr"])
+    found["onednn_isa"] = os.environ.get("ONEDNN_MAX_CPU_ISA") or "ALL"
     if _state["why"]:
         found["unpinned"] = _state["why"]
     return found

@@ -16,13 +16,12 @@ import logging
 import time
 from pathlib import Path
 
-import pandas as pd
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
 
 from nsbench.config.compose import budget_sweeps
 from nsbench.config.sweep_grid import is_tuning, point_names, typed_overrides
-from nsbench.results import run_folder, tables
+from nsbench.results import run_folder
 from nsbench.results.run_folder import LAUNCHES_FILE, PROGRESS_FILE, SUMMARY_FILE, count_with_status
 from nsbench.run.lock import is_held
 
@@ -30,6 +29,11 @@ log = logging.getLogger("nsbench")
 
 
 def summarize(config: DictConfig) -> pd.DataFrame:
+    # pandas at a sweep's end, not at import: Hydra builds this callback for every single run too
+    import pandas as pd
+
+    from nsbench.results import tables
+
     sweep_dir = Path(config.hydra.sweep.dir)
     rows = []
     for name in point_names(config):

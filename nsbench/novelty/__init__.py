@@ -9,6 +9,9 @@ import importlib
 _WHERE = {"AENovelty": "autoencoder", "KSparseAutoencoder": "autoencoder", "KNNNovelty": "knn",
           "NoNovelty": "base", "NoveltyScorer": "base", "SeqAENovelty": "sequence"}
 __all__ = sorted(_WHERE)
+# the config's novelty kinds (nsbench/config/novelty.py) that train a torch model: torch's kernels decide
+# only their runs' numbers (an ES or kNN run never imports torch; nsbench/results/identity.py)
+TORCH_KINDS = ("ae", "seq_ae")
 
 
 def __getattr__(name):

@@ -10,8 +10,9 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from nsbench.core.kernels import ARITHMETIC
+from nsbench.core.kernels import ARITHMETIC, TORCH_KEYS
 from nsbench.core.metrics import COLUMNS, TIMING
+from nsbench.novelty import TORCH_KINDS
 from nsbench.results.bundle import BundleError
 
 KERNEL_KEYS = ARITHMETIC  # what decides the arithmetic (nsbench/core/kernels.py)
@@ -19,8 +20,12 @@ KERNEL_KEYS = ARITHMETIC  # what decides the arithmetic (nsbench/core/kernels.py
 
 def kernels_text(rows: pd.DataFrame) -> str:
     """The run's CPU kernels as one text ("unknown" for runs made before run.json recorded them);
-    keys a run did not record yet are left out, so older runs keep the identity they were packed with."""
-    values = [rows[f"run.kernels.{k}"].iloc[0] if f"run.kernels.{k}" in rows else None for k in KERNEL_KEYS]
+    keys a run did not record yet are left out, so older runs keep the identity they were packed with.
+    torch's keys count only for a run that trains a torch model: an ES or kNN run has recorded none
+    since 2026-12-25 (it never imports torch), and one recorded before is the same run."""
+    kind = rows["cfg.novelty.kind"].iloc[0] if "cfg.novelty.kind" in rows else None
+    keys = [k for k in KERNEL_KEYS if kind in TORCH_KINDS or k not in TORCH_KEYS]
+    values = [rows[f"run.kernels.{k}"].iloc[0] if f"run.kernels.{k}" in rows else None for k in keys]
     known = [str(v) for v in values if not (v is None or (isinstance(v, float) and np.isnan(v)))]
     return " | ".join(known) if known else "unknown"
 

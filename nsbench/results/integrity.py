@@ -17,7 +17,6 @@ import os
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from nsbench.core.final import final_performance
 from nsbench.results.run_folder import DamagedRun
@@ -38,7 +37,10 @@ def seal(path: Path) -> dict:
 
 
 def verify(path: Path, info: dict) -> pd.DataFrame:
-    """The rows of a complete run's metrics.csv, or DamagedRun naming the file and what is wrong."""
+    """The rows of a complete run's metrics.csv, or DamagedRun naming the file and what is wrong.
+    pandas loads here, not at import: a run's writer seals its file without it."""
+    import pandas as pd
+
     path = Path(path)
     try:
         raw = path.read_bytes()

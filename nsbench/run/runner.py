@@ -13,7 +13,7 @@ from pathlib import Path
 from nsbench.config import ConfigError, config_hash, upgrade, validate
 from nsbench.core import kernels, seeding
 from nsbench.core.final import FINAL_DEFINITION
-from nsbench.results import run_folder, tables
+from nsbench.results import run_folder
 from nsbench.results.run_folder import ERROR_FILE, DamagedRun, kept_hash
 from nsbench.run import build, provenance
 from nsbench.run.behavior_log import BehaviorLog
@@ -96,6 +96,8 @@ def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
     try:
         info = run_folder.read_run_json(run_dir)
         if info and info.get("status") == "complete" and info.get("config_hash") == digest:
+            from nsbench.results import tables  # pandas, only where a complete run is checked
+
             tables.check_metrics(run_dir, info)
             log.info(f"{label}already complete: {run_dir}")
             return info
@@ -182,9 +184,10 @@ class RunSession:
         in run.json ("kernels_before", with the generation each stretch ended at)."""
         earlier = list(before.get("kernels_before", []))
         was, now = before.get("kernels") or {}, self.writer.info["kernels"]
-        # the keys that decide the arithmetic and that the earlier piece recorded (older runs lack some;
-        # another CPU's name under the same pinned kernels changes nothing)
-        changed = [k for k in kernels.ARITHMETIC if k in was and was[k] != now.get(k)]
+        # the keys that decide the arithmetic and that both pieces recorded (older runs lack some, and a
+        # run that trains no torch model has recorded torch's since 2026-12-25 only where torch was
+        # loaded; another CPU's name under the same pinned kernels changes nothing)
+        changed = [k for k in kernels.ARITHMETIC if k in was and k in now and was[k] != now[k]]
         if changed:
             earlier.append({"until_generation": generation, **was})
             changed = ", ".join(f"{k} {was[k]!r} -> {now.get(k)!r}" for k in changed)

@@ -11,7 +11,8 @@ import pytest
 
 from nsbench.core import kernels
 
-PROBE = "import json; from nsbench.core.kernels import kernels; print(json.dumps(kernels()))"
+# as in an AE run: torch loaded (after nsbench, so pinned) by the time run.json records the kernels
+PROBE = "import json; from nsbench.core.kernels import kernels; import torch; print(json.dumps(kernels()))"
 
 # Three tiny HalfCheetah runs in one process, each with two evaluation workers: the policy forward
 # and ES step (OpenBLAS, numpy's loops), the AE (torch, MKL) and kNN (OpenBLAS, numpy's partition);
@@ -25,13 +26,14 @@ from nsbench.core.kernels import kernels
 from nsbench.core.metrics import TIMING
 from nsbench.run.runner import run
 
-out = {"kernels": kernels()}
+out = {}
 for method in ("nsr_ae", "ns_ae", "ns_knn"):
     cfg = compose_config(["env=half_cheetah", f"method={method}", "budget=smoke", "rerun=off", "quiet=true",
                           "plot=false", "workers=2", "checkpoint_every=0", "generations=3", *sys.argv[1:]])
     with tempfile.TemporaryDirectory() as d:
         run(cfg, d)
         out[method] = pd.read_csv(f"{d}/metrics.csv").drop(columns=list(TIMING)).to_dict("list")
+out["kernels"] = kernels()  # torch loaded by the AE runs, as by the time an AE run's run.json records them
 print(json.dumps(out))
 """
 
@@ -155,6 +157,14 @@ def test_native_numpy_simd_names_the_dispatch_targets_left_to_numpy():
     if here == "baseline":
         pytest.skip("this CPU offers numpy none of its dispatch targets")
     assert _under(PROBE, NSBENCH_KERNELS="native", NPY_DISABLE_CPU_FEATURES=here)["numpy_simd"] == "baseline"
+
+
+def test_a_process_without_torch_records_no_torch_kernels_and_never_imports_it():
+    """An ES or kNN run trains no torch model: torch's kernels decide none of its numbers."""
+    code = ("import json, sys; from nsbench.core.kernels import kernels; k = kernels(); "
+            "k['torch'] = 'torch' in sys.modules; print(json.dumps(k))")
+    found = _under(code)
+    assert found["torch"] is False and "torch_cpu" not in found and "mkl_cbwr" not in found and found["blas"]
 
 
 def test_native_torch_cpu_names_the_capability_torch_dispatches_to():

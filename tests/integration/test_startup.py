@@ -35,3 +35,17 @@ def test_a_run_loads_torch_and_mujoco_only_once_it_runs():
     """The CLI module itself (Hydra's adapter) is as light: the run's modules load inside the task."""
     _, loaded = _loaded("import nsbench.launch.cli, nsbench.launch.relaunch, nsbench.launch.folders")
     assert loaded == []
+
+
+@pytest.mark.parametrize("method", ["es", "nsr_knn"])
+def test_a_run_that_trains_no_torch_model_checkpoints_and_resumes_without_torch_or_pandas(tmp_path, method):
+    """torch's import is 1.4 s of a run's start-up on 2 cores and pandas' 0.5 s: an ES or kNN run
+    writes its checkpoints, resumes from one and records its kernels without either."""
+    out, loaded = _loaded(
+        "from nsbench.run import runner\nfrom tests.helpers import CrashAt, smoke_config\n"
+        f"cfg = smoke_config(env='inverted_pendulum', method={method!r}, generations=4, checkpoint_every=1, "
+        "plot='false')\n"
+        f"try:\n    runner.run(cfg, {str(tmp_path)!r}, extra_callbacks=[CrashAt(1)])\nexcept RuntimeError:\n    pass\n"
+        f"info = runner.run(cfg, {str(tmp_path)!r})\n"
+        "print(info['status'], [p['from_generation'] for p in info['pieces']], 'torch_cpu' in info['kernels'])")
+    assert out.split("\n")[0] == "complete [0, 2] False" and loaded == ["mujoco"]

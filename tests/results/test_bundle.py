@@ -195,6 +195,40 @@ def test_one_run_on_another_cpus_kernels_is_a_result_of_its_own(roots, tmp_path)
         packing.pack([a, elsewhere(tmp_path / "same_folder", run)], tmp_path / "clash.parquet")
 
 
+def test_an_es_run_recorded_with_torchs_kernels_and_one_recorded_without_are_one_run(roots, tmp_path):
+    """Before 2026-12-25 every run recorded torch's kernels; an ES or kNN run now records none (it never
+    imports torch, whose kernels decide none of its numbers). Its two copies are one run: packed once
+    when they agree, an error when they do not, as for any run."""
+    a, _ = roots
+    run = "sweeps/methods/smoke/env=inverted_pendulum,method=es,seed=0"
+
+    def copy(to, torch_recorded: bool, shift: float = 0.0) -> Path:
+        root = _copy_with_metrics(a, to, lambda df: df.assign(centre_return=df["centre_return"] + shift))
+        info = json.loads((root / run / "run.json").read_text())
+        recorded = {k: v for k, v in info["kernels"].items() if k not in ("torch_cpu", "mkl_cbwr")}
+        info["kernels"] = {**recorded, **({"torch_cpu": "AVX2", "mkl_cbwr": "COMPATIBLE"} if torch_recorded else {})}
+        (root / run / "run.json").write_text(json.dumps(info))
+        return root
+
+    packing.pack([copy(tmp_path / "before", True), copy(tmp_path / "since", False)], tmp_path / "both.parquet")
+    both = pd.read_parquet(tmp_path / "both.parquet")
+    assert len(both[both["run_dir"] == run]) == len(pd.read_csv(a / run / "metrics.csv"))  # once
+    with pytest.raises(bundle.BundleError, match=r"two different results for run .* seed=0 on the same kernels"):
+        packing.pack([copy(tmp_path / "before2", True), copy(tmp_path / "since2", False, 1.0)], tmp_path / "clash.parquet")
+
+
+def test_the_kinds_whose_identity_counts_torchs_kernels_are_those_whose_scorer_uses_torch():
+    """The config's sections and the scorers share their names (config/novelty.py, novelty/)."""
+    import sys
+
+    import nsbench.novelty
+    from nsbench.config.novelty import NOVELTY_KINDS
+
+    for kind, section in NOVELTY_KINDS.items():
+        scorer = getattr(nsbench.novelty, section.__name__)
+        assert ("torch" in vars(sys.modules[scorer.__module__])) == (kind in nsbench.novelty.TORCH_KINDS), kind
+
+
 def test_a_rerun_on_other_kernels_replaces_its_run_and_the_bundle_keeps_the_rest(roots, tmp_path):
     """pack --replace: a published run re-run under other kernels (issue 48's pinned re-runs) takes
     its run's place, in the same folder; the bundle's other runs and its records stay as they were.

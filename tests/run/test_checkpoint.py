@@ -163,27 +163,31 @@ def test_a_checkpoint_is_written_every_k_generations_and_never_with_zero(tmp_pat
     assert not CheckpointWriter(_Trainer([0.0]), tmp_path, every=2, config_hash="aaaa").resume()
 
 
-def _flip_tensor_bytes(path):
-    """8 flipped bytes inside the data of the checkpoint's largest tensor (a bad sector, a bad copy)."""
+def _flip_array_bytes(path):
+    """8 flipped bytes inside the data of the checkpoint's largest array (a bad sector, a bad copy)."""
     import zipfile
 
     with zipfile.ZipFile(path) as z:
-        entry = max((i for i in z.infolist() if "/data/" in i.filename), key=lambda i: i.file_size)
+        entry = max(z.infolist(), key=lambda i: i.file_size)
     raw = bytearray(path.read_bytes())
     name_len, extra_len = int.from_bytes(raw[entry.header_offset + 26:][:2], "little"), \
         int.from_bytes(raw[entry.header_offset + 28:][:2], "little")
-    at = entry.header_offset + 30 + name_len + extra_len + entry.file_size // 2
+    start = entry.header_offset + 30 + name_len + extra_len
+    at = start + entry.file_size // 2
     raw[at:at + 8] = bytes(b ^ 0xFF for b in raw[at:at + 8])
     path.write_bytes(bytes(raw))
+    return bytes(raw[start:start + entry.file_size])  # the entry's bytes as they now lie (stored, not compressed)
 
 
-def test_flipped_bytes_in_tensor_data_are_caught_before_anything_loads(tmp_path):
-    """torch.load alone reads them silently (a resumed run would end on other numbers)."""
+def test_flipped_bytes_in_array_data_are_caught_before_anything_loads(tmp_path):
+    """numpy reads them silently (a resumed run would end on other numbers)."""
+    import io
+
     p = tmp_path / "checkpoint.pt"
     checkpoint.save(p, {"x": np.arange(5000.0)})
-    _flip_tensor_bytes(p)
-    assert not np.array_equal(torch.load(p, weights_only=True)["x"].numpy(), np.arange(5000.0))
-    with pytest.raises(ValueError, match=r"checkpoint.pt: corrupted checkpoint \(the CRC-32 of its entry .*/data/"):
+    flipped = np.lib.format.read_array(io.BytesIO(_flip_array_bytes(p)))
+    assert flipped.shape == (5000,) and not np.array_equal(flipped, np.arange(5000.0))
+    with pytest.raises(ValueError, match=r"checkpoint.pt: corrupted checkpoint \(the CRC-32 of its entry arrays/0.npy"):
         checkpoint.load(p)
 
 
@@ -193,7 +197,7 @@ def test_a_damaged_checkpoint_falls_back_on_the_one_before_naming_both(tmp_path,
     writer.trainer.x = [2.0] * 4000
     writer.save_now()
     assert checkpoint.load(tmp_path / checkpoint.PREVIOUS_FILE)["x"][0] == 1.0  # the one before is kept
-    _flip_tensor_bytes(tmp_path / "checkpoint.pt")
+    _flip_array_bytes(tmp_path / "checkpoint.pt")
     back = _Trainer([0.0])
     with caplog.at_level("WARNING", logger="nsbench"):
         assert CheckpointWriter(back, tmp_path, every=1, config_hash="aaaa").resume()
@@ -239,22 +243,73 @@ def test_a_run_whose_last_checkpoint_is_damaged_resumes_from_the_one_before_and_
     runner.run(cfg, tmp_path / "whole")
     with pytest.raises(RuntimeError):
         runner.run(cfg, tmp_path / "broken", extra_callbacks=[CrashAt(3)])
-    _flip_tensor_bytes(tmp_path / "broken" / "checkpoint.pt")
+    _flip_array_bytes(tmp_path / "broken" / "checkpoint.pt")
     assert runner.run(cfg, tmp_path / "broken")["status"] == "complete"
     a, b = (pd.read_csv(tmp_path / d / "metrics.csv").drop(columns=list(TIMING)) for d in ("whole", "broken"))
     pd.testing.assert_frame_equal(a, b)
     assert [p.name for p in (tmp_path / "broken").glob("checkpoint*")] == ["checkpoint.pt.damaged"]
 
 
-def test_a_checkpoint_torch_cannot_write_is_an_os_error_naming_the_file(tmp_path, monkeypatch):
-    """torch.save on a full disk raises RuntimeError('... file write failed'); the run's one-line
-    message (cli.py) needs the OS error and the file."""
-    def failing(obj, f):
-        raise RuntimeError("[enforce fail at inline_container.cc:664] . PytorchStreamWriter failed writing file data/0")
-
+def test_a_state_a_checkpoint_cannot_hold_is_refused_and_the_last_checkpoint_stays(tmp_path):
+    """Only data goes in (so only data comes out): an object, or a dict keyed otherwise than by
+    str or int, is a TypeError before the file is replaced."""
     checkpoint.save(tmp_path / "checkpoint.pt", {"x": np.zeros(2)})
-    monkeypatch.setattr(torch, "save", failing)
-    with pytest.raises(OSError) as err:
-        checkpoint.save(tmp_path / "checkpoint.pt", {"x": np.ones(2)})
-    assert err.value.filename == str(tmp_path / "checkpoint.pt") and "PytorchStreamWriter" in err.value.strerror
+    for bad in ({"x": object()}, {"x": {(1, 2): 3.0}}, {"x": np.array([object()])}):
+        with pytest.raises((TypeError, ValueError)):
+            checkpoint.save(tmp_path / "checkpoint.pt", bad)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.pt"]  # the last one intact, no temp file
+    assert checkpoint.load(tmp_path / "checkpoint.pt")["x"].tolist() == [0.0, 0.0]
+
+
+def test_a_state_comes_back_with_its_types_and_bits(tmp_path):
+    """What a trainer's state holds, bit for bit and of the same types: tensors come back as tensors
+    (writable: Adam updates them in place), numpy scalars as numpy scalars, int keys as ints."""
+    state = {"t": torch.tensor([[1.5, -0.0], [float("nan"), 2.0]]), "step": torch.tensor(3.0),
+             "gen": torch.Generator().manual_seed(7).get_state(), "a": np.arange(6, dtype=np.float32).reshape(2, 3).T,
+             "f64": np.float64(0.1), "i64": np.int64(-5), "nan": float("nan"), "inf": -float("inf"),
+             "big": 2**100, "by_index": {0: {"exp_avg": torch.ones(2)}, 1: None}, "pair": (0.9, 0.999),
+             "rows": [{"w": 1.0, "name": "x", "ok": True}], "empty": np.zeros((0, 4))}
+    checkpoint.save(tmp_path / "checkpoint.pt", state)
+    back = checkpoint.load(tmp_path / "checkpoint.pt")
+    assert list(back) == list(state) and list(back["by_index"]) == [0, 1] and back["pair"] == (0.9, 0.999)
+    for k in ("t", "step", "gen"):
+        assert type(back[k]) is torch.Tensor and back[k].dtype == state[k].dtype
+        assert back[k].numpy().tobytes() == state[k].numpy().tobytes() and back[k].shape == state[k].shape
+    back["by_index"][0]["exp_avg"].mul_(2.0)
+    assert back["by_index"][0]["exp_avg"].tolist() == [2.0, 2.0]
+    assert type(back["f64"]) is np.float64 and back["f64"] == 0.1 and type(back["i64"]) is np.int64
+    assert np.isnan(back["nan"]) and back["inf"] == -float("inf") and back["big"] == 2**100
+    np.testing.assert_array_equal(back["a"], state["a"])
+    assert back["rows"] == state["rows"] and back["empty"].shape == (0, 4)
+
+
+def _legacy_save(path, state):
+    """A checkpoint as nsbench wrote them before 2026-12-25: torch.save, numpy arrays as tensors."""
+    def to_torch(x):
+        if isinstance(x, np.ndarray):
+            return torch.from_numpy(np.ascontiguousarray(x))
+        if isinstance(x, dict):
+            return {k: to_torch(v) for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return type(x)(to_torch(v) for v in x)
+        return x
+
+    torch.save(to_torch(state), path)
+
+
+@pytest.mark.parametrize("method", ["nsr_knn", "ns_ae"])
+def test_a_checkpoint_in_torchs_format_written_before_2026_12_25_still_resumes_as_an_unbroken_run(tmp_path, method):
+    from nsbench.core.metrics import TIMING
+    from nsbench.run.build import make_trainer
+    from tests.helpers import smoke_config
+
+    cfg = smoke_config(generations=5, workers=1, env="hopper", method=method, **{"novelty.archive_size": 10})
+    strip = lambda history: [{k: v for k, v in h.items() if k not in TIMING} for h in history]  # noqa: E731
+    whole = make_trainer(cfg).run()
+    first = make_trainer(cfg)
+    first.generations = 2
+    first.run()
+    _legacy_save(tmp_path / "checkpoint.pt", first.state_dict())
+    resumed = make_trainer(cfg)
+    resumed.load_state_dict(checkpoint.load(tmp_path / "checkpoint.pt"))
+    np.testing.assert_equal(strip(resumed.run()), strip(whole))
