@@ -14,7 +14,8 @@ import time
 from pathlib import Path
 
 CASES = {"default config (1 generation)": ["generations=1"],
-         "smoke run": ["budget=smoke", "rerun=off"]}
+         "smoke run": ["budget=smoke", "rerun=off"],
+         "ES smoke run (no torch model)": ["budget=smoke", "rerun=off", "method=es"]}
 
 
 def _launch(args: list[str]) -> float:
