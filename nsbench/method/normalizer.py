@@ -31,7 +31,7 @@ class ObsNormalizer:
         return {"sum": self.sum.copy(), "sumsq": self.sumsq.copy(), "count": self.count}
 
     def load_state_dict(self, s: dict) -> None:
-        # a checkpoint's arrays come back as torch tensors: np.array copies them as float64 arrays
+        # np.array copies them (a checkpoint written before 2026-12-25 gives torch tensors: float64 arrays too)
         self.sum, self.sumsq, self.count = np.array(s["sum"]), np.array(s["sumsq"]), int(s["count"])
 
 

@@ -117,8 +117,9 @@ def load(path: Path) -> dict:
             bad = archive.testzip()
             legacy = MANIFEST not in archive.namelist()
             state = None if bad is not None or legacy else _read(archive)
-    except (OSError, zipfile.BadZipFile, EOFError, ValueError, KeyError, TypeError) as exc:
-        # cut short, not a zip, a manifest of another shape or naming an array it lacks
+    except Exception as exc:  # noqa: BLE001 -- a damaged file raises many kinds: cut short (EOFError), not a
+        # zip (BadZipFile), a flipped flag in its directory (RuntimeError "encrypted", NotImplementedError), a
+        # manifest of another shape (KeyError, TypeError, AttributeError): each one line, and the run falls back
         raise ValueError(f"{path}: corrupted checkpoint ({type(exc).__name__}: {exc})") from exc
     if bad is not None:
         raise ValueError(f"{path}: corrupted checkpoint (the CRC-32 of its entry {bad} does not match its bytes)")

@@ -37,10 +37,11 @@ def test_a_run_loads_torch_and_mujoco_only_once_it_runs():
     assert loaded == []
 
 
-@pytest.mark.parametrize("method", ["es", "nsr_knn"])
-def test_a_run_that_trains_no_torch_model_checkpoints_and_resumes_without_torch_or_pandas(tmp_path, method):
+@pytest.mark.parametrize("method, torch", [("es", False), ("nsr_knn", False), ("ns_ae", True)])
+def test_a_run_checkpoints_and_resumes_loading_torch_only_for_a_torch_model_and_pandas_never(tmp_path, method, torch):
     """torch's import is 1.4 s of a run's start-up on 2 cores and pandas' 0.5 s: an ES or kNN run
-    writes its checkpoints, resumes from one and records its kernels without either."""
+    writes its checkpoints, resumes from one and records its kernels without either. An AE run loads
+    torch for its model and records torch's kernels, which decide its numbers."""
     out, loaded = _loaded(
         "from nsbench.run import runner\nfrom tests.helpers import CrashAt, smoke_config\n"
         f"cfg = smoke_config(env='inverted_pendulum', method={method!r}, generations=4, checkpoint_every=1, "
@@ -48,4 +49,4 @@ def test_a_run_that_trains_no_torch_model_checkpoints_and_resumes_without_torch_
         f"try:\n    runner.run(cfg, {str(tmp_path)!r}, extra_callbacks=[CrashAt(1)])\nexcept RuntimeError:\n    pass\n"
         f"info = runner.run(cfg, {str(tmp_path)!r})\n"
         "print(info['status'], [p['from_generation'] for p in info['pieces']], 'torch_cpu' in info['kernels'])")
-    assert out.split("\n")[0] == "complete [0, 2] False" and loaded == ["mujoco"]
+    assert out.split("\n")[0] == f"complete [0, 2] {torch}" and loaded == (["torch", "mujoco"] if torch else ["mujoco"])

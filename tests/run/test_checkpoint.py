@@ -1,6 +1,7 @@
 """Checkpoints and the atomic writer: never unpickled, never half-written, never another config's."""
 
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -270,7 +271,9 @@ def test_a_state_comes_back_with_its_types_and_bits(tmp_path):
              "big": 2**100, "by_index": {0: {"exp_avg": torch.ones(2)}, 1: None}, "pair": (0.9, 0.999),
              "rows": [{"w": 1.0, "name": "x", "ok": True}], "empty": np.zeros((0, 4))}
     checkpoint.save(tmp_path / "checkpoint.pt", state)
-    back = checkpoint.load(tmp_path / "checkpoint.pt")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # torch.from_numpy warns of a read-only array: Adam would write into it
+        back = checkpoint.load(tmp_path / "checkpoint.pt")
     assert list(back) == list(state) and list(back["by_index"]) == [0, 1] and back["pair"] == (0.9, 0.999)
     for k in ("t", "step", "gen"):
         assert type(back[k]) is torch.Tensor and back[k].dtype == state[k].dtype
@@ -280,7 +283,8 @@ def test_a_state_comes_back_with_its_types_and_bits(tmp_path):
     assert type(back["f64"]) is np.float64 and back["f64"] == 0.1 and type(back["i64"]) is np.int64
     assert np.isnan(back["nan"]) and back["inf"] == -float("inf") and back["big"] == 2**100
     np.testing.assert_array_equal(back["a"], state["a"])
-    assert back["rows"] == state["rows"] and back["empty"].shape == (0, 4)
+    assert back["a"].dtype == np.float32 and back["a"].flags.writeable and back["empty"].dtype == np.float64
+    assert back["rows"] == state["rows"] and back["rows"][0]["ok"] is True and back["empty"].shape == (0, 4)
 
 
 def _legacy_save(path, state):
@@ -309,7 +313,24 @@ def test_a_checkpoint_in_torchs_format_written_before_2026_12_25_still_resumes_a
     first = make_trainer(cfg)
     first.generations = 2
     first.run()
-    _legacy_save(tmp_path / "checkpoint.pt", first.state_dict())
+    _legacy_save(tmp_path / "checkpoint.pt", {"config_hash": "aaaa", **first.state_dict()})
     resumed = make_trainer(cfg)
-    resumed.load_state_dict(checkpoint.load(tmp_path / "checkpoint.pt"))
+    assert CheckpointWriter(resumed, tmp_path, every=1, config_hash="aaaa").resume()
     np.testing.assert_equal(strip(resumed.run()), strip(whole))
+
+
+@pytest.mark.parametrize("offset", [8, 10], ids=["encrypted-flag", "compression-method"])
+def test_a_flipped_field_of_the_zip_directory_is_a_corrupted_checkpoint_and_the_one_before_resumes(tmp_path, offset):
+    """Not every damage is in the data the CRC-32s cover: a bit set in an entry's central-directory
+    flags (encrypted) or method makes the zip reader raise RuntimeError or NotImplementedError."""
+    writer = CheckpointWriter(_Trainer([1.0] * 10), tmp_path, every=1, config_hash="aaaa")
+    writer.save_now()
+    writer.trainer.x = [2.0] * 10
+    writer.save_now()
+    raw = bytearray((tmp_path / "checkpoint.pt").read_bytes())
+    raw[raw.index(b"PK\x01\x02") + offset] |= 0x01
+    (tmp_path / "checkpoint.pt").write_bytes(bytes(raw))
+    with pytest.raises(ValueError, match=r"checkpoint.pt: corrupted checkpoint \((RuntimeError|NotImplementedError)"):
+        checkpoint.load(tmp_path / "checkpoint.pt")
+    back = _Trainer([0.0])
+    assert CheckpointWriter(back, tmp_path, every=1, config_hash="aaaa").resume() and back.x == [1.0] * 10
