@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from nsbench.core.final import final_performance
-from nsbench.results import bundle, packing, tables
+from nsbench.results import bundle, integrity, packing, tables
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
 TASK_ORDER = ["inverted_pendulum", "inverted_double_pendulum", "half_cheetah", "hopper"]  # the paper's four
@@ -144,7 +144,7 @@ class Results:
 
         d = self.root / folder
         return {p.name for p in d.iterdir() if p.is_dir() and count_with_status(d, [p.name], ("complete",))
-                and not tables.damage(p)} if d.exists() else set()
+                and not integrity.damage(p)} if d.exists() else set()
 
     def study_folders(self, budget: str) -> list[str]:
         """The tuning studies' folders at a budget (sweeps/tune/<budget>/<env>/<method>)."""

@@ -27,7 +27,7 @@ def complete_folder(config: DictConfig, overrides: Sequence[str]) -> Path | None
     """The point's run folder if its run is complete and whole, else None (it must run). Only
     where folders are named by their overrides (conf/config.yaml's hydra.sweep.subdir)."""
     from nsbench.config.sweep_grid import DEFAULT_SUBDIR, dirname
-    from nsbench.results import tables
+    from nsbench.results import integrity
     from nsbench.results.run_folder import DamagedRun, read_run_json
 
     if OmegaConf.to_container(config.hydra.sweep, resolve=False).get("subdir") != DEFAULT_SUBDIR:
@@ -38,7 +38,7 @@ def complete_folder(config: DictConfig, overrides: Sequence[str]) -> Path | None
         info = read_run_json(folder)
     except DamagedRun:
         return None
-    return folder if info and info["status"] == "complete" and tables.damage(folder) is None else None
+    return folder if info and info["status"] == "complete" and integrity.damage(folder) is None else None
 
 
 if SlurmLauncher is not None:

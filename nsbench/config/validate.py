@@ -121,3 +121,15 @@ def _novelty(cfg: Mapping) -> None:
     if kind == "knn":
         k = nov["k"]
         Int(k, allowed=f"must be an integer >= novelty.k={k}")("novelty.archive_size", nov["archive_size"])
+
+
+def check_seeds(config) -> None:
+    """Every seed= of the grid checked as a run checks `seed` (config/schema.py): a sweep's cost is
+    composed once per group of points, without its seed (the one key that differs within a group)."""
+    import dataclasses
+
+    from nsbench.config.sweep_grid import grid_points
+
+    check = next(f for f in dataclasses.fields(schema.Run) if f.name == "seed").metadata["check"]
+    for value in sorted({o.split("=", 1)[1] for point in grid_points(config) for o in point if o.startswith("seed=")}):
+        check("seed", int(value) if value.lstrip("-").isdigit() else value)

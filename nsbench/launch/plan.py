@@ -6,8 +6,6 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import pandas as pd
-
 from nsbench.config.sweep_grid import is_tuning
 from nsbench.launch.usage import config_flags
 from nsbench.results.costs import Point, Speeds, compose_sweep, duration, rates_before, this_sweep
@@ -36,16 +34,25 @@ def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict
                      "run time": duration(None if None in secs else sum(secs)),
                      "start-up per run": duration(sp.startup[task]) if task in sp.startup else "not measured",
                      "speed from": sp.source.get(task, "no run of this task measured yet")})
-    table = pd.DataFrame(rows, columns=COLUMNS)  # a tuning study before its first trial: no row
     todo = [p for p in points if st[p.name] != "complete"]
     wall = sum(sp.seconds(p) or 0.0 for p in todo) / max(1, parallel)
     unknown = sorted({p.task for p in todo if sp.seconds(p) is None})
-    summary = (f"sweep: {len(points)} grid points ({int(table['complete'].sum())} complete, "
-               f"{int(table['running'].sum())} running, {int(table['left'].sum())} left), at most "
-               f"{int(table['env steps at most'].sum()):,} env steps to go, about {duration(wall)} with {parallel} "
+    total = {c: sum(r[c] for r in rows) for c in ("complete", "running", "left", "env steps at most")}
+    summary = (f"sweep: {len(points)} grid points ({total['complete']} complete, "
+               f"{total['running']} running, {total['left']} left), at most "
+               f"{total['env steps at most']:,} env steps to go, about {duration(wall)} with {parallel} "
                f"job{'s' if parallel != 1 else ''} at a time"
                + (f", plus {', '.join(unknown)} (no run measured yet)" if unknown else ""))
-    return table, summary
+    return rows, summary  # a tuning study before its first trial: no row
+
+
+def as_text(rows: list[dict]) -> str:
+    """The table as columns of text under their headers, figures right-aligned (without pandas)."""
+    cells = [COLUMNS] + [[str(r[c]) for c in COLUMNS] for r in rows]
+    widths = [max(len(line[i]) for line in cells) for i in range(len(COLUMNS))]
+    words = ("task", "speed from")
+    return "\n".join("  ".join(v.ljust(w) if c in words else v.rjust(w) for c, v, w in zip(COLUMNS, line, widths)).rstrip()
+                     for line in cells)
 
 
 def parallel_jobs(config) -> int:
@@ -78,10 +85,10 @@ def main(argv) -> int:
     config, points = compose_sweep(overrides, config_dir)
     sweep_dir = Path(config.hydra.sweep.dir)
     parallel = parallel_jobs(config)
-    table, summary = plan_table(sweep_dir, points, parallel)
+    rows, summary = plan_table(sweep_dir, points, parallel)
     print(f"plan for {sweep_dir}:")
-    if len(table):
-        print(table.to_string(index=False))
+    if rows:
+        print(as_text(rows))
     print(summary)
     if is_tuning(config):  # its points are the trials Optuna asks for, one after another
         trials = int(config.hydra.sweeper.get("trials") or 0)

@@ -32,7 +32,7 @@ def summarize(config: DictConfig) -> pd.DataFrame:
     # pandas at a sweep's end, not at import: Hydra builds this callback for every single run too
     import pandas as pd
 
-    from nsbench.results import tables
+    from nsbench.results import integrity
 
     sweep_dir = Path(config.hydra.sweep.dir)
     rows = []
@@ -43,7 +43,7 @@ def summarize(config: DictConfig) -> pd.DataFrame:
         except ValueError as exc:
             info = {"status": "failed", "error": str(exc)}
         status = "missing" if info is None else info["status"]
-        if status == "complete" and tables.damage(run_dir):
+        if status == "complete" and integrity.damage(run_dir):
             status = "damaged"  # its relaunch computes it again (runner.set_aside)
         if status == "running" or (status != "complete" and is_held(run_dir)):
             status = "running" if is_held(run_dir) else "incomplete"  # running now, or left by a dead run

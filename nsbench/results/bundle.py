@@ -21,12 +21,15 @@ import hashlib
 import json
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from nsbench.core.metrics import COLUMNS
 from nsbench.results import integrity, run_folder
+
+if TYPE_CHECKING:  # pandas loads where a table is made, not at import: the sweep plan reads a bundle without it
+    import pandas as pd
 
 FORMAT = 1
 SUFFIX = ".parquet"
@@ -75,14 +78,17 @@ def read_table(path) -> tuple[pd.DataFrame, dict]:
     return table.to_pandas(), _checked(path, raw)
 
 
-def read_columns(path, columns: list[str]) -> pd.DataFrame:
-    """Some of a bundle's stored columns, pages checksummed as read_table's, its metadata checked: for
-    what needs a few figures of every run (the plan's speeds), not each run's rows."""
+def read_columns(path, columns: list[str]) -> dict[str, list]:
+    """Some of a bundle's stored columns as lists (a null: None), pages checksummed as read_table's,
+    its metadata checked: for what needs a few figures of every run (the plan's speeds), not each
+    run's rows, nor pandas."""
     import pyarrow.parquet as pq
 
     metadata(path)
     try:
-        return pq.read_table(path, columns=columns, page_checksum_verification=True).to_pandas()
+        # ParquetFile, not read_table: read_table's dataset layer imports pandas
+        with pq.ParquetFile(path, page_checksum_verification=True) as f:
+            return f.read(columns=columns).to_pydict()
     except Exception as exc:  # noqa: BLE001 -- pyarrow raises several kinds for a damaged file
         raise BundleError(f"{path}: unreadable bundle ({type(exc).__name__}: {exc})") from exc
 
@@ -151,6 +157,8 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
     """tidy() over a bundle's table as read_table gives it. A run whose rows disagree with its run.json
     (nsbench.results.integrity.check_rows) is left out with a warning and added to `left_out` (run_dir ->
     why), as a damaged run folder is; strict=True raises DamagedRun instead."""
+    import pandas as pd
+
     if under is not None:
         df = df[df["run_dir"].str.startswith(under.rstrip("/") + "/")]
     frames = []
@@ -189,6 +197,8 @@ def tidy_rows(df: pd.DataFrame, per: str = "generation", behaviors: bool = False
 def as_metrics_csv(rows: pd.DataFrame) -> pd.DataFrame:
     """The rows with the dtypes a metrics.csv of them gives (written and read back)."""
     import io
+
+    import pandas as pd
 
     buf = io.StringIO()
     rows.to_csv(buf, index=False)

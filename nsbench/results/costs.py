@@ -7,18 +7,18 @@ folder, then those of other sweeps under the same results root, then those of th
 results bundle (measured on another machine), each marked as such. The ETA divides the
 remaining points' expected run-seconds by the run-seconds this launch has completed per wall
 second, so it needs no knowledge of the launcher (one core, all cores, a fleet or SLURM nodes).
+Runs are plain dicts, not a DataFrame: `--plan` and every sweep's start load no pandas.
 """
 
 from __future__ import annotations
 
+import math
 import statistics
 from dataclasses import dataclass
 from pathlib import Path
 
-import pandas as pd
-
 from nsbench.config.compose import compose_in_app
-from nsbench.results import run_folder, tables
+from nsbench.results import integrity, run_folder
 
 PUBLISHED = Path(__file__).resolve().parents[2] / "docs" / "results" / "quick.parquet"
 PUBLISHED_COLUMNS = ["run_dir", "run.status", "run.env_steps", "run.wall_seconds", "wall_time", "cfg.env.name",
@@ -62,7 +62,7 @@ def startup_of(info: dict) -> float | None:
     return float(sum(known)) if known else None
 
 
-def _complete_runs(folders) -> pd.DataFrame:
+def _complete_runs(folders) -> list[dict]:
     """Complete runs of other folders, with their task from their config."""
     rows = []
     for folder in folders:
@@ -84,27 +84,54 @@ def _complete_runs(folders) -> pd.DataFrame:
             rows.append({"run_dir": str(d), "name": Path(d).name, "task": (cfg.get("env") or {}).get("name"),
                          "env_steps": info["env_steps"], "wall_seconds": info["wall_seconds"],
                          "fill": info["env_steps"] / cap if cap else None, "startup": startup_of(info)})
-    return pd.DataFrame(rows, columns=["run_dir", "name", "task", "env_steps", "wall_seconds", "fill", "startup"])
+    return rows
 
 
-def _published_runs(bundle_path: Path = PUBLISHED) -> pd.DataFrame:
+def _missing(value) -> bool:
+    return value is None or (isinstance(value, float) and math.isnan(value))
+
+
+def _published_runs(bundle_path: Path = PUBLISHED) -> list[dict]:
+    """The published bundle's complete runs of known wall seconds: task, env steps, seconds, fill."""
     if not bundle_path.exists():
-        return pd.DataFrame(columns=["task", "env_steps", "wall_seconds", "fill"])
+        return []
     from nsbench.results import bundle
 
     # the few columns a speed needs, not every run's rows re-checked (bundle.tidy): every sweep's plan
     # line reads this, and the whole bundle took ~10 s; an estimate, never a reported number
-    rows = bundle.read_columns(bundle_path, PUBLISHED_COLUMNS)
-    rows = rows[rows["run.status"] == "complete"]
-    runs = rows.groupby("run_dir", sort=True).agg(
-        task=("cfg.env.name", "first"), env_steps=("run.env_steps", "first"), wall_seconds=("run.wall_seconds", "first"),
-        unknown=("wall_time", lambda t: t.isna().any()), generations=("cfg.generations", "first"),
-        population=("cfg.es.population", "first"), horizon=("cfg.env.max_episode_steps", "first"))
-    # unknown for runs resumed before wall_time was checkpointed: their steps without their seconds
-    runs = runs[runs["wall_seconds"].notna() & ~runs["unknown"].astype(bool)]
-    cap = runs["generations"] * (runs["population"] + 1) * runs["horizon"]
-    return pd.DataFrame({"task": runs["task"], "env_steps": runs["env_steps"], "wall_seconds": runs["wall_seconds"],
-                         "fill": runs["env_steps"] / cap}).reset_index(drop=True)
+    columns = bundle.read_columns(bundle_path, PUBLISHED_COLUMNS)
+    runs = {}
+    for i, run_dir in enumerate(columns["run_dir"]):
+        if columns["run.status"][i] != "complete":
+            continue
+        run = runs.setdefault(run_dir, {c: columns[c][i] for c in PUBLISHED_COLUMNS} | {"unknown": False})
+        run["unknown"] |= _missing(columns["wall_time"][i])
+    out = []
+    for run_dir in sorted(runs):
+        run = runs[run_dir]
+        # unknown for runs resumed before wall_time was checkpointed: their steps without their seconds
+        if _missing(run["run.wall_seconds"]) or run["unknown"]:
+            continue
+        cap = run["cfg.generations"] * (run["cfg.es.population"] + 1) * run["cfg.env.max_episode_steps"]
+        out.append({"task": run["cfg.env.name"], "env_steps": run["run.env_steps"],
+                    "wall_seconds": run["run.wall_seconds"], "fill": run["run.env_steps"] / cap})
+    return out
+
+
+def _by_task(runs: list[dict]) -> dict[str, list[dict]]:
+    """Runs by task, in the tasks' order (runs of no known task left out)."""
+    out = {}
+    for r in (r for r in runs if r["task"] is not None):
+        out.setdefault(r["task"], []).append(r)
+    return dict(sorted(out.items()))
+
+
+def _rate(runs: list[dict]) -> float:
+    return float(sum(r["env_steps"] for r in runs) / sum(r["wall_seconds"] for r in runs))
+
+
+def _known(runs: list[dict], key: str) -> list[float]:
+    return [float(r[key]) for r in runs if not _missing(r.get(key))]
 
 
 class Speeds:
@@ -112,30 +139,29 @@ class Speeds:
     cap a run of the task (or of one group) really takes (episodes end early), and a run's
     start-up (imports, Hydra, building the run: seconds before its first generation)."""
 
-    def __init__(self, here: pd.DataFrame, before: dict, points: list[Point]):
-        """here: this sweep's complete runs (name, task, env_steps, wall_seconds); before: a
-        task's {rate, source} measured elsewhere (other sweeps, the published bundle)."""
+    def __init__(self, here: list[dict], before: dict, points: list[Point]):
+        """here: this sweep's complete runs (dicts of name, task, env_steps, wall_seconds and
+        startup where measured); before: a task's {rate, source} measured elsewhere (other
+        sweeps, the published bundle)."""
         caps = {p.name: p.steps_cap for p in points}
         self.rate = {t: v["rate"] for t, v in before.items()}
         self.source = {t: v["source"] for t, v in before.items()}
         self.fill_before = {t: v.get("fill", 1.0) for t, v in before.items()}
         self.startup = {t: v["startup"] for t, v in before.items() if v.get("startup") is not None}
-        for task, g in here.groupby("task") if len(here) and "startup" in here else []:
-            if g["startup"].notna().any():
-                self.startup[task] = float(g["startup"].dropna().median())
-        for task, g in here.groupby("task") if len(here) else []:
-            self.rate[task] = float(g["env_steps"].sum() / g["wall_seconds"].sum())
-            self.source[task] = f"this sweep ({len(g)} runs)"
+        for task, runs in _by_task(here).items():
+            if _known(runs, "startup"):
+                self.startup[task] = float(statistics.median(_known(runs, "startup")))
+            self.rate[task] = _rate(runs)
+            self.source[task] = f"this sweep ({len(runs)} runs)"
         self.group_rate = {}  # a group's own speed where one of its runs is done (an AE run's steps cost more)
-        for r in here.itertuples() if len(here) else []:
-            steps, secs = self.group_rate.get(_group(r.name), (0.0, 0.0))
-            self.group_rate[_group(r.name)] = (steps + r.env_steps, secs + r.wall_seconds)
         self.fill, self.group_fill = {}, {}
-        for r in here.itertuples() if len(here) else []:
-            cap = caps.get(r.name)
+        for r in here:
+            steps, secs = self.group_rate.get(_group(r["name"]), (0.0, 0.0))
+            self.group_rate[_group(r["name"])] = (steps + r["env_steps"], secs + r["wall_seconds"])
+            cap = caps.get(r["name"])
             if cap:
-                self.group_fill.setdefault(_group(r.name), []).append(r.env_steps / cap)
-                self.fill.setdefault(r.task, []).append(r.env_steps / cap)
+                self.group_fill.setdefault(_group(r["name"]), []).append(r["env_steps"] / cap)
+                self.fill.setdefault(r["task"], []).append(r["env_steps"] / cap)
 
     def expected_steps(self, p: Point) -> float:
         """A point's steps: its cap times the share its group's (or task's) complete runs took."""
@@ -163,16 +189,15 @@ def rates_before(sweep_dir: Path) -> dict:
     out = {}
     for label, runs in (("published bundle, another machine", _published_runs()),
                         ("other sweeps here", _complete_runs(others))):
-        for task, g in runs.groupby("task") if len(runs) else []:
-            fill = g["fill"].dropna()
-            up = g["startup"].dropna() if "startup" in g else []
-            out[task] = {"rate": float(g["env_steps"].sum() / g["wall_seconds"].sum()),
-                         "fill": float(fill.median()) if len(fill) else 1.0, "source": f"{label} ({len(g)} runs)",
-                         **({"startup": float(up.median())} if len(up) else {})}
+        for task, g in _by_task(runs).items():
+            fill, up = _known(g, "fill"), _known(g, "startup")
+            out[task] = {"rate": _rate(g), "fill": float(statistics.median(fill)) if fill else 1.0,
+                         "source": f"{label} ({len(g)} runs)",
+                         **({"startup": float(statistics.median(up))} if up else {})}
     return out
 
 
-def this_sweep(sweep_dir: Path, points: list[Point], running=lambda d: False) -> tuple[pd.DataFrame, dict]:
+def this_sweep(sweep_dir: Path, points: list[Point], running=lambda d: False) -> tuple[list[dict], dict]:
     """This sweep's complete runs (from run.json alone) and every point's state: complete, running
     (`running(folder)`: the launch layer hands in the run lock's test) or left."""
     rows, state = [], {}
@@ -182,7 +207,7 @@ def this_sweep(sweep_dir: Path, points: list[Point], running=lambda d: False) ->
             info = run_folder.read_run_json(d)
         except ValueError:
             info = None
-        if (info or {}).get("status") == "complete" and not tables.damage(d):
+        if (info or {}).get("status") == "complete" and not integrity.damage(d):
             state[p.name] = "complete"
             if info.get("wall_seconds"):
                 rows.append({"name": p.name, "task": p.task, "env_steps": info["env_steps"],
@@ -190,7 +215,7 @@ def this_sweep(sweep_dir: Path, points: list[Point], running=lambda d: False) ->
                              "startup": startup_of(info)})
         else:
             state[p.name] = "running" if running(d) else "left"
-    return pd.DataFrame(rows, columns=["name", "task", "env_steps", "wall_seconds", "finished", "startup"]), state
+    return rows, state
 
 
 def duration(seconds: float | None) -> str:
@@ -230,6 +255,7 @@ def compose_sweep(overrides, config_dir: str | None = None):
     from omegaconf import open_dict
 
     from nsbench.config.store import CONF_DIR
+    from nsbench.config.validate import check_seeds
 
     # compose() takes one value per key: a command line's sweeps (env=a,b seed=range(5)) are put back
     # among the overrides the grid reads (sweep_grid.grid_points), after the one-value ones are composed
@@ -242,7 +268,7 @@ def compose_sweep(overrides, config_dir: str | None = None):
         with open_dict(config):
             config.hydra.overrides.task = [o.input_line for o in parsed if not o.get_key_element().startswith("hydra.")]
         HydraConfig.instance().set_config(config)  # ${hydra:...} in a launcher's keys (slurm: workers) resolves
-        check_seeds(config)
+        check_seeds(config)  # point_costs composes a group once, without its seed
         return config, point_costs(config, lambda point: _validated(searched + list(point)))
 
 
@@ -254,19 +280,6 @@ def _validated(overrides) -> dict:
     cfg = compose_in_app(overrides)
     validate(cfg)
     return cfg
-
-
-def check_seeds(config) -> None:
-    """Every seed= of the grid checked as a run checks `seed`: point_costs composes a group once,
-    without its seed (the one key that differs within a group)."""
-    import dataclasses
-
-    from nsbench.config import schema
-    from nsbench.config.sweep_grid import grid_points
-
-    check = next(f for f in dataclasses.fields(schema.Run) if f.name == "seed").metadata["check"]
-    for value in sorted({o.split("=", 1)[1] for point in grid_points(config) for o in point if o.startswith("seed=")}):
-        check("seed", int(value) if value.lstrip("-").isdigit() else value)
 
 
 def run_seconds(overrides) -> dict:

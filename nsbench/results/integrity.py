@@ -10,6 +10,7 @@ with one line naming its folder and the reason (nsbench.results.tables.load), or
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import io
 import math
@@ -19,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from nsbench.core.final import final_performance
-from nsbench.results.run_folder import DamagedRun
+from nsbench.results.run_folder import METRICS_FILE, DamagedRun, read_run_json
 
 SEAL = "metrics_seal"
 # never NaN in a run the trainer wrote (the others are NaN by design: novelty without a scorer, ...)
@@ -41,6 +42,41 @@ def verify(path: Path, info: dict) -> pd.DataFrame:
     pandas loads here, not at import: a run's writer seals its file without it."""
     import pandas as pd
 
+    raw = _raw(path, info)
+    try:
+        df = pd.read_csv(io.BytesIO(raw))
+    except (ValueError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise DamagedRun(f"{path}: unreadable metrics ({type(exc).__name__}: {str(exc).splitlines()[0]})") from exc
+    check_rows(path, df, info)
+    return df
+
+
+def check(path: Path, info: dict) -> None:
+    """verify()'s checks without pandas or a table, for what only asks whether a run is whole (a
+    sweep's plan and its skips, a resume of a complete run): DamagedRun naming the file, or None."""
+    raw = _raw(path, info)
+    try:
+        n, columns = _required_columns(path, raw)
+    except DamagedRun:
+        raise
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise DamagedRun(f"{path}: unreadable metrics ({type(exc).__name__}: {str(exc).splitlines()[0]})") from exc
+    _check_columns(path, n, columns, info)
+
+
+def damage(run_dir: Path) -> str | None:
+    """Why a complete run folder's results are damaged, or None if they are whole (or not complete)."""
+    try:
+        info = read_run_json(run_dir)
+        if info and info.get("status") == "complete":
+            check(Path(run_dir) / METRICS_FILE, info)
+    except DamagedRun as exc:
+        return str(exc)
+    return None
+
+
+def _raw(path: Path, info: dict) -> bytes:
+    """The file's bytes: whole (its last line ends) and, where the run sealed it, the bytes it wrote."""
     path = Path(path)
     try:
         raw = path.read_bytes()
@@ -51,36 +87,66 @@ def verify(path: Path, info: dict) -> pd.DataFrame:
     sealed = info.get(SEAL)
     if sealed and hashlib.sha256(raw).hexdigest() != sealed.get("sha256"):
         raise DamagedRun(f"{path}: not the file the run wrote (its SHA-256 differs from run.json's {SEAL})")
-    try:
-        df = pd.read_csv(io.BytesIO(raw))
-    except (ValueError, UnicodeDecodeError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
-        raise DamagedRun(f"{path}: unreadable metrics ({type(exc).__name__}: {str(exc).splitlines()[0]})") from exc
-    check_rows(path, df, info)
-    return df
+    return raw
+
+
+# what pandas' read_csv reads as NaN (its default na_values), so both readers judge a file alike
+_NA = {"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.#IND", "1.#QNAN", "<NA>", "N/A",
+       "NA", "NULL", "NaN", "None", "n/a", "nan", "null"}
+
+
+def _required_columns(path, raw: bytes) -> tuple[int, dict[str, np.ndarray]]:
+    """(rows, the REQUIRED columns present as float64) of a metrics.csv's bytes, read as pandas
+    reads them: blank lines skipped, a short row's missing fields NaN, a long row an error."""
+    lines = csv.reader(io.StringIO(raw.decode("utf-8")))
+    header = next(lines, None)
+    if not header:
+        raise ValueError("no columns to parse from file")
+    where = {c: header.index(c) for c in REQUIRED if c in header}
+    values = {c: [] for c in where}
+    n = 0
+    for n, row in enumerate((r for r in lines if r), 1):
+        if len(row) > len(header):
+            raise ValueError(f"expected {len(header)} fields in row {n}, saw {len(row)}")
+        for c, i in where.items():
+            text = row[i].strip() if i < len(row) else ""
+            try:
+                values[c].append(math.nan if text in _NA else float(text))
+            except ValueError as exc:  # as check_rows says it of the table pandas reads
+                raise DamagedRun(f"{path}: a required column holds what is not a number ({exc})") from exc
+    return n, {c: np.asarray(v, dtype=np.float64) for c, v in values.items()}
 
 
 def check_rows(where, df: pd.DataFrame, info: dict) -> None:
     """What a run's rows must agree with whatever file held them (a folder's metrics.csv, a bundle's
     rows): run.json's row count and summary, the generations in order, no NaN in a required column,
     env steps rising, best_return the running maximum of centre_return. DamagedRun names `where`."""
-    want = int(info.get("generations_done", info.get("generations", len(df))))
-    if len(df) != want or "generation" not in df or df["generation"].tolist() != list(range(want)):
-        raise DamagedRun(f"{where}: truncated or corrupted metrics ({len(df)} rows, run.json says {want})")
-    missing = [c for c in REQUIRED if c not in df or df[c].isna().any()]
+    try:
+        columns = {c: df[c].to_numpy(np.float64) for c in REQUIRED if c in df}
+    except (TypeError, ValueError) as exc:
+        raise DamagedRun(f"{where}: a required column holds what is not a number ({exc})") from exc
+    _check_columns(where, len(df), columns, info)
+
+
+def _check_columns(where, n: int, df: dict[str, np.ndarray], info: dict) -> None:
+    want = int(info.get("generations_done", info.get("generations", n)))
+    if n != want or "generation" not in df or df["generation"].tolist() != list(range(want)):
+        raise DamagedRun(f"{where}: truncated or corrupted metrics ({n} rows, run.json says {want})")
+    missing = [c for c in REQUIRED if c not in df or np.isnan(df[c]).any()]
     if missing:
         raise DamagedRun(f"{where}: NaN or missing in required column {missing[0]!r}")
-    centre = df["centre_return"].to_numpy(np.float64)
-    if not np.array_equal(df["best_return"].to_numpy(np.float64), np.maximum.accumulate(centre)):
+    centre = df["centre_return"]
+    if not np.array_equal(df["best_return"], np.maximum.accumulate(centre)):
         raise DamagedRun(f"{where}: best_return is not the running maximum of centre_return in every row")
-    if (np.diff(df["env_steps"].to_numpy()) <= 0).any():
+    if (np.diff(df["env_steps"]) <= 0).any():
         raise DamagedRun(f"{where}: env_steps does not rise from one generation to the next")
     _check_summary(where, df, info)
 
 
-def _check_summary(path, df: pd.DataFrame, info: dict) -> None:
-    centre = df["centre_return"].to_numpy(np.float64)
+def _check_summary(path, df: dict[str, np.ndarray], info: dict) -> None:
+    centre = df["centre_return"]
     found = {"final_performance": final_performance(centre), "best_return": float(centre.max()),
-             "env_steps": float(df["env_steps"].iloc[-1])}
+             "env_steps": float(df["env_steps"][-1])}
     for key in SUMMARISED:
         said = info.get(key)
         if said is None or (isinstance(said, float) and math.isnan(said) and math.isnan(found[key])):

@@ -29,17 +29,6 @@ def check_metrics(run_dir: Path, info: dict) -> pd.DataFrame:
     return integrity.verify(Path(run_dir) / METRICS_FILE, info)
 
 
-def damage(run_dir: Path) -> str | None:
-    """Why a complete run folder's results are damaged (nsbench.results.integrity), or None if they are whole."""
-    try:
-        info = read_run_json(run_dir)
-        if info and info.get("status") == "complete":
-            check_metrics(run_dir, info)
-    except DamagedRun as exc:
-        return str(exc)
-    return None
-
-
 def _with_end_points(df: pd.DataFrame, run_dir: Path) -> pd.DataFrame:
     from nsbench.results.bundle import END_POINTS
 

@@ -13,7 +13,7 @@ from pathlib import Path
 from nsbench.config import ConfigError, config_hash, upgrade, validate
 from nsbench.core import kernels, seeding
 from nsbench.core.final import FINAL_DEFINITION
-from nsbench.results import run_folder
+from nsbench.results import integrity, run_folder
 from nsbench.results.run_folder import ERROR_FILE, DamagedRun, kept_hash
 from nsbench.run import build, provenance
 from nsbench.run.behavior_log import BehaviorLog
@@ -96,9 +96,7 @@ def completed(cfg: dict, run_dir: Path, label: str = "") -> dict | None:
     try:
         info = run_folder.read_run_json(run_dir)
         if info and info.get("status") == "complete" and info.get("config_hash") == digest:
-            from nsbench.results import tables  # pandas, only where a complete run is checked
-
-            tables.check_metrics(run_dir, info)
+            integrity.check(Path(run_dir) / run_folder.METRICS_FILE, info)
             log.info(f"{label}already complete: {run_dir}")
             return info
     except DamagedRun as exc:

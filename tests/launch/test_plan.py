@@ -15,6 +15,11 @@ from nsbench.run.lock import RunLock
 from tests.helpers import ROOT, run_cli
 
 SWEEP = ["+sweep=seq_length", "budget=smoke", "rerun=off", "quiet=true"]
+HEAVY = ("torch", "scipy", "mujoco", "rerun", "pandas", "jax", "matplotlib")
+# `python -m nsbench ARGS`, saying at its exit which heavy libraries it loaded
+AS_NSBENCH = ("import atexit, runpy, sys\n"
+              f"atexit.register(lambda: print('loaded:', *(m for m in {HEAVY!r} if m in sys.modules), file=sys.stderr))\n"
+              "sys.argv = ['nsbench', *sys.argv[1:]]\nrunpy.run_module('nsbench', run_name='__main__', alter_sys=True)")
 
 
 def test_the_plan_counts_complete_running_and_left_points_and_trains_nothing(tmp_path):
@@ -22,9 +27,11 @@ def test_the_plan_counts_complete_running_and_left_points_and_trains_nothing(tmp
     run_cli("-m", *SWEEP, "method=ns_knn", "behavior.length=50", f"hydra.sweep.dir={sweep_dir}")  # 1 point done
     running = sweep_dir / "behavior.length=100,method=ns_knn,seed=0"
     with RunLock(running):  # another launch is running this point
-        proc = subprocess.run([sys.executable, "-m", "nsbench", *SWEEP, f"hydra.sweep.dir={sweep_dir}", "--plan"],
+        proc = subprocess.run([sys.executable, "-c", AS_NSBENCH, *SWEEP, f"hydra.sweep.dir={sweep_dir}", "--plan"],
                               cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
+    # the complete run's files checked whole, the speeds read, the table printed: none of them loads pandas
+    assert proc.stderr.splitlines()[-1] == "loaded:"
     out = proc.stdout
     row = next(line.split() for line in out.splitlines() if line.strip().startswith("hopper"))
     assert row[1:5] == ["12", "1", "1", "10"]  # 4 methods x 3 L x 1 seed: complete, running, left
@@ -105,7 +112,7 @@ def test_a_plan_refuses_what_a_run_would_refuse(tmp_path, overrides, says):
 def test_the_eta_is_never_less_than_the_longest_point_left():
     """256 SLURM slots for 70 points: the sweep takes as long as its longest run, not the sum over 256."""
     points = [costs.Point(f"seed={i}", "a", "mujoco", "", 1000) for i in range(70)]
-    sp = costs.Speeds(pd.DataFrame([{"name": "x", "task": "a", "env_steps": 1000, "wall_seconds": 100.0}]), {}, points)
+    sp = costs.Speeds([{"name": "x", "task": "a", "env_steps": 1000, "wall_seconds": 100.0}], {}, points)
     assert costs.eta_seconds(points, sp, {}, parallel=256) == pytest.approx(100.0)
     assert costs.eta_seconds(points, sp, {}, parallel=7) == pytest.approx(70 * 100.0 / 7)
 
@@ -117,7 +124,7 @@ def test_the_eta_weighs_the_points_left_by_their_steps():
     rate = 1000.0  # steps per run-second
     points = [costs.Point(f"task=a,seed={i}", "a", "mujoco", "task=a", 1000) for i in range(10)]
     points += [costs.Point(f"task=b,seed={i}", "b", "mujoco", "task=b", 100_000) for i in range(10)]
-    here = pd.DataFrame([{"name": "task=a,seed=0", "task": "a", "env_steps": 1000, "wall_seconds": 1000 / rate}])
+    here = [{"name": "task=a,seed=0", "task": "a", "env_steps": 1000, "wall_seconds": 1000 / rate}]
     state = {p.name: "complete" if p.name == "task=a,seed=0" else "left" for p in points}
     truth = 9 * 1.0 + 10 * 100.0
     for before in ({}, {"b": {"rate": rate, "fill": 1.0, "source": "other sweeps here (3 runs)"}}):
@@ -129,7 +136,7 @@ def test_the_eta_weighs_the_points_left_by_their_steps():
 
 def test_a_tasks_early_ends_shrink_its_expected_steps():
     points = [costs.Point(f"seed={i}", "hopper", "mujoco", "", 10_000) for i in range(3)]
-    here = pd.DataFrame([{"name": "seed=0", "task": "hopper", "env_steps": 2500, "wall_seconds": 1.0}])
+    here = [{"name": "seed=0", "task": "hopper", "env_steps": 2500, "wall_seconds": 1.0}]
     sp = costs.Speeds(here, {}, points)
     assert sp.expected_steps(points[1]) == 2500 and sp.seconds(points[1]) == pytest.approx(1.0)
 
@@ -138,11 +145,12 @@ def test_a_runs_start_up_is_added_to_the_time_each_point_left_will_take():
     """Small runs are mostly start-up (imports, Hydra, building the run): an estimate from steps alone
     was 30x under for them. A task's measured start-up is added per point; unmeasured, nothing."""
     points = [costs.Point(f"seed={i}", "hopper", "mujoco", "", 1000) for i in range(3)]
-    here = pd.DataFrame([{"name": "seed=0", "task": "hopper", "env_steps": 1000, "wall_seconds": 0.5, "startup": 6.0}])
-    assert costs.Speeds(here, {}, points).seconds(points[1]) == pytest.approx(0.5 + 6.0)
+    run = {"name": "seed=0", "task": "hopper", "env_steps": 1000, "wall_seconds": 0.5}
+    assert costs.Speeds([{**run, "startup": 6.0}], {}, points).seconds(points[1]) == pytest.approx(0.5 + 6.0)
     before = {"hopper": {"rate": 2000.0, "fill": 1.0, "source": "other sweeps here (2 runs)", "startup": 4.0}}
-    assert costs.Speeds(here.iloc[0:0], before, points).seconds(points[1]) == pytest.approx(0.5 + 4.0)
-    assert costs.Speeds(here.drop(columns="startup"), {}, points).seconds(points[1]) == pytest.approx(0.5)
+    assert costs.Speeds([], before, points).seconds(points[1]) == pytest.approx(0.5 + 4.0)
+    assert costs.Speeds([run], {}, points).seconds(points[1]) == pytest.approx(0.5)
+    assert costs.Speeds([{**run, "startup": None}], {}, points).seconds(points[1]) == pytest.approx(0.5)
 
 
 def test_every_sweep_prints_its_plan_line_as_it_starts(tmp_path):
@@ -166,10 +174,12 @@ def test_a_published_run_of_unknown_wall_seconds_does_not_inflate_a_tasks_speed(
                          "run.wall_seconds": [1.0, 1.0, float("nan"), float("nan"), 2.0, 2.0],
                          "wall_time": [0.5, 1.0, 1.0, 2.0, float("nan"), 2.0], "cfg.env.name": ["hopper"] * 6,
                          "cfg.generations": [2] * 6, "cfg.es.population": [9] * 6, "cfg.env.max_episode_steps": [1000] * 6})
-    monkeypatch.setattr(bundle, "read_columns", lambda path, columns: rows[columns])
+    # read_columns' form: lists, a null as None (Parquet stores pandas' NaN as null)
+    monkeypatch.setattr(bundle, "read_columns", lambda path, columns: {
+        c: [None if isinstance(v, float) and v != v else v for v in rows[c].tolist()] for c in columns})
     (tmp_path / "b.parquet").write_bytes(b"")
     published = costs._published_runs(tmp_path / "b.parquet")
-    assert len(published) == 1 and published["env_steps"].sum() / published["wall_seconds"].sum() == pytest.approx(1000.0)
+    assert len(published) == 1 and published[0]["env_steps"] / published[0]["wall_seconds"] == pytest.approx(1000.0)
 
 
 def _complete_run(d: Path, task: str, steps: int, seconds: float) -> None:
@@ -182,8 +192,7 @@ def test_speeds_from_other_sweeps_are_read_only_within_the_results_layout(tmp_pa
     """results/sweeps/<sweep>/<budget>: its neighbours' runs give a task's speed. A sweep folder of
     one's own has no neighbours: its grandparent was searched to the bottom (from /tmp/x, the whole
     file system; in the test suite every earlier test's runs, minutes per sweep)."""
-    monkeypatch.setattr(costs, "_published_runs", lambda: pd.DataFrame(columns=["task", "env_steps", "wall_seconds",
-                                                                                  "fill"]))
+    monkeypatch.setattr(costs, "_published_runs", lambda: [])
     _complete_run(tmp_path / "results" / "sweeps" / "methods" / "quick" / "a", "walker", 900, 3.0)
     here = tmp_path / "results" / "sweeps" / "sparsity" / "quick"
     assert costs.rates_before(here)["walker"]["rate"] == pytest.approx(300.0)
@@ -204,8 +213,9 @@ def test_the_published_speeds_are_those_of_the_bundles_runs():
     runs = bundle.tidy(costs.PUBLISHED, per="run")
     runs = runs[runs["wall_seconds"].notna()]
     published = costs._published_runs()
-    assert len(published) == len(runs) and published["env_steps"].sum() == runs["env_steps"].sum()
-    assert published["wall_seconds"].sum() == pytest.approx(runs["wall_seconds"].sum())
+    assert len(published) == len(runs) and sum(r["env_steps"] for r in published) == runs["env_steps"].sum()
+    assert sum(r["wall_seconds"] for r in published) == pytest.approx(runs["wall_seconds"].sum())
+    assert {r["task"] for r in published} == set(runs["env.name"])
 
 
 def test_a_plan_for_ray_counts_this_machines_cores_over_each_tasks(tmp_path):

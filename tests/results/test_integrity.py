@@ -278,3 +278,51 @@ def test_a_damaged_bundle_run_is_named_in_left_out_fails_strict_and_is_never_rep
     with pytest.warns(UserWarning, match="left out, damaged"):
         again = packing.merge([path], tmp_path / "again.parquet")
     assert tables.load(again, per="run")["run_dir"].tolist() == ["seed=0"]
+
+
+def _damaged(run_dir, how: str) -> None:
+    """One line of a run's metrics.csv damaged as `how` says (the run made legacy first where its seal would
+    catch the change before the rows do)."""
+    path = run_dir / "metrics.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    header = lines[0].strip().split(",")
+    row = lines[2].rstrip("\n").split(",")
+    if how == "sealed file changed":
+        row[header.index("centre_return")] += "1"
+    else:
+        _legacy(run_dir)
+    if how == "flipped value":
+        row[header.index("centre_return")] = str(float(row[header.index("centre_return")]) + 1000.0)
+    elif how == "empty required field":
+        row[header.index("w")] = ""
+    elif how == "NA spelt out":
+        row[header.index("centre_steps")] = "NA"
+    elif how == "not a number":
+        row[header.index("env_steps")] = "many"
+    elif how == "short row":
+        row = row[: header.index("best_return")]
+    elif how == "extra field":
+        row = row + ["1"]
+    elif how == "row lost":
+        row = None
+    lines[2] = None if row is None else ",".join(row) + "\n"
+    if how == "blank line":
+        lines.insert(2, "\n")
+    path.write_text("".join(line for line in lines if line is not None))
+
+
+@pytest.mark.parametrize("how", ["sealed file changed", "flipped value", "empty required field", "NA spelt out",
+                                 "not a number", "short row", "extra field", "row lost", "blank line", "whole"])
+def test_the_check_without_pandas_judges_a_run_as_the_loader_does(runs, how):
+    """A sweep's plan and skips, and a resume of a complete run, ask integrity.damage (csv, no pandas)
+    whether a run is whole; the loader reads it with pandas. One file, one verdict: both accept it
+    or both leave it out, for the same reason."""
+    bad = runs / "seed=1"
+    _damaged(bad, how)
+    _, left, _ = _load(runs)
+    found = integrity.damage(bad)
+    if how in ("blank line", "whole"):  # pandas skips a blank line: still the run's rows
+        assert found is None and not left
+    else:
+        assert found is not None and list(left) == [str(bad)]
+        assert found.split(": ", 1)[1].split(" (")[0] == left[str(bad)].split(": ", 1)[1].split(" (")[0], (found, left)
