@@ -46,8 +46,8 @@ def run_startup(args) -> list[dict]:
     from nsbench.bench.startup import bench_startup
 
     rows = bench_startup()
-    print("\n# start-up: python -m nsbench from the process's start to its run writer (run.json's pieces; building the "
-          "recorder after it counts in wall_seconds), medians of 3 launches (targets: a run 2 s, --help 1 s)")
+    print("\n# start-up: python -m nsbench from the process's start to its first generation's start (run.json's "
+          "pieces; the trainer, recorder and trackers built), medians of 3 launches (targets: a run 2 s, --help 1 s)")
     for r in rows:
         print(f"{r['case']:<32} start-up {r['startup_s']:.2f}s of {r['process_s']:.2f}s in all "
               f"({100 * r['startup_share']:.0f}%)")

@@ -1,17 +1,18 @@
-"""Start-up as a user meets it: `python -m nsbench` as a subprocess, from the process's start until
-the run begins to compute (run.json's pieces: nsbench/run/provenance.py; building the trainer and
-recorder after that counts in the run's wall_seconds), for the default config and a smoke run,
-beside `--help`; medians of a few launches, each against the process's whole time."""
+"""Start-up as a user meets it: `python -m nsbench` as a subprocess, from the process's start to
+its first generation's start (run.json's pieces: nsbench/run/provenance.py; the trainer, recorder
+and trackers built), for the default config and smoke runs, beside `--help`; medians of a few
+launches, each against the process's whole time."""
 
 from __future__ import annotations
 
-import json
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from nsbench.results import run_folder
 
 CASES = {"default config (1 generation)": ["generations=1"],
          "smoke run": ["budget=smoke", "rerun=off"],
@@ -32,7 +33,7 @@ def bench_startup(repeats: int = 3) -> list[dict]:
         for i in range(repeats):
             with tempfile.TemporaryDirectory() as tmp:
                 walls.append(_launch([*overrides, "quiet=true", "plot=false", f"hydra.run.dir={tmp}/run"]))
-                info = json.loads((Path(tmp) / "run" / "run.json").read_text())
+                info = run_folder.read_run_json(Path(tmp) / "run")
                 startups.append(info["pieces"][0]["startup_seconds"])
         startup, wall = statistics.median(startups), statistics.median(walls)
         rows.append({"case": case, "startup_s": startup, "process_s": wall, "startup_share": startup / wall})

@@ -37,12 +37,14 @@ def plan_table(sweep_dir: Path, points: list[Point], parallel: int, before: dict
     todo = [p for p in points if st[p.name] != "complete"]
     wall = sum(sp.seconds(p) or 0.0 for p in todo) / max(1, parallel)
     unknown = sorted({p.task for p in todo if sp.seconds(p) is None})
+    unstarted = sorted({p.task for p in todo if p.task not in sp.startup and p.task not in unknown})
     total = {c: sum(r[c] for r in rows) for c in ("complete", "running", "left", "env steps at most")}
     summary = (f"sweep: {len(points)} grid points ({total['complete']} complete, "
                f"{total['running']} running, {total['left']} left), at most "
                f"{total['env steps at most']:,} env steps to go, about {duration(wall)} with {parallel} "
                f"job{'s' if parallel != 1 else ''} at a time"
-               + (f", plus {', '.join(unknown)} (no run measured yet)" if unknown else ""))
+               + (f", plus {', '.join(unknown)} (no run measured yet)" if unknown else "")
+               + (f"; start-up not included for {', '.join(unstarted)} (no run's start-up measured yet)" if unstarted else ""))
     return rows, summary  # a tuning study before its first trial: no row
 
 

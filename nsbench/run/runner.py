@@ -144,8 +144,7 @@ class RunSession:
             raise
         if resumed:
             log.info(f"{label}resuming {run_dir} at generation {len(trainer.history)}")
-        self.writer = RunWriter(run_dir, trainer.generations, digest)
-        startup = provenance.startup_seconds()  # the job's start to here: wall_seconds counts from here on
+        self.writer = RunWriter(run_dir, trainer.generations, digest)  # wall_seconds counts from here on
         if resumed:
             self.writer.rewrite(trainer.history)
             self._note_other_kernels(info or {}, len(trainer.history))
@@ -171,7 +170,9 @@ class RunSession:
         if not cfg["quiet"]:
             callbacks.append(ProgressLine(trainer.generations, cfg["progress_every"], label))
         trainer.callbacks = callbacks
-        # this piece's start-up: its job's start to its run writer (the plan adds it to wall_seconds per run)
+        # this piece's start-up: its job's start to its first generation's start (the plan adds it per run;
+        # the recorder's and trackers' build since the writer's is in wall_seconds too, a second at most)
+        startup = provenance.startup_seconds()
         if startup is not None:
             pieces = self.writer.info["pieces"]
             self.writer.record(pieces=pieces[:-1] + [dict(pieces[-1], startup_seconds=startup)])

@@ -42,6 +42,7 @@ def test_the_plan_counts_complete_running_and_left_points_and_trains_nothing(tmp
     done = json.loads((sweep_dir / "behavior.length=50,method=ns_knn,seed=0" / "run.json").read_text())
     startup = done["pieces"][0]["startup_seconds"]  # the job's start to its first generation
     assert 0.5 < startup < done["finished"] - done["started"] + startup and "start-up per run" in out
+    assert "start-up not included" not in out  # the done run's start-up is added to every point left
     assert sorted(p.name for p in sweep_dir.iterdir() if p.is_dir()) == [
         "behavior.length=100,method=ns_knn,seed=0", "behavior.length=50,method=ns_knn,seed=0"]
 
@@ -56,6 +57,8 @@ def test_a_plan_takes_the_sweeps_given_on_the_command_line(tmp_path):
     rows = {line.split()[0]: line.split() for line in proc.stdout.splitlines() if line.strip()}
     assert rows["inverted_pendulum"][1] == rows["hopper"][1] == "10"  # 5 methods x 2 seeds each
     assert "half_cheetah" not in rows and "sweep: 20 grid points" in proc.stdout
+    # no run of either task measured its start-up here: the estimate says it leaves it out
+    assert "; start-up not included for hopper, inverted_pendulum (no run's start-up measured yet)" in proc.stdout
 
 
 def fake_sinfo(folder: Path, nodes: str) -> dict:
