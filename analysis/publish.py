@@ -2,7 +2,7 @@
 (docs/results/quick.parquet): `python -m nsbench.analysis publish` (make publish). A figure is
 published only once every sweep it draws is complete in the bundle, so a committed figure never
 rests on part of its grid; the report is always written and says itself what it read. The test
-tests/analysis/test_published.py regenerates everything and compares it with docs/ byte for byte.
+tests/analysis/test_publish.py regenerates everything and compares it with docs/ byte for byte.
 """
 
 from __future__ import annotations

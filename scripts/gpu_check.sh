@@ -101,7 +101,7 @@ step versions $PYTHON -m nsbench.bench.gpu_check versions "$OUT"; [ $? -eq 3 ] &
 step imports $PYTHON -m nsbench.bench.gpu_check imports "$OUT"; [ $? -eq 3 ] && exit 3
 PARITY=${GPU_CHECK_PARITY:-"hopper or half_cheetah or maze or Hopper or HalfCheetah or PointMaze"}
 # no plugin the machine happens to have (so not pyproject's -n: xdist is not loaded): only what the tests need
-step parity env PYTEST_DISABLE_PLUGIN_AUTOLOAD=1 $PYTHON -m pytest -p no:cacheprovider -o "addopts=-m 'not slow'" -q -rs tests/envs/test_mjx.py \
+step parity env PYTEST_DISABLE_PLUGIN_AUTOLOAD=1 $PYTHON -m pytest -p no:cacheprovider -o "addopts=-m 'not slow'" -q -rs tests/envs/test_vec_mjx.py \
   -k "$PARITY" --junitxml="$OUT/parity.xml"
 limited parity_read $PYTHON - "$OUT" <<'PY'
 import json, sys, xml.etree.ElementTree as ET

@@ -17,7 +17,7 @@ LAYERS = [
     ["nsbench.method"],                                    # the ES loop: never envs
     ["nsbench.config"],                                    # Hydra starts here
     ["nsbench.results"],                                   # pandas, Parquet
-    ["nsbench.run", "nsbench.analysis"],                   # torch for checkpoints; the figures and report
+    ["nsbench.run", "nsbench.analysis"],                   # one run in one folder; the figures and report
     ["nsbench.bench", "hydra_plugins"],                    # beside the package: launcher=fleet and slurm, the optuna sweeper
     ["nsbench.launch"],
     ["nsbench.__main__"],
@@ -64,14 +64,31 @@ def imports(module: str, path: Path) -> set[str]:
             out |= {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
+            if base.split(".")[0] == "analysis":  # the clone's name for nsbench.analysis (below)
+                base = f"nsbench.{base}"
             if node.level:
                 base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
             subs = {f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in MODULES}
             out |= subs or {base}
-        elif (isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) == "import_module"
-              and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
-            out.add(node.args[0].value)
+        elif (isinstance(node, ast.Call) and node.args
+              and getattr(node.func, "attr", getattr(node.func, "id", "")) in ("import_module", "__import__")):
+            name = named(node.args[0])
+            if name:
+                out.add(name)
+    # the clone's top-level analysis/ is nsbench.analysis once installed: imported by that name or not at all
+    out = {f"nsbench.{n}" if n.split(".")[0] == "analysis" else n for n in out}
     return {n for n in out if n.split(".")[0] in ("nsbench", "hydra_plugins") and n != module}
+
+
+def named(arg) -> str | None:
+    """The module an import_module/__import__ argument names: a string, or an f-string's literal start
+    up to its first field ("nsbench.analysis.{name}": a module of nsbench.analysis, counted as that
+    package); None where nothing of it is literal (a sink chosen from a table of names)."""
+    if isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+        return arg.value
+    if isinstance(arg, ast.JoinedStr) and arg.values and isinstance(arg.values[0], ast.Constant):
+        return arg.values[0].value.rstrip(".") or None
+    return None
 
 
 GRAPH = {m: {n for n in imports(m, p) if n in MODULES} for m, p in MODULES.items()}
@@ -83,6 +100,30 @@ def test_packages_import_only_their_own_modules_and_lower_layers(module):
     here, package = layer_of(module), package_of(module)
     wrong = sorted(n for n in GRAPH[module] if package_of(n) != package and layer_of(n) >= here)
     assert not wrong, f"{module} (layer {here + 1}, {package}) imports its own layer's or a higher one's: {wrong}"
+
+
+def test_every_import_of_analysis_names_the_installed_package():
+    """`from analysis import x` works in a clone, where analysis/ lies at the top, and fails from the
+    wheel, where it is nsbench.analysis."""
+    bad = []
+    for module, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) and not node.level else []
+            bad += [(module, n) for n in names if n.split(".")[0] == "analysis"]
+    assert not bad, bad
+
+
+def test_the_graph_sees_computed_and_dunder_imports(tmp_path):
+    """The readings the graph takes of the imports a name alone does not show: an upward one of
+    these would otherwise pass every test above."""
+    code = ("import importlib\n"
+            "def f(x):\n    importlib.import_module(f'nsbench.launch.{x}')\n    __import__('nsbench.run.writer')\n"
+            "    from analysis import stats\n    importlib.import_module(x)\n")
+    path = tmp_path / "probe.py"
+    path.write_text(code)
+    found = imports("nsbench.core.probe", path)
+    assert found == {"nsbench.launch", "nsbench.run.writer", "nsbench.analysis.stats"}, found
 
 
 def test_analysis_never_imports_the_run_launch_or_bench_packages():
@@ -128,6 +169,23 @@ def test_tests_mirror_the_packages():
     assert folders - {"integration", "mutation"} <= packages, sorted(folders - packages)
     top = sorted(p.name for p in (ROOT / "tests").glob("test_*.py"))
     assert top == ["test_architecture.py", "test_doc_commands.py", "test_docs.py"], top
+
+
+
+def test_each_packages_test_file_is_named_after_one_of_its_modules():
+    """tests/<package>/test_<module>.py, or test_<module>_<aspect>.py where one module's tests are
+    many (the fast backend's parity and termination): a newcomer finds a module's tests by its name
+    (`__main__`: test_main.py)."""
+    wrong = []
+    for path in sorted((ROOT / "tests").glob("*/test_*.py")):
+        if path.parent.name in ("integration", "mutation"):
+            continue
+        package = "nsbench." + path.parent.name
+        names = {m[len(package) + 1:].split(".")[0].strip("_") for m in MODULES if m.startswith(package + ".")}
+        stem = path.stem.removeprefix("test_")
+        if not any(stem == n or stem.startswith(n + "_") for n in names):
+            wrong.append(str(path.relative_to(ROOT)))
+    assert not wrong, f"test files named after no module of their package: {wrong}"
 
 
 @pytest.mark.parametrize("module,path", sorted(MODULES.items()), **IDS)

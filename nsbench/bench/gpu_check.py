@@ -25,7 +25,7 @@ WORLDS = (1,) if TINY else (1020, 1, 100, 10)
 HORIZON = 20 if TINY else 1000
 FLEET_RUNS, FLEET_GENERATIONS = (2, 2) if TINY else (60, 3)
 # what steps b-d import (the parity tests, the bench, a fleet of backend=mjx runs)
-STEP_MODULES = ("pytest", "hypothesis", "tests.envs.test_mjx", "nsbench.bench.mjx", "nsbench.bench.__main__",
+STEP_MODULES = ("pytest", "hypothesis", "tests.envs.test_vec_mjx", "nsbench.bench.mjx", "nsbench.bench.__main__",
                 "nsbench.run.fleet", "nsbench.envs.eval_mjx")
 PACKAGES = ("jax", "jaxlib", "mujoco", "mujoco-mjx", "gymnasium", "hydra-core", "numpy", "torch")
 

@@ -11,7 +11,7 @@ once per generation, so every BC and trace is shared with the CPU backends.
 
 MJX computes in float32 (JAX's default, and what GPUs run fast): trajectories follow the float64
 C physics closely for a while and then drift, fastest where contacts are made and broken
-(tests/envs/test_mjx.py bounds both). Needs the `gpu` extra: pip install -e ".[gpu]".
+(tests/envs/test_vec_mjx.py bounds both). Needs the `gpu` extra: pip install -e ".[gpu]".
 This module is the vec env (what backends.make_vec_env builds); eval_mjx.py is the evaluator.
 """
 

@@ -3,7 +3,7 @@ and terminations computed for all members at once with numpy.
 
 Each kernel below restates one gymnasium v5 task (obs, reward, termination, reset noise) over
 a batch; the model comes from gymnasium itself, and the batch runs mj_step exactly as gymnasium
-calls it, so trajectories match gymnasium's to floating-point tolerance (tests/envs/test_parity.py).
+calls it, so trajectories match gymnasium's to floating-point tolerance (tests/envs/test_vec_mujoco_parity.py).
 What is skipped: gymnasium's per-step Python wrappers, info dicts, a Python call per member,
 and mj_rnePostConstraint (it only fills cacc/cfrc_*, which none of these tasks reads).
 """

@@ -26,7 +26,7 @@ from nsbench.envs import vec_mujoco  # noqa: E402
 from nsbench.envs.eval_mjx import MJXEvaluator  # noqa: E402
 from nsbench.envs.evaluator import PopulationEvaluator  # noqa: E402
 from nsbench.envs.vec_mjx import MJXVecEnv  # noqa: E402
-from tests.envs.test_parity import spec  # noqa: E402
+from tests.envs.test_vec_mujoco_parity import spec  # noqa: E402
 
 # max |obs| and |reward| deviation over 60 steps of random actions, per JAX backend.
 # cpu: about 10x the measured one (InvertedPendulum 3.7e-5, InvertedDoublePendulum 1.5e-2 on
