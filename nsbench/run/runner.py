@@ -50,12 +50,15 @@ def _run(cfg: dict, run_dir: Path, label: str, extra_callbacks) -> dict:
     session = RunSession(cfg, run_dir, label, build.make_evaluator(cfg), owns_evaluator=True)
     stop = StopOnSignal(session.checkpoints.save_now, label)
     session.trainer.callbacks += list(extra_callbacks) + [stop]
-    try:
-        with stop:
+    # run.json's "interrupted" is written while the run still owns SIGTERM: a sweep's launcher repeats it
+    # every second until its workers are gone, and one that came between the handler's end and the
+    # record (loky's default handler: the worker's end) left a stopped run saying "running"
+    with stop:
+        try:
             session.trainer.run()
-    except BaseException as exc:
-        session.abort(exc)
-        raise
+        except BaseException as exc:
+            session.abort(exc)
+            raise
     return session.complete()
 
 
