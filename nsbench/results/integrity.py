@@ -59,7 +59,7 @@ def check(path: Path, info: dict) -> None:
         n, columns = _required_columns(path, raw)
     except DamagedRun:
         raise
-    except (ValueError, UnicodeDecodeError) as exc:
+    except (ValueError, UnicodeDecodeError, csv.Error) as exc:
         raise DamagedRun(f"{path}: unreadable metrics ({type(exc).__name__}: {str(exc).splitlines()[0]})") from exc
     _check_columns(path, n, columns, info)
 
@@ -98,14 +98,15 @@ _NA = {"", "#N/A", "#N/A N/A", "#NA", "-1.#IND", "-1.#QNAN", "-NaN", "-nan", "1.
 def _required_columns(path, raw: bytes) -> tuple[int, dict[str, np.ndarray]]:
     """(rows, the REQUIRED columns present as float64) of a metrics.csv's bytes, read as pandas
     reads them: blank lines skipped, a short row's missing fields NaN, a long row an error."""
-    lines = csv.reader(io.StringIO(raw.decode("utf-8")))
+    # as pandas reads: a leading BOM dropped, \r and \r\n ending lines as \n does
+    lines = csv.reader(io.StringIO(raw.decode("utf-8-sig"), newline=None))
     header = next(lines, None)
     if not header:
         raise ValueError("no columns to parse from file")
     where = {c: header.index(c) for c in REQUIRED if c in header}
     values = {c: [] for c in where}
     n = 0
-    for n, row in enumerate((r for r in lines if r), 1):
+    for n, row in enumerate((r for r in lines if len(r) > 1 or (r and r[0].strip())), 1):  # blank: skipped
         if len(row) > len(header):
             raise ValueError(f"expected {len(header)} fields in row {n}, saw {len(row)}")
         for c, i in where.items():

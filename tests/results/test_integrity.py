@@ -308,11 +308,19 @@ def _damaged(run_dir, how: str) -> None:
     lines[2] = None if row is None else ",".join(row) + "\n"
     if how == "blank line":
         lines.insert(2, "\n")
-    path.write_text("".join(line for line in lines if line is not None))
+    elif how == "whitespace line":
+        lines.insert(2, "   \n")
+    text = "".join(line for line in lines if line is not None)
+    if how == "BOM":
+        text = "\ufeff" + text
+    elif how == "old Mac line ends":
+        text = text[:-1].replace("\n", "\r") + "\n"
+    path.write_text(text)
 
 
 @pytest.mark.parametrize("how", ["sealed file changed", "flipped value", "empty required field", "NA spelt out",
-                                 "not a number", "short row", "extra field", "row lost", "blank line", "whole"])
+                                 "not a number", "short row", "extra field", "row lost", "blank line",
+                                 "whitespace line", "BOM", "old Mac line ends", "whole"])
 def test_the_check_without_pandas_judges_a_run_as_the_loader_does(runs, how):
     """A sweep's plan and skips, and a resume of a complete run, ask integrity.damage (csv, no pandas)
     whether a run is whole; the loader reads it with pandas. One file, one verdict: both accept it
@@ -321,7 +329,7 @@ def test_the_check_without_pandas_judges_a_run_as_the_loader_does(runs, how):
     _damaged(bad, how)
     _, left, _ = _load(runs)
     found = integrity.damage(bad)
-    if how in ("blank line", "whole"):  # pandas skips a blank line: still the run's rows
+    if how in ("blank line", "whitespace line", "BOM", "old Mac line ends", "whole"):  # pandas reads the run's rows
         assert found is None and not left
     else:
         assert found is not None and list(left) == [str(bad)]
