@@ -149,8 +149,8 @@ class Speeds:
         self.fill_before = {t: v.get("fill", 1.0) for t, v in before.items()}
         self.startup = {t: v["startup"] for t, v in before.items() if v.get("startup") is not None}
         for task, runs in _by_task(here).items():
-            if _known(runs, "startup"):
-                self.startup[task] = float(statistics.median(_known(runs, "startup")))
+            if up := _known(runs, "startup"):
+                self.startup[task] = float(statistics.median(up))
             self.rate[task] = _rate(runs)
             self.source[task] = f"this sweep ({len(runs)} runs)"
         self.group_rate = {}  # a group's own speed where one of its runs is done (an AE run's steps cost more)
