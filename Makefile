@@ -19,8 +19,16 @@ ifeq ($(DEPS_ID),)
 $(error make: $(PY) could not read pyproject.toml (scripts/deps_id.py needs Python 3.11 or later): PY=python3.11 make ...)
 endif
 
-$(BIN)/.installed: $(BIN)/.deps-$(DEPS_ID) | venv-tree
+$(BIN)/.installed: $(BIN)/.deps-$(DEPS_ID) | venv-tree bytecode
 	@touch $@
+
+# The tree's own modules byte-compiled before any target runs (a no-op where they are up to date):
+# pip compiles what it installs but not an editable install's source, and where PYTHONDONTWRITEBYTECODE
+# is set (this image sets it) every nsbench process compiled its ~65 modules again (0.1 s each time;
+# the test suite starts hundreds). compileall writes the .pyc files whatever that variable says.
+.PHONY: bytecode
+bytecode: | $(BIN)/.deps-$(DEPS_ID)  ## byte-compile the tree's own modules (every target does it first)
+	@$(PYTHON) -m compileall -q -j 0 nsbench analysis tests scripts
 
 # One .venv serves one clone: an editable install elsewhere would run the other clone's code, and
 # reinstalling here would re-point it (one line, exit 2). -P: this folder's own nsbench/ must not answer.
