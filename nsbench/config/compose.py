@@ -66,3 +66,46 @@ def compose_in_app(overrides) -> dict:
     from omegaconf import OmegaConf
 
     return OmegaConf.to_container(compose(config_name="config", overrides=list(overrides)), resolve=True)
+
+
+class GroupedComposer:
+    """compose_in_app for the many grid points of a sweep: Hydra builds the defaults list of each
+    choice of config groups once (the costly part of a composition), and each point's plain values
+    (novelty.sparsity=0.25) are set on a copy of it as Hydra itself sets them after its defaults
+    (its own _apply_overrides_to_config, the same classification of overrides: hydra-core 1.3's). A
+    sparsity sweep's plan composed 72 groups of points for 8 choices of groups. The results equal
+    compose_in_app's point for point (tests/config/test_compose.py)."""
+
+    def __init__(self):
+        self._bases: dict[tuple[str, ...], DictConfig] = {}
+        self._repos: dict[tuple[str, ...], object] = {}
+
+    def __call__(self, overrides) -> dict:
+        from hydra import compose
+        from hydra._internal.config_loader_impl import ConfigLoaderImpl
+        from hydra.core.global_hydra import GlobalHydra
+        from hydra.core.override_parser.overrides_parser import OverridesParser
+        from omegaconf import OmegaConf
+
+        parsed = OverridesParser.create().parse_overrides(list(overrides))
+        # the config groups Hydra's repository knows, with those a searchpath override adds (as a
+        # composition with these overrides would have them), built once per searchpath
+        search = tuple(o.input_line for o in parsed if o.key_or_group == "hydra.searchpath")
+        if search not in self._repos:
+            loader = GlobalHydra.instance().hydra.config_loader
+            self._repos[search] = loader._parse_overrides_and_create_caching_repo("config", list(search))[1]
+        values = [_is_value(o, self._repos[search]) for o in parsed]
+        groups = tuple(o.input_line for o, value in zip(parsed, values) if not value)
+        if groups not in self._bases:
+            self._bases[groups] = compose(config_name="config", overrides=list(groups))
+        cfg = copy.deepcopy(self._bases[groups])
+        ConfigLoaderImpl._apply_overrides_to_config([o for o, value in zip(parsed, values) if value], cfg)
+        return OmegaConf.to_container(cfg, resolve=True)
+
+
+def _is_value(override, repo) -> bool:
+    """A config override as Hydra's defaults list tells them (a dict, or a key that is no config
+    group), but for hydra.* and key@package ones, which are composed whole."""
+    if override.is_hydra_override() or override.package is not None or override.is_sweep_override():
+        return False
+    return isinstance(override.value(), dict) or not repo.group_exists(override.key_or_group)

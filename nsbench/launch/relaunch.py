@@ -88,11 +88,11 @@ def check_budget(config: DictConfig) -> None:
 
 
 def check_sweep(config: DictConfig) -> None:
-    from nsbench.config.compose import compose_in_app
+    from nsbench.config.compose import GroupedComposer
 
     try:
         with hydra_config(config):
-            found = other_config_runs(config, compose_in_app)
+            found = other_config_runs(config, GroupedComposer())
     except Exception as exc:  # noqa: BLE001 -- unchecked is not safe: say so and run nothing
         _cannot(config.hydra.sweep.dir, exc)
     if found:

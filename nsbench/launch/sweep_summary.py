@@ -77,7 +77,7 @@ class SweepProgress(Callback):
     process a launcher runs it, counts the finished run folders on disk."""
 
     def on_multirun_start(self, config: DictConfig, **kwargs) -> None:
-        from nsbench.config.compose import compose_in_app, hydra_config
+        from nsbench.config.compose import GroupedComposer, hydra_config
         from nsbench.config.sweep_grid import is_tuning
         from nsbench.launch import plan
         from nsbench.results import costs
@@ -94,7 +94,7 @@ class SweepProgress(Callback):
         state = {"names": names, "started": time.time(), "done_at_start": count_with_status(sweep_dir, names)}
         try:  # the plan's one line, and what the ETA needs: each point's cost, the speeds known before
             with hydra_config(config):  # launcher=slurm's keys read Hydra's config, set only per job
-                points = costs.point_costs(config, compose_in_app)
+                points = costs.point_costs(config, GroupedComposer())
             before, parallel = costs.rates_before(sweep_dir), plan.parallel_jobs(config)
             log.info(plan.plan_table(sweep_dir, points, parallel, before)[1])
             state.update(points=[p.__dict__ for p in points], before=before, parallel=parallel)

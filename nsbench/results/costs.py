@@ -17,7 +17,7 @@ import statistics
 from dataclasses import dataclass
 from pathlib import Path
 
-from nsbench.config.compose import compose_in_app
+from nsbench.config.compose import GroupedComposer
 from nsbench.results import integrity, run_folder
 
 PUBLISHED = Path(__file__).resolve().parents[2] / "docs" / "results" / "quick.parquet"
@@ -269,15 +269,16 @@ def compose_sweep(overrides, config_dir: str | None = None):
             config.hydra.overrides.task = [o.input_line for o in parsed if not o.get_key_element().startswith("hydra.")]
         HydraConfig.instance().set_config(config)  # ${hydra:...} in a launcher's keys (slurm: workers) resolves
         check_seeds(config)  # point_costs composes a group once, without its seed
-        return config, point_costs(config, lambda point: _validated(searched + list(point)))
+        composer = GroupedComposer()
+        return config, point_costs(config, lambda point: _validated(composer, searched + list(point)))
 
 
-def _validated(overrides) -> dict:
+def _validated(compose, overrides) -> dict:
     """A point's plain config, refused as its run would refuse it (config/validate.py): a plan of a
     command that cannot launch must not say it would."""
     from nsbench.config.validate import validate
 
-    cfg = compose_in_app(overrides)
+    cfg = compose(overrides)
     validate(cfg)
     return cfg
 

@@ -81,3 +81,72 @@ def test_the_authors_preset_composes_each_tasks_policy_as_their_runs_had_it():
         assert cfg["policy"]["centre_action"] == ("sample" if row.stochastic else "mean"), row.env
         assert cfg["es"]["centre_eval"] == "after_update"
         assert compose_config([f"env={row.env}"])["es"]["centre_eval"] == "with_population"
+
+
+def _both(overrides_list, searched=()):
+    """Each overrides' plain config from compose_in_app and from one GroupedComposer (which sees
+    them all, so its bases are reused), or the error each raised."""
+    from nsbench.config.compose import GroupedComposer, compose_in_app
+
+    grouped = GroupedComposer()
+
+    def outcome(compose, overrides):
+        try:
+            return compose([*searched, *overrides])
+        except Exception as exc:  # noqa: BLE001 -- the same failure is part of the same result
+            return type(exc).__name__, str(exc)
+    return [outcome(compose_in_app, o) for o in overrides_list], [outcome(grouped, o) for o in overrides_list]
+
+
+@pytest.mark.parametrize("sweep", sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml")))
+def test_the_grouped_composer_gives_every_sweeps_points_exactly_what_hydra_composes(sweep):
+    """A plan, a sweep's ETA and the relaunch check compose each point through GroupedComposer:
+    it must give what Hydra gives, on points that share their groups and differ in values."""
+    from hydra import compose, initialize_config_dir
+
+    import nsbench.config.store  # noqa: F401  (registers the schema's groups)
+    from nsbench.config.compose import GroupedComposer, compose_in_app, hydra_config
+    from nsbench.config.sweep_grid import grid_points
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        config = compose(config_name="config", overrides=[f"+sweep={sweep}", "budget=quick"], return_hydra_config=True)
+        points = [list(p) for p in grid_points(config)][:40]  # a sweep's first groups, all their seeds
+        with hydra_config(config):
+            grouped = GroupedComposer()
+            every = [grouped(p) for p in points]  # all of them: the copies of a base must not leak
+            step = max(1, len(points) // 5)
+            for i in range(0, len(points), step):
+                assert every[i] == compose_in_app(points[i]), points[i]
+            assert len(grouped._bases) < len(points)  # shared: else nothing was saved
+
+
+def test_the_grouped_composer_treats_each_kind_of_override_as_hydra_does(tmp_path):
+    from hydra import initialize_config_dir
+
+    import nsbench.config.store  # noqa: F401  (registers the schema's groups)
+
+    (tmp_path / "method").mkdir()
+    (tmp_path / "method" / "ns_half.yaml").write_text(
+        "# @package _global_\ndefaults:\n  - /novelty: knn\n  - /pressure: novelty\n"
+        "method:\n  name: ns_half\npressure:\n  initial: 0.5\n")
+    (tmp_path / "extra").mkdir()
+    (tmp_path / "extra" / "wide.yaml").write_text("width: 3\n")
+    cases = [
+        ["env=hopper", "novelty.sparsity=0.5", "novelty.hidden=[100,50]"],
+        ["env=hopper", "novelty.sparsity=0.25"],
+        ["novelty.sparsity=0.5", "env=hopper", "novelty.sparsity=0.1"],   # the last value wins
+        ["method=ns_knn", "novelty.k=5"],
+        ["env={max_episode_steps: 7}"],                                   # a dict on a group: a value
+        ["+extra_key=1"], ["++seed=4"], ["~novelty.sparsity"],
+        ["method=ns_half", "novelty.k=3"],                                # a group only the searchpath has
+        ["+extra=wide"],                                                  # ditto, a new group
+        ["novelty.sparsityy=0.5"], ["+seed=2"], ["env=no_such_task"], ["~tracker"],  # errors: the same
+    ]
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        hydra, grouped = _both(cases, searched=[f"hydra.searchpath=[file://{tmp_path}]"])
+    for case, h, g in zip(cases, hydra, grouped):
+        assert g == h, case
+    assert hydra[0]["novelty"]["sparsity"] == 0.5 and hydra[2]["novelty"]["sparsity"] == 0.1
+    assert hydra[8]["pressure"]["initial"] == 0.5 and hydra[9]["extra"] == {"width": 3}
+    assert all(isinstance(h, tuple) for h in hydra[-4:]), hydra[-4:]
+    assert not [(c, h) for c, h in zip(cases[:-4], hydra[:-4]) if isinstance(h, tuple)]
