@@ -22,14 +22,6 @@ endif
 $(BIN)/.installed: $(BIN)/.deps-$(DEPS_ID) | venv-tree bytecode
 	@touch $@
 
-# The tree's own modules byte-compiled before any target runs (a no-op where they are up to date):
-# pip compiles what it installs but not an editable install's source, and where PYTHONDONTWRITEBYTECODE
-# is set (this image sets it) every nsbench process compiled its ~65 modules again (0.1 s each time;
-# the test suite starts hundreds). compileall writes the .pyc files whatever that variable says.
-.PHONY: bytecode
-bytecode: | $(BIN)/.deps-$(DEPS_ID)  ## byte-compile the tree's own modules (every target does it first)
-	@$(PYTHON) -m compileall -q -j 0 nsbench analysis tests scripts
-
 # One .venv serves one clone: an editable install elsewhere would run the other clone's code, and
 # reinstalling here would re-point it (one line, exit 2). -P: this folder's own nsbench/ must not answer.
 .PHONY: venv-tree
@@ -67,6 +59,14 @@ test-slow: $(BIN)/.installed    ## full-length parity episodes and the memory so
 
 clean-venv:                     ## remove .venv (the next target reinstalls it)
 	rm -rf $(VENV)
+
+# The tree's own modules byte-compiled before any target runs (a no-op where they are up to date):
+# pip compiles what it installs but not an editable install's source, and where PYTHONDONTWRITEBYTECODE
+# is set (this image sets it) every nsbench process compiled its ~65 modules again (0.1 s each time;
+# the test suite starts hundreds). compileall writes the .pyc files whatever that variable says.
+.PHONY: bytecode
+bytecode: | $(BIN)/.deps-$(DEPS_ID)  ## byte-compile nsbench/ and analysis/ (each target that runs them does it first)
+	@$(PYTHON) -m compileall -q nsbench analysis >/dev/null 2>&1 || true  # a speed-up only: a file that does not compile is the import's to report
 
 # The manual as a site (MkDocs + Material, mkdocs.yml) in results/site: the config reference is
 # regenerated from the schema first, and any warning (a broken link, a page not in the nav) fails it.

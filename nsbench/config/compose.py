@@ -105,7 +105,7 @@ class GroupedComposer:
 
 def _is_value(override, repo) -> bool:
     """A config override as Hydra's defaults list tells them (a dict, or a key that is no config
-    group), but for hydra.* and key@package ones, which are composed whole."""
-    if override.is_hydra_override() or override.package is not None or override.is_sweep_override():
+    group), but for hydra.* ones, which are composed whole (the base keeps no hydra node)."""
+    if override.is_hydra_override() or override.is_sweep_override():
         return False
     return isinstance(override.value(), dict) or not repo.group_exists(override.key_or_group)

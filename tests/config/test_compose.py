@@ -113,7 +113,7 @@ def test_the_grouped_composer_gives_every_sweeps_points_exactly_what_hydra_compo
         points = [list(p) for p in grid_points(config)][:40]  # a sweep's first groups, all their seeds
         with hydra_config(config):
             grouped = GroupedComposer()
-            every = [grouped(p) for p in points]  # all of them: the copies of a base must not leak
+            every = [grouped(p) for p in points]  # all of them, through one composer: its bases reused
             step = max(1, len(points) // 5)
             for i in range(0, len(points), step):
                 assert every[i] == compose_in_app(points[i]), points[i]
@@ -141,6 +141,7 @@ def test_the_grouped_composer_treats_each_kind_of_override_as_hydra_does(tmp_pat
         ["method=ns_half", "novelty.k=3"],                                # a group only the searchpath has
         ["+extra=wide"],                                                  # ditto, a new group
         ["novelty.sparsityy=0.5"], ["+seed=2"], ["env=no_such_task"], ["~tracker"],  # errors: the same
+        ["novelty.sparsityy=0.5", "foo@bar=1"],                           # ditto, the first one named
     ]
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         hydra, grouped = _both(cases, searched=[f"hydra.searchpath=[file://{tmp_path}]"])
@@ -148,5 +149,5 @@ def test_the_grouped_composer_treats_each_kind_of_override_as_hydra_does(tmp_pat
         assert g == h, case
     assert hydra[0]["novelty"]["sparsity"] == 0.5 and hydra[2]["novelty"]["sparsity"] == 0.1
     assert hydra[8]["pressure"]["initial"] == 0.5 and hydra[9]["extra"] == {"width": 3}
-    assert all(isinstance(h, tuple) for h in hydra[-4:]), hydra[-4:]
-    assert not [(c, h) for c, h in zip(cases[:-4], hydra[:-4]) if isinstance(h, tuple)]
+    assert all(isinstance(h, tuple) for h in hydra[-5:]), hydra[-5:]
+    assert not [(c, h) for c, h in zip(cases[:-5], hydra[:-5]) if isinstance(h, tuple)]

@@ -162,7 +162,7 @@ def _sweep_with_a_kept_run(tmp_path, status="complete"):
     return d
 
 
-def test_a_check_that_cannot_compare_refuses_rather_than_passes(tmp_path, monkeypatch):
+def test_a_check_that_cannot_compare_refuses_rather_than_passes(tmp_path, monkeypatch, capsys):
     """A composition that fails inside the check (Hydra turns a callback's exception into a
     warning) must stop the launch, not let it overwrite what it could not compare."""
     import json
@@ -185,10 +185,12 @@ def test_a_check_that_cannot_compare_refuses_rather_than_passes(tmp_path, monkey
         d.mkdir()
         (d / "run.json").write_text(json.dumps({"status": "complete", "config_hash": "0" * 16}))
         assert [f[:2] for f in relaunch.other_config_runs(config, composing.compose_in_app)] == [(str(d), "0" * 16)]
-        monkeypatch.setattr(composing, "compose_in_app", broken)
+        monkeypatch.setattr(composing.GroupedComposer, "__call__", lambda self, overrides: broken(overrides))
         with pytest.raises(SystemExit) as stop:
             relaunch.check_sweep(config)
     assert stop.value.code == 2
+    err = capsys.readouterr().err  # this refusal, not another config's (a composer nobody calls still exits 2)
+    assert "cannot compare this launch's configs" in err and "composition failed" in err, err
 
 
 def test_the_check_resolves_the_launchers_keys_before_any_job(tmp_path):
