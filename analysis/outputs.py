@@ -40,8 +40,9 @@ def load_metrics(source: data.Results, sweeps, budget: str, behaviors: bool = Fa
 
 
 def draw(name: str, metrics, out: Path, variant: str = "paper", final: str = "paper", where: str = "",
-         studies: dict | None = None) -> Path:
-    """studies: the tuning studies, for a figure that draws them (fig_tuning)."""
+         studies: dict | None = None, formats: tuple[str, ...] = ("png", "pdf")) -> Path:
+    """studies: the tuning studies, for a figure that draws them (fig_tuning). formats: the image files
+    written beside the table (publish keeps the PNG only: a PDF is a third of the drawing's time)."""
     mod = importlib.import_module(f"nsbench.analysis.{name}")
     options = {"final": final} if "final" in inspect.signature(mod.make).parameters else {}
     if getattr(mod, "WANTS_STUDIES", False):
@@ -53,12 +54,13 @@ def draw(name: str, metrics, out: Path, variant: str = "paper", final: str = "pa
     fig, table = mod.make(metrics, reference=getattr(mod, "reference", data.reference_curves)(), **options)
     out.mkdir(parents=True, exist_ok=True)
     stem = name if variant == "paper" else f"{name}_{variant}"
-    for ext in ("png", "pdf"):
+    for ext in formats:
         fig.savefig(out / f"{stem}.{ext}", dpi=120)
     plt.close(fig)
     table.to_csv(out / f"{stem}.csv", index=False)
-    print(f"{name}: {out / (stem + '.png')} (+ .pdf, .csv; {metrics['run_dir'].nunique()} runs)")
-    return out / f"{stem}.png"
+    also = ", ".join(f".{ext}" for ext in [*formats[1:], "csv"])
+    print(f"{name}: {out / (stem + '.' + formats[0])} (+ {also}; {metrics['run_dir'].nunique()} runs)")
+    return out / f"{stem}.{formats[0]}"
 
 
 def write_report(source: data.Results, budget: str, variant: str, final: str) -> str:

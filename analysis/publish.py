@@ -58,7 +58,8 @@ def publish(bundle_path: Path, docs: Path, budget: str = "quick") -> dict:
             continue
         metrics = load_metrics(source, sweeps_of(figure), budget, behaviors=figure == "fig_maze")
         tmp = docs / f".{figure}"
-        draw(figure, metrics, tmp, where=str(bundle_path), studies=equal_tuning.studies(source, budget))
+        draw(figure, metrics, tmp, where=str(bundle_path), studies=equal_tuning.studies(source, budget),
+             formats=("png",))  # docs/ keeps the PNG and the table
         for ext in ("png", "csv"):
             (tmp / f"{figure}.{ext}").replace(docs / f"{stem}.{ext}")
         for leftover in tmp.iterdir():
